@@ -6,14 +6,17 @@
 
 use serde::Deserialize;
 
+use crate::lanes::Real;
+
 /// A radially symmetric smoothing kernel, as a dimensionless shape w(q), q = r / h.
 pub trait Kernel {
     /// kappa: W vanishes for r >= kappa h.
     fn support_factor(&self) -> f64;
-    /// w(q), the shape before normalisation.
-    fn shape(&self, q: f64) -> f64;
+    /// w(q), the shape before normalisation, for a scalar q or lanes of them. Written
+    /// branch-free, so that it vanishes (exactly) beyond the support in every lane.
+    fn shape<R: Real>(&self, q: R) -> R;
     /// dw/dq.
-    fn shape_derivative(&self, q: f64) -> f64;
+    fn shape_derivative<R: Real>(&self, q: R) -> R;
     /// sigma_D such that the integral of sigma_D / h^D * w(r/h) over R^D is 1 (D = 2 or 3).
     fn normalisation(&self, dim: usize) -> f64;
 }
@@ -29,14 +32,16 @@ impl Kernel for CubicSpline {
     // Written branch-free: w = (2 - q)_+^3 / 4 - (1 - q)_+^3, which is 1 - 1.5 q^2 + 0.75 q^3 on
     // [0, 1) and (2 - q)^3 / 4 on [1, 2).
     #[inline(always)]
-    fn shape(&self, q: f64) -> f64 {
-        let (t2, t1) = ((2.0 - q).max(0.0), (1.0 - q).max(0.0));
-        0.25 * t2 * t2 * t2 - t1 * t1 * t1
+    fn shape<R: Real>(&self, q: R) -> R {
+        let c = R::splat;
+        let (t2, t1) = ((c(2.0) - q).max(c(0.0)), (c(1.0) - q).max(c(0.0)));
+        c(0.25) * t2 * t2 * t2 - t1 * t1 * t1
     }
     #[inline(always)]
-    fn shape_derivative(&self, q: f64) -> f64 {
-        let (t2, t1) = ((2.0 - q).max(0.0), (1.0 - q).max(0.0));
-        -0.75 * t2 * t2 + 3.0 * t1 * t1
+    fn shape_derivative<R: Real>(&self, q: R) -> R {
+        let c = R::splat;
+        let (t2, t1) = ((c(2.0) - q).max(c(0.0)), (c(1.0) - q).max(c(0.0)));
+        c(-0.75) * t2 * t2 + c(3.0) * t1 * t1
     }
     fn normalisation(&self, dim: usize) -> f64 {
         match dim {
@@ -56,22 +61,24 @@ impl Kernel for QuinticSpline {
     }
     // Written branch-free: w = (3 - q)_+^5 - 6 (2 - q)_+^5 + 15 (1 - q)_+^5.
     #[inline(always)]
-    fn shape(&self, q: f64) -> f64 {
-        let p5 = |t: f64| {
-            let t = t.max(0.0);
+    fn shape<R: Real>(&self, q: R) -> R {
+        let c = R::splat;
+        let p5 = |t: R| {
+            let t = t.max(c(0.0));
             let t2 = t * t;
             t2 * t2 * t
         };
-        p5(3.0 - q) - 6.0 * p5(2.0 - q) + 15.0 * p5(1.0 - q)
+        p5(c(3.0) - q) - c(6.0) * p5(c(2.0) - q) + c(15.0) * p5(c(1.0) - q)
     }
     #[inline(always)]
-    fn shape_derivative(&self, q: f64) -> f64 {
-        let p4 = |t: f64| {
-            let t = t.max(0.0);
+    fn shape_derivative<R: Real>(&self, q: R) -> R {
+        let c = R::splat;
+        let p4 = |t: R| {
+            let t = t.max(c(0.0));
             let t2 = t * t;
             t2 * t2
         };
-        -5.0 * p4(3.0 - q) + 30.0 * p4(2.0 - q) - 75.0 * p4(1.0 - q)
+        c(-5.0) * p4(c(3.0) - q) + c(30.0) * p4(c(2.0) - q) - c(75.0) * p4(c(1.0) - q)
     }
     fn normalisation(&self, dim: usize) -> f64 {
         match dim {
@@ -89,22 +96,19 @@ impl Kernel for WendlandC2 {
     fn support_factor(&self) -> f64 {
         2.0
     }
-    fn shape(&self, q: f64) -> f64 {
-        if q < 2.0 {
-            let t = 1.0 - 0.5 * q;
-            let t2 = t * t;
-            t2 * t2 * (2.0 * q + 1.0)
-        } else {
-            0.0
-        }
+    // Written branch-free: t = (1 - q/2)_+, w = t^4 (2q + 1), dw/dq = -5 q t^3.
+    #[inline(always)]
+    fn shape<R: Real>(&self, q: R) -> R {
+        let c = R::splat;
+        let t = (c(1.0) - c(0.5) * q).max(c(0.0));
+        let t2 = t * t;
+        t2 * t2 * (c(2.0) * q + c(1.0))
     }
-    fn shape_derivative(&self, q: f64) -> f64 {
-        if q < 2.0 {
-            let t = 1.0 - 0.5 * q;
-            -5.0 * q * t * t * t
-        } else {
-            0.0
-        }
+    #[inline(always)]
+    fn shape_derivative<R: Real>(&self, q: R) -> R {
+        let c = R::splat;
+        let t = (c(1.0) - c(0.5) * q).max(c(0.0));
+        c(-5.0) * q * t * t * t
     }
     fn normalisation(&self, dim: usize) -> f64 {
         match dim {
@@ -148,7 +152,7 @@ impl Kernel for KernelKind {
         }
     }
     #[inline(always)]
-    fn shape(&self, q: f64) -> f64 {
+    fn shape<R: Real>(&self, q: R) -> R {
         match self {
             KernelKind::Cubic => CubicSpline.shape(q),
             KernelKind::Quintic => QuinticSpline.shape(q),
@@ -156,7 +160,7 @@ impl Kernel for KernelKind {
         }
     }
     #[inline(always)]
-    fn shape_derivative(&self, q: f64) -> f64 {
+    fn shape_derivative<R: Real>(&self, q: R) -> R {
         match self {
             KernelKind::Cubic => CubicSpline.shape_derivative(q),
             KernelKind::Quintic => QuinticSpline.shape_derivative(q),
@@ -207,16 +211,16 @@ impl SmoothingKernel {
         self.support_radius
     }
 
-    /// W(r, h).
+    /// W(r, h), of one r or of lanes of them.
     #[inline(always)]
-    pub fn w(&self, r: f64) -> f64 {
-        self.w_factor * self.kind.shape(r * self.inv_h)
+    pub fn w<R: Real>(&self, r: R) -> R {
+        R::splat(self.w_factor) * self.kind.shape(r * R::splat(self.inv_h))
     }
 
     /// dW/dr (<= 0).
     #[inline(always)]
-    pub fn dw_dr(&self, r: f64) -> f64 {
-        self.dw_factor * self.kind.shape_derivative(r * self.inv_h)
+    pub fn dw_dr<R: Real>(&self, r: R) -> R {
+        R::splat(self.dw_factor) * self.kind.shape_derivative(r * R::splat(self.inv_h))
     }
 }
 

@@ -26,6 +26,7 @@ pub mod convergence;
 pub mod error;
 pub mod integrate;
 pub mod kernel;
+pub mod lanes;
 pub mod linsolve;
 pub mod neighbors;
 pub mod output;

@@ -11,6 +11,7 @@
 //! grid computes it; each list is sorted by particle id. A sum over neighbours therefore depends
 //! only on the particle state, not on when the lists were built nor on the thread count.
 
+use crate::lanes::{F64x4, LANES};
 use crate::vector::Vector;
 
 #[derive(Debug, Clone)]
@@ -173,6 +174,10 @@ impl<const D: usize> CellGrid<D> {
 /// Bits of a list entry that hold the neighbour's index; the bits above hold its image code.
 const INDEX_BITS: u32 = 27;
 const INDEX_MASK: u32 = (1 << INDEX_BITS) - 1;
+/// The image code of the entries that pad a list to a multiple of `LANES`: particle i itself,
+/// shifted `FAR` away, so that it is never within the support.
+const PADDING_CODE: u32 = 31;
+const FAR: f64 = 1e30;
 
 /// Cached neighbour lists with a skin (Verlet lists).
 #[derive(Debug, Clone)]
@@ -183,8 +188,8 @@ pub struct NeighborList<const D: usize> {
     /// Entry = j | image code << INDEX_BITS, code = sum_k (s_k + 1) 3^k for the image shift
     /// s_k * period_k (s_k in {-1, 0, 1}) added to x_i - x_j.
     lists: Vec<Vec<u32>>,
-    /// The shift vector of each image code.
-    shifts: Vec<Vector<D>>,
+    /// The shift vector of each image code (and `FAR` for `PADDING_CODE`).
+    shifts: [Vector<D>; 32],
     /// Positions at the last build, for the displacement test.
     reference: Vec<Vector<D>>,
     grid: CellGrid<D>,
@@ -213,16 +218,18 @@ impl<const D: usize> NeighborList<D> {
             "at most 2^27 particles per list store"
         );
         let period: [Option<f64>; D] = std::array::from_fn(|k| periodic[k].then(|| hi[k] - lo[k]));
-        let shifts = (0..3usize.pow(D as u32))
-            .map(|code| {
-                let mut rest = code;
-                std::array::from_fn(|k| {
-                    let s = (rest % 3) as f64 - 1.0;
-                    rest /= 3;
+        let shifts = std::array::from_fn(|code| {
+            let mut rest = code;
+            std::array::from_fn(|k| {
+                let s = (rest % 3) as f64 - 1.0;
+                rest /= 3;
+                if code == PADDING_CODE as usize {
+                    FAR
+                } else {
                     s * period[k].unwrap_or(0.0)
-                })
+                }
             })
-            .collect();
+        });
         NeighborList {
             support2: support * support,
             skin,
@@ -234,7 +241,8 @@ impl<const D: usize> NeighborList<D> {
         }
     }
 
-    /// Rebuilds every list from the current positions, each sorted by `id`. Reuses the lists'
+    /// Rebuilds every list from the current positions, each sorted by `id` and padded to a
+    /// multiple of `LANES` with entries that lie beyond the support. Reuses the lists'
     /// storage, so after the first build it allocates only where a list outgrows its capacity.
     pub fn build(&mut self, x: &[Vector<D>], id: &[usize]) {
         use rayon::prelude::*;
@@ -255,6 +263,9 @@ impl<const D: usize> NeighborList<D> {
                 }
             });
             list.sort_unstable_by_key(|&e| id[(e & INDEX_MASK) as usize]);
+            while !list.len().is_multiple_of(LANES) {
+                list.push(i as u32 | PADDING_CODE << INDEX_BITS);
+            }
         });
         self.reference.clear();
         self.reference.extend_from_slice(x);
@@ -309,10 +320,63 @@ impl<const D: usize> NeighborList<D> {
         }
     }
 
+    /// The candidates of particle i four at a time, for pair loops over `F64x4` lanes: an
+    /// iterator of `(j, records, r_ij)` with each lane's index j, record `&data[j]` and r_ij =
+    /// x_i - x_j to the pair's periodic image, in list order (increasing id). Unlike
+    /// `for_each_neighbor` the candidates are not filtered by distance: the list holds every
+    /// particle within support + skin, and its last four are completed with i itself at a
+    /// distance of 1e30. The pair formula must vanish beyond the support (the kernels are
+    /// branch-free and exactly zero there, so that a lane beyond it adds exactly 0).
+    ///
+    /// (An iterator rather than a closure, so that the pair loop is compiled inside the
+    /// caller's function, with its target features.)
+    #[inline(always)]
+    pub fn lanes<'a, T, P: Fn(&T) -> &Vector<D>>(
+        &'a self,
+        data: &'a [T],
+        position: P,
+        i: usize,
+    ) -> NeighborLanes<'a, T, P, D> {
+        NeighborLanes {
+            xi: *position(&data[i]),
+            entries: self.lists[i].as_chunks::<LANES>().0.iter(),
+            data,
+            position,
+            shifts: &self.shifts,
+        }
+    }
+
     /// Bytes held by the lists, their reference positions and the cell grid.
     pub fn memory_bytes(&self) -> usize {
         let lists: usize = self.lists.iter().map(|l| 24 + 4 * l.capacity()).sum();
         lists + self.reference.capacity() * 8 * D + self.grid.memory_bytes()
+    }
+}
+
+/// `NeighborList::lanes`.
+pub struct NeighborLanes<'a, T, P, const D: usize> {
+    xi: Vector<D>,
+    entries: std::slice::Iter<'a, [u32; LANES]>,
+    data: &'a [T],
+    position: P,
+    shifts: &'a [Vector<D>; 32],
+}
+
+impl<'a, T, P: Fn(&T) -> &Vector<D>, const D: usize> Iterator for NeighborLanes<'a, T, P, D> {
+    type Item = ([usize; LANES], [&'a T; LANES], [F64x4; D]);
+
+    #[inline(always)]
+    fn next(&mut self) -> Option<Self::Item> {
+        let entries = self.entries.next()?;
+        let j = entries.map(|e| (e & INDEX_MASK) as usize);
+        let records: [&T; LANES] = j.map(|j| &self.data[j]);
+        let rij: [F64x4; D] = std::array::from_fn(|k| {
+            F64x4::from_fn(|l| {
+                let shift = &self.shifts[(entries[l] >> INDEX_BITS) as usize];
+                self.xi[k] - (self.position)(records[l])[k] + shift[k]
+            })
+        });
+        Some((j, records, rij))
     }
 }
 

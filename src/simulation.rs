@@ -475,16 +475,19 @@ impl<const D: usize> Simulation<D> {
             &self.eos,
             &self.body_force,
         );
-        fluid::pack(&self.particles, &mut self.records);
+        fluid::pack(&self.particles, walls, &mut self.records);
         let n = self.particles.n_material;
-        fluid::fluid_rates(
-            &self.records,
-            walls,
-            &self.neighbors,
-            &self.kernel,
-            self.case.material.density * self.case.material.kinematic_viscosity,
-            &self.body_force,
-            self.case.scheme,
+        let domain = &self.case.domain;
+        fluid::FluidPairs {
+            records: &self.records,
+            neighbors: &self.neighbors,
+            kernel: &self.kernel,
+            dynamic_viscosity: self.case.material.density * self.case.material.kinematic_viscosity,
+            body_force: self.body_force,
+            scheme: self.case.scheme,
+            wall_planes: std::array::from_fn(|k| [domain.min[k], domain.max[k]]),
+        }
+        .rates(
             &mut self.acceleration[..n],
             &mut self.density_rate[..n],
             &mut self.fell_back[..n],

@@ -21,36 +21,39 @@
 
 use crate::case::Scheme;
 use crate::kernel::SmoothingKernel;
+use crate::lanes::{F64x4, Real};
 use crate::neighbors::NeighborList;
 use crate::vector::Vector;
 
-/// The kernel moments of one particle's neighbourhood.
+/// The kernel moments of one particle's neighbourhood: of scalars, or (`R = F64x4`) four
+/// partial sums per moment, one per lane of a pair loop, added up by `lane_sum`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Moments<const D: usize> {
+pub struct Moments<const D: usize, R = f64> {
     /// sum_j V_j W_ij
-    pub shepard: f64,
+    pub shepard: R,
     /// sum_j V_j r_ji W_ij
-    pub first: Vector<D>,
+    pub first: [R; D],
     /// sum_j V_j grad_i W_ij
-    pub grad_sum: Vector<D>,
+    pub grad_sum: [R; D],
     /// [a][b] = sum_j V_j (r_ji)_b d_a W_ij
-    pub grad_moment: [[f64; D]; D],
+    pub grad_moment: [[R; D]; D],
     /// n_i = -(1/D) sum_j V_j r^2 F_ij, the Laplacian's second moment (1 on a continuum
     /// without the eta guard).
-    pub laplacian_norm: f64,
+    pub laplacian_norm: R,
     /// q_i = sum_j V_j F_ij r_ji, the Laplacian's first moment (0 on symmetric neighbourhoods).
-    pub laplacian_first: Vector<D>,
+    pub laplacian_first: [R; D],
 }
 
-impl<const D: usize> Moments<D> {
+impl<const D: usize, R: Real> Moments<D, R> {
     pub fn zero() -> Self {
+        let z = R::splat(0.0);
         Moments {
-            shepard: 0.0,
-            first: [0.0; D],
-            grad_sum: [0.0; D],
-            grad_moment: [[0.0; D]; D],
-            laplacian_norm: 0.0,
-            laplacian_first: [0.0; D],
+            shepard: z,
+            first: [z; D],
+            grad_sum: [z; D],
+            grad_moment: [[z; D]; D],
+            laplacian_norm: z,
+            laplacian_first: [z; D],
         }
     }
 
@@ -63,14 +66,14 @@ impl<const D: usize> Moments<D> {
     pub fn add_needed(
         &mut self,
         scheme: Scheme,
-        vj: f64,
-        rij: &Vector<D>,
-        r2: f64,
-        grad_w: &Vector<D>,
-        w: f64,
-        f: f64,
+        vj: R,
+        rij: &[R; D],
+        r2: R,
+        grad_w: &[R; D],
+        w: R,
+        f: R,
     ) {
-        self.laplacian_norm -= vj * r2 * f / D as f64;
+        self.laplacian_norm -= vj * r2 * f / R::splat(D as f64);
         for a in 0..D {
             // r_ji = -r_ij
             self.laplacian_first[a] -= vj * f * rij[a];
@@ -92,7 +95,23 @@ impl<const D: usize> Moments<D> {
             }
         }
     }
+}
 
+impl<const D: usize> Moments<D, F64x4> {
+    /// The moments: each moment's lanes summed (`F64x4::sum`).
+    pub fn lane_sum(&self) -> Moments<D> {
+        Moments {
+            shepard: self.shepard.sum(),
+            first: self.first.map(F64x4::sum),
+            grad_sum: self.grad_sum.map(F64x4::sum),
+            grad_moment: self.grad_moment.map(|row| row.map(F64x4::sum)),
+            laplacian_norm: self.laplacian_norm.sum(),
+            laplacian_first: self.laplacian_first.map(F64x4::sum),
+        }
+    }
+}
+
+impl<const D: usize> Moments<D> {
     /// Both moment sets of particle i, summed in one pass over its neighbours (all particles,
     /// boundary included).
     pub fn of(

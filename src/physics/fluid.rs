@@ -13,6 +13,7 @@ use crate::approx::{Correction, Moments};
 use crate::boundary::WallParticle;
 use crate::case::Scheme;
 use crate::kernel::SmoothingKernel;
+use crate::lanes::{F64x4, Real};
 use crate::neighbors::NeighborList;
 use crate::particles::Particles;
 use crate::vector::{Vector, dot};
@@ -78,11 +79,43 @@ pub struct FluidRecord<const D: usize> {
     pub volume: f64,
     /// p_j / rho_j^2
     pub p_over_rho2: f64,
+    /// A wall particle's depth d_b behind its wall plane (0 for fluid).
+    pub wall_depth: f64,
+    /// The wall plane of a wall particle, as its index in `WallDistances` (0 for fluid).
+    pub wall_plane: u32,
+}
+
+/// Index of the wall plane on side `high` of `axis` in `WallDistances`.
+fn wall_plane_index(axis: usize, high: bool) -> u32 {
+    1 + 2 * axis as u32 + high as u32
+}
+
+/// 1 / d_f, fluid particle i's inverse distance to each wall plane (the planes of the domain's
+/// sides), at `wall_plane_index`; entry 0 is 0, the value fluid records select.
+struct WallDistances([f64; 8]);
+
+impl WallDistances {
+    #[inline(always)]
+    fn new<const D: usize>(xi: &Vector<D>, planes: &[[f64; 2]; D]) -> Self {
+        let mut inverse = [0.0; 8];
+        for axis in 0..D {
+            for high in [false, true] {
+                let d_f = (xi[axis] - planes[axis][high as usize]).abs();
+                inverse[wall_plane_index(axis, high) as usize] = 1.0 / d_f;
+            }
+        }
+        WallDistances(inverse)
+    }
 }
 
 /// Packs every particle's record (fluid and walls) into `records`, reusing its storage.
-pub fn pack<const D: usize>(particles: &Particles<D>, records: &mut Vec<FluidRecord<D>>) {
+pub fn pack<const D: usize>(
+    particles: &Particles<D>,
+    walls: &[WallParticle<D>],
+    records: &mut Vec<FluidRecord<D>>,
+) {
     let p = particles;
+    let n = p.n_material;
     records.resize(
         p.len(),
         FluidRecord {
@@ -91,120 +124,172 @@ pub fn pack<const D: usize>(particles: &Particles<D>, records: &mut Vec<FluidRec
             mass: 0.0,
             volume: 0.0,
             p_over_rho2: 0.0,
+            wall_depth: 0.0,
+            wall_plane: 0,
         },
     );
     records.par_iter_mut().enumerate().for_each(|(j, r)| {
         let rho = p.rho[j];
+        let (wall_depth, wall_plane) = match j.checked_sub(n).map(|w| &walls[w]) {
+            None => (0.0, 0),
+            Some(w) => (w.depth, wall_plane_index(w.axis, p.x[j][w.axis] > w.plane)),
+        };
         *r = FluidRecord {
             x: p.x[j],
             v: p.v[j],
             mass: p.mass[j],
             volume: p.mass[j] / rho,
             p_over_rho2: p.p[j] / (rho * rho),
+            wall_depth,
+            wall_plane,
         };
     });
 }
 
-/// dv/dt and d rho/dt of every fluid particle (the first `dvdt.len()` records), into `dvdt`
-/// and `drhodt`.
+/// The pair loop of Eqs. 4-5: what it reads besides each particle's record.
 ///
 /// `scheme` selects the viscous Laplacian (src/approx): plain SPH is Morris's term; the
 /// corrected schemes normalise it and cancel its first-moment error with the scheme's
 /// velocity gradient. The moments are summed in the same pass, since particles move.
 /// Continuity and the pressure gradient keep the symmetric SPH forms of Eqs. 4-5 for every
 /// scheme: they conserve mass and momentum exactly, which the corrected gradients do not.
-/// `fell_back[i]` reports an FPM particle that fell back to the decoupled gradient.
-#[allow(clippy::too_many_arguments)]
-pub fn fluid_rates<const D: usize>(
-    records: &[FluidRecord<D>],
-    walls: &[WallParticle<D>],
-    neighbors: &NeighborList<D>,
-    kernel: &SmoothingKernel,
-    dynamic_viscosity: f64,
-    body_force: &Vector<D>,
-    scheme: Scheme,
-    dvdt: &mut [Vector<D>],
-    drhodt: &mut [f64],
-    fell_back: &mut [bool],
-) {
-    let n = dvdt.len();
-    let eta2 = super::eta2(kernel.h);
-    let mu = dynamic_viscosity;
-    let corrected = scheme != Scheme::Sph;
-    let needs_w = scheme == Scheme::Fpm;
-    dvdt.par_iter_mut()
-        .zip(drhodt.par_iter_mut())
-        .zip(fell_back.par_iter_mut())
-        .enumerate()
-        .for_each(|(i, ((dvdt_i, drhodt_i), fell_back_i))| {
-            let me = &records[i];
-            let (xi, vi) = (&me.x, &me.v);
-            let rhoi = me.mass / me.volume;
-            let mut divergence = 0.0;
-            let mut pressure = [0.0; D];
-            // L_i v = 2 sum_j V_j (v_i - v_j) F_ij, per component
-            let mut laplacian = [0.0; D];
-            let mut moments = Moments::<D>::zero();
-            if needs_w {
-                moments.shepard = me.volume * kernel.w(0.0);
+///
+/// Each particle sums its neighbours four at a time in `F64x4` lanes (src/lanes.rs), in list
+/// order, and adds the lanes up in one fixed order: the result depends neither on the thread
+/// count nor on the machine's vector instructions.
+pub struct FluidPairs<'a, const D: usize> {
+    /// `pack`'s records of every particle.
+    pub records: &'a [FluidRecord<D>],
+    pub neighbors: &'a NeighborList<D>,
+    pub kernel: &'a SmoothingKernel,
+    pub dynamic_viscosity: f64,
+    pub body_force: Vector<D>,
+    pub scheme: Scheme,
+    /// The coordinates of the domain's low and high sides on each axis (the wall planes).
+    pub wall_planes: [[f64; 2]; D],
+}
+
+impl<const D: usize> FluidPairs<'_, D> {
+    /// dv/dt and d rho/dt of every fluid particle (the first `dvdt.len()` records), into
+    /// `dvdt` and `drhodt`; `fell_back[i]` reports an FPM particle that fell back to the
+    /// decoupled gradient.
+    pub fn rates(&self, dvdt: &mut [Vector<D>], drhodt: &mut [f64], fell_back: &mut [bool]) {
+        dvdt.par_iter_mut()
+            .zip(drhodt.par_iter_mut())
+            .zip(fell_back.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, ((dvdt_i, drhodt_i), fell_back_i))| {
+                (*dvdt_i, *drhodt_i, *fell_back_i) = self.particle_rates(i);
+            });
+    }
+
+    /// Eqs. 4-5 at fluid particle i: (dv_i/dt, d rho_i/dt, whether FPM fell back).
+    #[inline(always)]
+    fn particle_rates(&self, i: usize) -> (Vector<D>, f64, bool) {
+        let FluidPairs {
+            records,
+            neighbors,
+            kernel,
+            dynamic_viscosity: mu,
+            body_force,
+            scheme,
+            wall_planes,
+        } = self;
+        let (mu, scheme) = (*mu, *scheme);
+        let c = F64x4::splat;
+        let eta2 = c(super::eta2(kernel.h));
+        let corrected = scheme != Scheme::Sph;
+        let needs_w = scheme == Scheme::Fpm;
+        let me = &records[i];
+        let vi = me.v.map(c);
+        let p_over_rho2_i = c(me.p_over_rho2);
+        let wall_distances = WallDistances::new(&me.x, wall_planes);
+        let mut divergence = F64x4::splat(0.0);
+        let mut pressure = [F64x4::splat(0.0); D];
+        // L_i v = 2 sum_j V_j (v_i - v_j) F_ij, per component
+        let mut laplacian = [F64x4::splat(0.0); D];
+        let mut moments = Moments::<D, F64x4>::zero();
+        // per component k: s0 = sum V (v_j - v_i)_k W, s1 = sum V (v_j - v_i)_k grad W
+        let mut s0 = [F64x4::splat(0.0); D];
+        let mut s1 = [[F64x4::splat(0.0); D]; D];
+        for (_, other, rij) in neighbors.lanes(records, |r| &r.x, i) {
+            let lanes = |field: fn(&FluidRecord<D>) -> f64| F64x4::from_fn(|l| field(other[l]));
+            let r2 = lanes_dot(&rij, &rij);
+            let r = r2.sqrt();
+            // One division for 1/r and 1/(r^2 + eta^2).
+            let guarded = r2 + eta2;
+            let inverse = c(1.0) / (r * guarded);
+            let dw_dr = kernel.dw_dr(r);
+            let dw_over_r = dw_dr * guarded * inverse;
+            // grad_i W_ij = r_ij / r dW/dr
+            let grad_w: [F64x4; D] = std::array::from_fn(|k| rij[k] * dw_over_r);
+            let vj = lanes(|o| o.volume);
+            // Eq. 4: rho_i sum_j V_j v_ij . grad_i W_ij (walls at their own velocity)
+            let vij: [F64x4; D] =
+                std::array::from_fn(|k| vi[k] - F64x4::from_fn(|l| other[l].v[k]));
+            divergence += vj * lanes_dot(&vij, &grad_w);
+            // Eq. 5, pressure: - m_j (p_i/rho_i^2 + p_j/rho_j^2) grad_i W_ij
+            let pressure_factor = lanes(|o| o.mass) * (p_over_rho2_i + lanes(|o| o.p_over_rho2));
+            // The viscous term sees a wall particle at its fictitious velocity (Morris 1997),
+            // v_b = v_w - (d_b / d_f) (v_i - v_w), d_b / d_f capped at 1.5: then
+            // v_i - v_b = (1 + d_b / d_f) v_ij. Fluid records have d_b = 0 and select 1/d_f = 0.
+            let depth_ratio = (lanes(|o| o.wall_depth)
+                * F64x4::from_fn(|l| wall_distances.0[other[l].wall_plane as usize & 7]))
+            .min(c(1.5));
+            let wall_factor = c(1.0) + depth_ratio;
+            // Eq. 5, viscosity (Morris 1997): (mu_i + mu_j)/rho_i V_j F_ij v_ij, i.e.
+            // (mu / rho_i) L_i v with uniform mu; F_ij = r dW/dr / (r^2 + eta^2)
+            let f_ij = r2 * dw_dr * inverse;
+            let laplacian_weight = c(2.0) * vj * f_ij * wall_factor;
+            for k in 0..D {
+                pressure[k] -= pressure_factor * grad_w[k];
+                laplacian[k] += laplacian_weight * vij[k];
             }
-            // per component k: s0 = sum V (v_j - v_i)_k W, s1 = sum V (v_j - v_i)_k grad W
-            let mut s0 = [0.0; D];
-            let mut s1 = [[0.0; D]; D];
-            neighbors.for_each_neighbor_in(
-                records,
-                |r| &r.x,
-                i,
-                |j, other, rij, r2| {
-                    let r = r2.sqrt();
-                    let dw_over_r = kernel.dw_dr(r) / r;
-                    // grad_i W_ij = r_ij / r dW/dr
-                    let grad_w: Vector<D> = std::array::from_fn(|k| rij[k] * dw_over_r);
-                    let vj = other.volume;
-                    // The viscous term sees a wall particle at its fictitious velocity.
-                    let vj_viscous = if j < n {
-                        other.v
-                    } else {
-                        walls[j - n].fictitious_velocity(xi, vi)
-                    };
-                    // Eq. 4: rho_i sum_j V_j v_ij . grad_i W_ij (walls at their own velocity)
-                    let vij: Vector<D> = std::array::from_fn(|k| vi[k] - other.v[k]);
-                    divergence += vj * dot(&vij, &grad_w);
-                    // Eq. 5, pressure: - m_j (p_i/rho_i^2 + p_j/rho_j^2) grad_i W_ij
-                    let pressure_factor = other.mass * (me.p_over_rho2 + other.p_over_rho2);
-                    // Eq. 5, viscosity (Morris 1997): (mu_i + mu_j)/rho_i V_j F_ij v_ij, i.e.
-                    // (mu / rho_i) L_i v with uniform mu; F_ij = r dW/dr / (r^2 + eta^2)
-                    let f_ij = r2 * dw_over_r / (r2 + eta2);
-                    for k in 0..D {
-                        pressure[k] -= pressure_factor * grad_w[k];
-                        laplacian[k] += 2.0 * vj * f_ij * (vi[k] - vj_viscous[k]);
+            if corrected {
+                let w = if needs_w { kernel.w(r) } else { F64x4::splat(0.0) };
+                moments.add_needed(scheme, vj, &rij, r2, &grad_w, w, f_ij);
+                for k in 0..D {
+                    // (v_j - v_i)_k, v_j the fictitious velocity for a wall particle
+                    let dv = -(wall_factor * vij[k]);
+                    if needs_w {
+                        s0[k] += vj * dv * w;
                     }
-                    if corrected {
-                        let w = if needs_w { kernel.w(r) } else { 0.0 };
-                        moments.add_needed(scheme, vj, &rij, r2, &grad_w, w, f_ij);
-                        for k in 0..D {
-                            let dv = vj_viscous[k] - vi[k];
-                            if needs_w {
-                                s0[k] += vj * dv * w;
-                            }
-                            for a in 0..D {
-                                s1[k][a] += vj * dv * grad_w[a];
-                            }
-                        }
+                    for a in 0..D {
+                        s1[k][a] += vj * dv * grad_w[a];
                     }
-                },
-            );
-            *drhodt_i = rhoi * divergence;
-            let viscous: Vector<D> = if corrected {
-                let correction = Correction::new(scheme, &moments);
-                *fell_back_i = correction.fell_back;
-                std::array::from_fn(|k| {
-                    let gradient = correction.gradient.apply(s0[k], &s1[k]);
-                    correction.laplacian(laplacian[k], &gradient)
-                })
-            } else {
-                laplacian
-            };
-            *dvdt_i = std::array::from_fn(|k| pressure[k] + mu / rhoi * viscous[k] + body_force[k]);
-        });
+                }
+            }
+        }
+        let rhoi = me.mass / me.volume;
+        let laplacian = laplacian.map(F64x4::sum);
+        let (viscous, fell_back) = if corrected {
+            let mut moments = moments.lane_sum();
+            if needs_w {
+                moments.shepard += me.volume * kernel.w(0.0);
+            }
+            let correction = Correction::new(scheme, &moments);
+            let viscous: Vector<D> = std::array::from_fn(|k| {
+                let gradient = correction
+                    .gradient
+                    .apply(s0[k].sum(), &s1[k].map(F64x4::sum));
+                correction.laplacian(laplacian[k], &gradient)
+            });
+            (viscous, correction.fell_back)
+        } else {
+            (laplacian, false)
+        };
+        let dvdt =
+            std::array::from_fn(|k| pressure[k].sum() + mu / rhoi * viscous[k] + body_force[k]);
+        (dvdt, rhoi * divergence.sum(), fell_back)
+    }
+}
+
+/// a . b, lane-wise.
+#[inline(always)]
+fn lanes_dot<const D: usize>(a: &[F64x4; D], b: &[F64x4; D]) -> F64x4 {
+    let mut s = a[0] * b[0];
+    for k in 1..D {
+        s += a[k] * b[k];
+    }
+    s
 }
