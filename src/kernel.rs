@@ -214,13 +214,26 @@ impl SmoothingKernel {
     /// W(r, h), of one r or of lanes of them.
     #[inline(always)]
     pub fn w<R: Real>(&self, r: R) -> R {
-        R::splat(self.w_factor) * self.kind.shape(r * R::splat(self.inv_h))
+        self.w_of(&self.kind, r)
     }
 
     /// dW/dr (<= 0).
     #[inline(always)]
     pub fn dw_dr<R: Real>(&self, r: R) -> R {
-        R::splat(self.dw_factor) * self.kind.shape_derivative(r * R::splat(self.inv_h))
+        self.dw_dr_of(&self.kind, r)
+    }
+
+    /// W(r, h) with the shape given as a type (`shape` must be of this kernel's kind): pair
+    /// loops compiled once per shape do not branch on the kind.
+    #[inline(always)]
+    pub fn w_of<K: Kernel, R: Real>(&self, shape: &K, r: R) -> R {
+        R::splat(self.w_factor) * shape.shape(r * R::splat(self.inv_h))
+    }
+
+    /// dW/dr with the shape given as a type, as `w_of`.
+    #[inline(always)]
+    pub fn dw_dr_of<K: Kernel, R: Real>(&self, shape: &K, r: R) -> R {
+        R::splat(self.dw_factor) * shape.shape_derivative(r * R::splat(self.inv_h))
     }
 }
 

@@ -30,6 +30,8 @@ pub trait Real:
     /// The smaller of the two; `other` where `self` is NaN.
     fn min(self, other: Self) -> Self;
     fn sqrt(self) -> Self;
+    /// self * a + b with one rounding (fused), the same bits on every machine.
+    fn mul_add(self, a: Self, b: Self) -> Self;
 }
 
 impl Real for f64 {
@@ -49,9 +51,13 @@ impl Real for f64 {
     fn sqrt(self) -> Self {
         f64::sqrt(self)
     }
+    #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        f64::mul_add(self, a, b)
+    }
 }
 
-/// Four f64 lanes: one AVX register where the build targets AVX (the project's default,
+/// Four f64 lanes: one AVX register where the build targets AVX and FMA (the project's default,
 /// .cargo/config.toml), an array otherwise.
 #[derive(Clone, Copy)]
 #[repr(transparent)]
@@ -67,6 +73,12 @@ impl F64x4 {
     #[inline(always)]
     pub fn to_array(self) -> [f64; LANES] {
         imp::to_array(self.0)
+    }
+
+    /// Each lane rounded to the nearest integer, ties to even.
+    #[inline(always)]
+    pub fn round(self) -> Self {
+        F64x4(imp::round(self.0))
     }
 
     /// (l0 + l1) + (l2 + l3): the one order every lane sum is taken in.
@@ -136,11 +148,15 @@ impl Real for F64x4 {
     fn sqrt(self) -> Self {
         F64x4(imp::sqrt(self.0))
     }
+    #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        F64x4(imp::mul_add(self.0, a.0, b.0))
+    }
 }
 
 /// The lanes as one AVX register. Every operation is the IEEE operation of each lane
 /// (vmaxpd and vminpd return the second operand where the first is NaN, as `Real::max`).
-#[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+#[cfg(all(target_arch = "x86_64", target_feature = "avx", target_feature = "fma"))]
 mod imp {
     use std::arch::x86_64::*;
 
@@ -199,10 +215,18 @@ mod imp {
     pub fn sqrt(a: Inner) -> Inner {
         unsafe { _mm256_sqrt_pd(a) }
     }
+    #[inline(always)]
+    pub fn round(a: Inner) -> Inner {
+        unsafe { _mm256_round_pd::<{ _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC }>(a) }
+    }
+    #[inline(always)]
+    pub fn mul_add(a: Inner, b: Inner, c: Inner) -> Inner {
+        unsafe { _mm256_fmadd_pd(a, b, c) }
+    }
 }
 
 /// The lanes as an array, lane by lane (other targets).
-#[cfg(not(all(target_arch = "x86_64", target_feature = "avx")))]
+#[cfg(not(all(target_arch = "x86_64", target_feature = "avx", target_feature = "fma")))]
 mod imp {
     use super::Real;
 
@@ -256,6 +280,14 @@ mod imp {
     pub fn sqrt(a: Inner) -> Inner {
         a.map(f64::sqrt)
     }
+    #[inline(always)]
+    pub fn round(a: Inner) -> Inner {
+        a.map(f64::round_ties_even)
+    }
+    #[inline(always)]
+    pub fn mul_add(a: Inner, b: Inner, c: Inner) -> Inner {
+        std::array::from_fn(|l| a[l].mul_add(b[l], c[l]))
+    }
 }
 
 #[cfg(test)]
@@ -274,12 +306,29 @@ mod tests {
             assert!(same((la / lb).to_array()[l], a[l] / b[l]));
             assert!(same((-la).to_array()[l], -a[l]));
             assert!(same(Real::sqrt(la).to_array()[l], a[l].sqrt()));
+            assert!(same(
+                (la * lb).round().to_array()[l],
+                (a[l] * b[l]).round_ties_even()
+            ));
+            let fused = Real::mul_add(la, lb, la).to_array()[l];
+            assert!(same(fused, a[l].mul_add(b[l], a[l])));
         }
         // NaN in self: max and min take the other lane, as f64::max does.
         assert_eq!(Real::max(la, lb).to_array(), [1.5, 3.0, 1.0, 4.0]);
         assert_eq!(Real::min(la, lb).to_array(), [0.5, -2.0, 1.0, -1.0]);
         assert_eq!(Real::max(f64::NAN, 0.0), 0.0);
-        assert_eq!(F64x4::splat(-0.0).to_array()[2].to_bits(), (-0.0f64).to_bits());
+        assert_eq!(
+            F64x4::splat(-0.0).to_array()[2].to_bits(),
+            (-0.0f64).to_bits()
+        );
+        // one rounding: (1 + 2^-30)^2 - 1 - 2^-29 = 2^-60 exactly, lost without fusing
+        let e = 1.0 + 2f64.powi(-30);
+        let fused = Real::mul_add(
+            F64x4::splat(e),
+            F64x4::splat(e),
+            F64x4::splat(-(1.0 + 2f64.powi(-29))),
+        );
+        assert_eq!(fused.to_array(), [2f64.powi(-60); 4]);
     }
 
     #[test]

@@ -6,12 +6,13 @@
 //!
 //! The solver iterates `NeighborList`s: per-particle lists of the particles within the support
 //! radius plus a skin, built from the cell grid and rebuilt only when some particle has moved
-//! more than half the skin or has wrapped through a periodic side. Each entry stores the
-//! periodic image of its pair, so that r_ij = x_i - x_j + shift is computed exactly as the cell
-//! grid computes it; each list is sorted by particle id. A sum over neighbours therefore depends
-//! only on the particle state, not on when the lists were built nor on the thread count.
+//! more than half the skin. A pair's r_ij = x_i - x_j is taken to the nearest periodic image
+//! (a periodic axis holds at least 3 support radii, so the image within the support is unique),
+//! which gives the same bits as the cell grid's shifted images; each list is sorted by particle
+//! id. A sum over neighbours therefore depends only on the particle state, not on when the
+//! lists were built nor on the thread count.
 
-use crate::lanes::{F64x4, LANES};
+use crate::lanes::{F64x4, LANES, Real};
 use crate::vector::Vector;
 
 #[derive(Debug, Clone)]
@@ -171,12 +172,7 @@ impl<const D: usize> CellGrid<D> {
     }
 }
 
-/// Bits of a list entry that hold the neighbour's index; the bits above hold its image code.
-const INDEX_BITS: u32 = 27;
-const INDEX_MASK: u32 = (1 << INDEX_BITS) - 1;
-/// The image code of the entries that pad a list to a multiple of `LANES`: particle i itself,
-/// shifted `FAR` away, so that it is never within the support.
-const PADDING_CODE: u32 = 31;
+/// Where a lane pair loop puts the lanes past the end of a list: far beyond any support.
 const FAR: f64 = 1e30;
 
 /// Cached neighbour lists with a skin (Verlet lists).
@@ -185,11 +181,10 @@ pub struct NeighborList<const D: usize> {
     support2: f64,
     skin: f64,
     period: [Option<f64>; D],
-    /// Entry = j | image code << INDEX_BITS, code = sum_k (s_k + 1) 3^k for the image shift
-    /// s_k * period_k (s_k in {-1, 0, 1}) added to x_i - x_j.
+    /// 1 / period on the periodic axes.
+    inverse_period: Vector<D>,
+    /// The neighbours j of each particle, in increasing id.
     lists: Vec<Vec<u32>>,
-    /// The shift vector of each image code (and `FAR` for `PADDING_CODE`).
-    shifts: [Vector<D>; 32],
     /// Positions at the last build, for the displacement test.
     reference: Vec<Vector<D>>,
     grid: CellGrid<D>,
@@ -213,74 +208,59 @@ impl<const D: usize> NeighborList<D> {
             .map(|k| (hi[k] - lo[k]) / 3.0 * (1.0 - 1e-9) - support)
             .fold(skin, f64::min)
             .max(0.0);
-        assert!(
-            rows <= INDEX_MASK as usize,
-            "at most 2^27 particles per list store"
-        );
         let period: [Option<f64>; D] = std::array::from_fn(|k| periodic[k].then(|| hi[k] - lo[k]));
-        let shifts = std::array::from_fn(|code| {
-            let mut rest = code;
-            std::array::from_fn(|k| {
-                let s = (rest % 3) as f64 - 1.0;
-                rest /= 3;
-                if code == PADDING_CODE as usize {
-                    FAR
-                } else {
-                    s * period[k].unwrap_or(0.0)
-                }
-            })
-        });
         NeighborList {
             support2: support * support,
             skin,
             period,
+            inverse_period: period.map(|l| l.map_or(0.0, |l| 1.0 / l)),
             lists: vec![Vec::new(); rows],
-            shifts,
             reference: Vec::new(),
             grid: CellGrid::new(support + skin, lo, hi, periodic),
         }
     }
 
-    /// Rebuilds every list from the current positions, each sorted by `id` and padded to a
-    /// multiple of `LANES` with entries that lie beyond the support. Reuses the lists'
+    /// Rebuilds every list from the current positions, each sorted by `id`. Reuses the lists'
     /// storage, so after the first build it allocates only where a list outgrows its capacity.
     pub fn build(&mut self, x: &[Vector<D>], id: &[usize]) {
         use rayon::prelude::*;
+        assert!(x.len() <= u32::MAX as usize, "at most 2^32 particles");
         self.grid.rebuild(x);
-        let (grid, period) = (&self.grid, &self.period);
+        let grid = &self.grid;
         self.lists.par_iter_mut().enumerate().for_each(|(i, list)| {
             list.clear();
-            grid.for_each_neighbor(x, i, |j, rij, _| {
+            grid.for_each_neighbor(x, i, |j, _, _| {
                 if j != i {
-                    let mut code = 0;
-                    for k in (0..D).rev() {
-                        // the image the grid used: rij = x_i - x_j + s_k period_k
-                        let s =
-                            period[k].map_or(0.0, |l| ((rij[k] - (x[i][k] - x[j][k])) / l).round());
-                        code = 3 * code + (s as i64 + 1) as u32;
-                    }
-                    list.push(j as u32 | code << INDEX_BITS);
+                    list.push(j as u32);
                 }
             });
-            list.sort_unstable_by_key(|&e| id[(e & INDEX_MASK) as usize]);
-            while !list.len().is_multiple_of(LANES) {
-                list.push(i as u32 | PADDING_CODE << INDEX_BITS);
-            }
+            list.sort_unstable_by_key(|&j| id[j as usize]);
         });
         self.reference.clear();
         self.reference.extend_from_slice(x);
     }
 
+    /// x_i - x_j (the difference `d` given) taken to the nearest periodic image:
+    /// d - L round(d / L) on each periodic axis, which adds exactly 0 or +-L.
+    #[inline(always)]
+    fn nearest_image(&self, mut d: Vector<D>) -> Vector<D> {
+        for k in 0..D {
+            if let Some(l) = self.period[k] {
+                d[k] -= l * (d[k] * self.inverse_period[k]).round_ties_even();
+            }
+        }
+        d
+    }
+
     /// Whether some particle moved more than half the skin since the last build (then a pair
-    /// could have come within the support unseen), or wrapped through a periodic side (then its
-    /// pairs' image shifts changed).
+    /// could have come within the support unseen). A particle that wrapped through a periodic
+    /// side has moved by its nearest-image displacement.
     pub fn needs_rebuild(&self, x: &[Vector<D>]) -> bool {
         use rayon::prelude::*;
         let limit2 = 0.25 * self.skin * self.skin;
         x.par_iter().zip(&self.reference).any(|(now, then)| {
-            let d: Vector<D> = std::array::from_fn(|k| now[k] - then[k]);
-            let wrapped = (0..D).any(|k| self.period[k].is_some_and(|l| d[k].abs() > 0.5 * l));
-            wrapped || crate::vector::dot(&d, &d) > limit2
+            let d = self.nearest_image(std::array::from_fn(|k| now[k] - then[k]));
+            crate::vector::dot(&d, &d) > limit2
         })
     }
 
@@ -307,29 +287,28 @@ impl<const D: usize> NeighborList<D> {
         mut f: impl FnMut(usize, &T, Vector<D>, f64),
     ) {
         let xi = *position(&data[i]);
-        for &e in &self.lists[i] {
-            let j = (e & INDEX_MASK) as usize;
-            let shift = &self.shifts[(e >> INDEX_BITS) as usize];
-            let dj = &data[j];
+        for &j in &self.lists[i] {
+            let dj = &data[j as usize];
             let xj = position(dj);
-            let rij: Vector<D> = std::array::from_fn(|k| xi[k] - xj[k] + shift[k]);
+            let rij = self.nearest_image(std::array::from_fn(|k| xi[k] - xj[k]));
             let r2 = crate::vector::dot(&rij, &rij);
             if r2 < self.support2 {
-                f(j, dj, rij, r2);
+                f(j as usize, dj, rij, r2);
             }
         }
     }
 
     /// The candidates of particle i four at a time, for pair loops over `F64x4` lanes: an
-    /// iterator of `(j, records, r_ij)` with each lane's index j, record `&data[j]` and r_ij =
-    /// x_i - x_j to the pair's periodic image, in list order (increasing id). Unlike
+    /// iterator of `(j, records, r_ij)` with each lane's index j, its record `&data[j]` and
+    /// r_ij = x_i - x_j
+    /// to the nearest periodic image, in list order (increasing id). Unlike
     /// `for_each_neighbor` the candidates are not filtered by distance: the list holds every
-    /// particle within support + skin, and its last four are completed with i itself at a
-    /// distance of 1e30. The pair formula must vanish beyond the support (the kernels are
-    /// branch-free and exactly zero there, so that a lane beyond it adds exactly 0).
+    /// particle within support + skin, and the lanes past its end hold i itself at a distance
+    /// of 1e30. The pair formula must vanish beyond the support (the kernels are branch-free
+    /// and exactly zero there, so that a lane beyond it adds exactly 0).
     ///
     /// (An iterator rather than a closure, so that the pair loop is compiled inside the
-    /// caller's function, with its target features.)
+    /// caller's function.)
     #[inline(always)]
     pub fn lanes<'a, T, P: Fn(&T) -> &Vector<D>>(
         &'a self,
@@ -337,12 +316,15 @@ impl<const D: usize> NeighborList<D> {
         position: P,
         i: usize,
     ) -> NeighborLanes<'a, T, P, D> {
+        let (chunks, tail) = self.lists[i].as_chunks::<LANES>();
         NeighborLanes {
+            i,
             xi: *position(&data[i]),
-            entries: self.lists[i].as_chunks::<LANES>().0.iter(),
+            chunks: chunks.iter(),
+            tail,
             data,
             position,
-            shifts: &self.shifts,
+            list: self,
         }
     }
 
@@ -355,11 +337,13 @@ impl<const D: usize> NeighborList<D> {
 
 /// `NeighborList::lanes`.
 pub struct NeighborLanes<'a, T, P, const D: usize> {
+    i: usize,
     xi: Vector<D>,
-    entries: std::slice::Iter<'a, [u32; LANES]>,
+    chunks: std::slice::Iter<'a, [u32; LANES]>,
+    tail: &'a [u32],
     data: &'a [T],
     position: P,
-    shifts: &'a [Vector<D>; 32],
+    list: &'a NeighborList<D>,
 }
 
 impl<'a, T, P: Fn(&T) -> &Vector<D>, const D: usize> Iterator for NeighborLanes<'a, T, P, D> {
@@ -367,15 +351,32 @@ impl<'a, T, P: Fn(&T) -> &Vector<D>, const D: usize> Iterator for NeighborLanes<
 
     #[inline(always)]
     fn next(&mut self) -> Option<Self::Item> {
-        let entries = self.entries.next()?;
-        let j = entries.map(|e| (e & INDEX_MASK) as usize);
+        let (j, used) = match self.chunks.next() {
+            Some(chunk) => (chunk.map(|j| j as usize), LANES),
+            None if !self.tail.is_empty() => {
+                let mut j = [self.i; LANES];
+                for (l, &e) in self.tail.iter().enumerate() {
+                    j[l] = e as usize;
+                }
+                (j, std::mem::take(&mut self.tail).len())
+            }
+            None => return None,
+        };
         let records: [&T; LANES] = j.map(|j| &self.data[j]);
-        let rij: [F64x4; D] = std::array::from_fn(|k| {
-            F64x4::from_fn(|l| {
-                let shift = &self.shifts[(entries[l] >> INDEX_BITS) as usize];
-                self.xi[k] - (self.position)(records[l])[k] + shift[k]
-            })
+        let mut rij: [F64x4; D] = std::array::from_fn(|k| {
+            let d = F64x4::from_fn(|l| self.xi[k] - (self.position)(records[l])[k]);
+            match self.list.period[k] {
+                // as `nearest_image`, lane-wise
+                Some(l) => {
+                    d - F64x4::splat(l) * (d * F64x4::splat(self.list.inverse_period[k])).round()
+                }
+                None => d,
+            }
         });
+        if used < LANES {
+            let first = rij[0].to_array();
+            rij[0] = F64x4::from_fn(|l| if l < used { first[l] } else { FAR });
+        }
         Some((j, records, rij))
     }
 }
@@ -491,12 +492,27 @@ mod tests {
         let mut moved = x.clone();
         moved[3][1] += 0.011;
         assert!(lists.needs_rebuild(&moved));
-        // A particle wrapping through the periodic side changes its pairs' images.
+        // A particle wrapping through the periodic side has moved by 0.009 only: the lists,
+        // which take every pair to its nearest image, stay valid.
         let edge = (0..n).max_by(|&a, &b| x[a][0].total_cmp(&x[b][0])).unwrap();
         let mut wrapped = x.clone();
         wrapped[edge][0] = (wrapped[edge][0] + 0.009).rem_euclid(1.0);
         assert!(wrapped[edge][0] < 0.5);
-        assert!(lists.needs_rebuild(&wrapped));
+        assert!(!lists.needs_rebuild(&wrapped));
+        let (mut from_list, mut expected) = (Vec::new(), Vec::new());
+        lists.for_each_neighbor(&wrapped, edge, |j, rij, _| from_list.push((j, rij)));
+        grid.rebuild(&wrapped);
+        grid.for_each_neighbor(&wrapped, edge, |j, rij, _| {
+            if j != edge {
+                expected.push((j, rij));
+            }
+        });
+        from_list.sort_by_key(|p| p.0);
+        expected.sort_by_key(|p| p.0);
+        assert_eq!(
+            from_list, expected,
+            "the same pairs and the same bits as the grid"
+        );
     }
 
     #[test]

@@ -516,6 +516,16 @@ impl<const D: usize> Simulation<D> {
     fn find_instability(&mut self) -> Option<Instability> {
         let n = self.particles.n_material;
         let p = &self.particles;
+        // A particle has escaped beyond these bounds (none on a periodic axis).
+        let reach = self.kernel.support_radius();
+        let domain = &self.case.domain;
+        let escape: [(f64, f64); D] = std::array::from_fn(|k| {
+            if self.case.is_periodic(k) {
+                (f64::NEG_INFINITY, f64::INFINITY)
+            } else {
+                (domain.min[k] - reach, domain.max[k] + reach)
+            }
+        });
         // The first bad particle in index order, found in parallel (find_first is
         // deterministic), then described.
         let check = |i: usize| -> Option<Instability> {
@@ -555,11 +565,8 @@ impl<const D: usize> Simulation<D> {
                             "raise material.sound_speed (about 10x the largest speed) or refine particles.dx",
                         );
                     }
-                    let (domain, reach) = (&self.case.domain, self.kernel.support_radius());
                     for k in 0..D {
-                        if !self.case.is_periodic(k)
-                            && (x[k] < domain.min[k] - reach || x[k] > domain.max[k] + reach)
-                        {
+                        if x[k] < escape[k].0 || x[k] > escape[k].1 {
                             return fail(
                                 "position",
                                 format!("x = {x:?} left the domain through axis {k}"),
@@ -571,11 +578,28 @@ impl<const D: usize> Simulation<D> {
             }
             None
         };
-        if let Some(i) = (0..n).into_par_iter().find_first(|&i| check(i).is_some()) {
+        // The same tests as `check`, without describing the failure.
+        let rho0 = self.eos.rho0;
+        let healthy = |i: usize| match self.case.physics {
+            Physics::Heat => p.temperature[i].is_finite(),
+            Physics::Fluid => {
+                let (x, v) = (&p.x[i], &p.v[i]);
+                let ratio = p.rho[i] / rho0;
+                // NaN fails every comparison
+                (0.5..=2.0).contains(&ratio)
+                    && (0..D).all(|k| x[k] >= escape[k].0 && x[k] <= escape[k].1)
+                    && x.iter().chain(v).all(|c| c.is_finite())
+            }
+        };
+        // In blocks, so that the parallel search costs little per particle.
+        const BLOCK: usize = 4096;
+        let first_bad = (0..n.div_ceil(BLOCK))
+            .into_par_iter()
+            .find_map_first(|b| (b * BLOCK..n.min((b + 1) * BLOCK)).find(|&i| !healthy(i)));
+        if let Some(i) = first_bad {
             return check(i);
         }
         if self.case.physics == Physics::Fluid {
-            let rho0 = self.eos.rho0;
             let worst = max_of(&p.rho[..n], |rho| (rho / rho0 - 1.0).abs());
             self.max_density_deviation = self.max_density_deviation.max(worst);
         }

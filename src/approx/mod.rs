@@ -73,41 +73,60 @@ impl<const D: usize, R: Real> Moments<D, R> {
         w: R,
         f: R,
     ) {
-        self.laplacian_norm -= vj * r2 * f / R::splat(D as f64);
+        // multiply-adds with one rounding each (`Real::mul_add`)
+        let vf = vj * f;
+        self.laplacian_norm = vf.mul_add(r2 * R::splat(-1.0 / D as f64), self.laplacian_norm);
+        // r_ji = -r_ij
+        let (minus_vf, minus_vj) = (-vf, -vj);
+        let minus_vr: [R; D] = std::array::from_fn(|b| minus_vj * rij[b]);
         for a in 0..D {
-            // r_ji = -r_ij
-            self.laplacian_first[a] -= vj * f * rij[a];
+            self.laplacian_first[a] = minus_vf.mul_add(rij[a], self.laplacian_first[a]);
             match scheme {
                 Scheme::Sph => {}
-                Scheme::Cspm => self.grad_moment[a][a] -= vj * rij[a] * grad_w[a],
+                Scheme::Cspm => {
+                    self.grad_moment[a][a] = minus_vr[a].mul_add(grad_w[a], self.grad_moment[a][a])
+                }
                 Scheme::Dfpm | Scheme::Fpm => {
                     for b in 0..D {
-                        self.grad_moment[a][b] -= vj * rij[b] * grad_w[a];
+                        self.grad_moment[a][b] =
+                            minus_vr[b].mul_add(grad_w[a], self.grad_moment[a][b]);
                     }
                 }
             }
         }
         if scheme == Scheme::Fpm {
-            self.shepard += vj * w;
+            self.shepard = vj.mul_add(w, self.shepard);
             for a in 0..D {
-                self.first[a] -= vj * rij[a] * w;
-                self.grad_sum[a] += vj * grad_w[a];
+                self.first[a] = minus_vr[a].mul_add(w, self.first[a]);
+                self.grad_sum[a] = vj.mul_add(grad_w[a], self.grad_sum[a]);
             }
         }
     }
 }
 
 impl<const D: usize> Moments<D, F64x4> {
-    /// The moments: each moment's lanes summed (`F64x4::sum`).
-    pub fn lane_sum(&self) -> Moments<D> {
-        Moments {
-            shepard: self.shepard.sum(),
-            first: self.first.map(F64x4::sum),
-            grad_sum: self.grad_sum.map(F64x4::sum),
-            grad_moment: self.grad_moment.map(|row| row.map(F64x4::sum)),
-            laplacian_norm: self.laplacian_norm.sum(),
-            laplacian_first: self.laplacian_first.map(F64x4::sum),
+    /// The moments `add_needed` summed for `scheme`: each one's lanes added up
+    /// (`F64x4::sum`), the others 0.
+    #[inline(always)]
+    pub fn lane_sum(&self, scheme: Scheme) -> Moments<D> {
+        let mut m = Moments::zero();
+        m.laplacian_norm = self.laplacian_norm.sum();
+        m.laplacian_first = self.laplacian_first.map(F64x4::sum);
+        for a in 0..D {
+            match scheme {
+                Scheme::Sph => {}
+                Scheme::Cspm => m.grad_moment[a][a] = self.grad_moment[a][a].sum(),
+                Scheme::Dfpm | Scheme::Fpm => {
+                    m.grad_moment[a] = self.grad_moment[a].map(F64x4::sum)
+                }
+            }
         }
+        if scheme == Scheme::Fpm {
+            m.shepard = self.shepard.sum();
+            m.first = self.first.map(F64x4::sum);
+            m.grad_sum = self.grad_sum.map(F64x4::sum);
+        }
+        m
     }
 }
 

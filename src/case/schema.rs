@@ -39,6 +39,17 @@ pub enum Scheme {
 }
 
 impl Scheme {
+    /// The scheme whose discriminant (`scheme as u8`) is `index`: code compiled once per
+    /// scheme takes it as a const generic parameter.
+    pub const fn from_index(index: u8) -> Scheme {
+        match index {
+            0 => Scheme::Sph,
+            1 => Scheme::Cspm,
+            2 => Scheme::Fpm,
+            _ => Scheme::Dfpm,
+        }
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             Scheme::Sph => "sph",

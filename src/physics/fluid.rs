@@ -12,7 +12,7 @@ use super::eos::Eos;
 use crate::approx::{Correction, Moments};
 use crate::boundary::WallParticle;
 use crate::case::Scheme;
-use crate::kernel::SmoothingKernel;
+use crate::kernel::{CubicSpline, Kernel, KernelKind, QuinticSpline, SmoothingKernel, WendlandC2};
 use crate::lanes::{F64x4, Real};
 use crate::neighbors::NeighborList;
 use crate::particles::Particles;
@@ -179,23 +179,50 @@ impl<const D: usize> FluidPairs<'_, D> {
             .zip(fell_back.par_iter_mut())
             .enumerate()
             .for_each(|(i, ((dvdt_i, drhodt_i), fell_back_i))| {
-                (*dvdt_i, *drhodt_i, *fell_back_i) = self.particle_rates(i);
+                (*dvdt_i, *drhodt_i, *fell_back_i) = self.particle_rates_for(i);
             });
     }
 
-    /// Eqs. 4-5 at fluid particle i: (dv_i/dt, d rho_i/dt, whether FPM fell back).
+    /// `particle_rates` compiled for each kernel shape and scheme, so that the pair loop does
+    /// not branch on them and holds only the sums its scheme needs.
     #[inline(always)]
-    fn particle_rates(&self, i: usize) -> (Vector<D>, f64, bool) {
+    fn particle_rates_for(&self, i: usize) -> (Vector<D>, f64, bool) {
+        macro_rules! for_scheme {
+            ($shape:expr) => {
+                match self.scheme {
+                    Scheme::Sph => self.particle_rates::<_, { Scheme::Sph as u8 }>(i, &$shape),
+                    Scheme::Cspm => self.particle_rates::<_, { Scheme::Cspm as u8 }>(i, &$shape),
+                    Scheme::Dfpm => self.particle_rates::<_, { Scheme::Dfpm as u8 }>(i, &$shape),
+                    Scheme::Fpm => self.particle_rates::<_, { Scheme::Fpm as u8 }>(i, &$shape),
+                }
+            };
+        }
+        match self.kernel.kind {
+            KernelKind::Cubic => for_scheme!(CubicSpline),
+            KernelKind::Quintic => for_scheme!(QuinticSpline),
+            KernelKind::WendlandC2 => for_scheme!(WendlandC2),
+        }
+    }
+
+    /// Eqs. 4-5 at fluid particle i: (dv_i/dt, d rho_i/dt, whether FPM fell back), for kernel
+    /// `shape` and the scheme numbered `SCHEME`.
+    #[inline(always)]
+    fn particle_rates<K: Kernel, const SCHEME: u8>(
+        &self,
+        i: usize,
+        shape: &K,
+    ) -> (Vector<D>, f64, bool) {
         let FluidPairs {
             records,
             neighbors,
             kernel,
             dynamic_viscosity: mu,
             body_force,
-            scheme,
+            scheme: _,
             wall_planes,
         } = self;
-        let (mu, scheme) = (*mu, *scheme);
+        let mu = *mu;
+        let scheme = Scheme::from_index(SCHEME);
         let c = F64x4::splat;
         let eta2 = c(super::eta2(kernel.h));
         let corrected = scheme != Scheme::Sph;
@@ -204,30 +231,35 @@ impl<const D: usize> FluidPairs<'_, D> {
         let vi = me.v.map(c);
         let p_over_rho2_i = c(me.p_over_rho2);
         let wall_distances = WallDistances::new(&me.x, wall_planes);
+        // The sums, with constant factors and signs applied once after the loop; each update
+        // is one fused multiply-add.
+        // sum_j V_j v_ij . grad_i W_ij
         let mut divergence = F64x4::splat(0.0);
+        // sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2) grad_i W_ij
         let mut pressure = [F64x4::splat(0.0); D];
-        // L_i v = 2 sum_j V_j (v_i - v_j) F_ij, per component
+        // sum_j V_j F_ij (v_i - v_j), v_j the fictitious velocity for a wall particle
         let mut laplacian = [F64x4::splat(0.0); D];
         let mut moments = Moments::<D, F64x4>::zero();
-        // per component k: s0 = sum V (v_j - v_i)_k W, s1 = sum V (v_j - v_i)_k grad W
-        let mut s0 = [F64x4::splat(0.0); D];
-        let mut s1 = [[F64x4::splat(0.0); D]; D];
+        // sum_j V_j (v_i - v_j)_k W_ij and sum_j V_j (v_i - v_j)_k grad_i W_ij
+        let mut value_sum = [F64x4::splat(0.0); D];
+        let mut gradient_sum = [[F64x4::splat(0.0); D]; D];
         for (_, other, rij) in neighbors.lanes(records, |r| &r.x, i) {
             let lanes = |field: fn(&FluidRecord<D>) -> f64| F64x4::from_fn(|l| field(other[l]));
             let r2 = lanes_dot(&rij, &rij);
             let r = r2.sqrt();
             // One division for 1/r and 1/(r^2 + eta^2).
             let guarded = r2 + eta2;
-            let inverse = c(1.0) / (r * guarded);
-            let dw_dr = kernel.dw_dr(r);
-            let dw_over_r = dw_dr * guarded * inverse;
+            let dw_dr_over = kernel.dw_dr_of(shape, r) / (r * guarded);
             // grad_i W_ij = r_ij / r dW/dr
+            let dw_over_r = dw_dr_over * guarded;
             let grad_w: [F64x4; D] = std::array::from_fn(|k| rij[k] * dw_over_r);
+            // F_ij = r dW/dr / (r^2 + eta^2)
+            let f_ij = dw_dr_over * r2;
             let vj = lanes(|o| o.volume);
-            // Eq. 4: rho_i sum_j V_j v_ij . grad_i W_ij (walls at their own velocity)
             let vij: [F64x4; D] =
                 std::array::from_fn(|k| vi[k] - F64x4::from_fn(|l| other[l].v[k]));
-            divergence += vj * lanes_dot(&vij, &grad_w);
+            // Eq. 4: rho_i sum_j V_j v_ij . grad_i W_ij (walls at their own velocity)
+            divergence = vj.mul_add(lanes_dot(&vij, &grad_w), divergence);
             // Eq. 5, pressure: - m_j (p_i/rho_i^2 + p_j/rho_j^2) grad_i W_ij
             let pressure_factor = lanes(|o| o.mass) * (p_over_rho2_i + lanes(|o| o.p_over_rho2));
             // The viscous term sees a wall particle at its fictitious velocity (Morris 1997),
@@ -236,42 +268,46 @@ impl<const D: usize> FluidPairs<'_, D> {
             let depth_ratio = (lanes(|o| o.wall_depth)
                 * F64x4::from_fn(|l| wall_distances.0[other[l].wall_plane as usize & 7]))
             .min(c(1.5));
-            let wall_factor = c(1.0) + depth_ratio;
+            // V_j (1 + d_b / d_f)
+            let viscous_volume = vj.mul_add(depth_ratio, vj);
             // Eq. 5, viscosity (Morris 1997): (mu_i + mu_j)/rho_i V_j F_ij v_ij, i.e.
-            // (mu / rho_i) L_i v with uniform mu; F_ij = r dW/dr / (r^2 + eta^2)
-            let f_ij = r2 * dw_dr * inverse;
-            let laplacian_weight = c(2.0) * vj * f_ij * wall_factor;
+            // (mu / rho_i) L_i v with uniform mu
+            let laplacian_weight = viscous_volume * f_ij;
             for k in 0..D {
-                pressure[k] -= pressure_factor * grad_w[k];
-                laplacian[k] += laplacian_weight * vij[k];
+                pressure[k] = pressure_factor.mul_add(grad_w[k], pressure[k]);
+                laplacian[k] = laplacian_weight.mul_add(vij[k], laplacian[k]);
             }
             if corrected {
-                let w = if needs_w { kernel.w(r) } else { F64x4::splat(0.0) };
+                let w = if needs_w {
+                    kernel.w_of(shape, r)
+                } else {
+                    F64x4::splat(0.0)
+                };
                 moments.add_needed(scheme, vj, &rij, r2, &grad_w, w, f_ij);
                 for k in 0..D {
-                    // (v_j - v_i)_k, v_j the fictitious velocity for a wall particle
-                    let dv = -(wall_factor * vij[k]);
+                    let weighted = viscous_volume * vij[k];
                     if needs_w {
-                        s0[k] += vj * dv * w;
+                        value_sum[k] = weighted.mul_add(w, value_sum[k]);
                     }
                     for a in 0..D {
-                        s1[k][a] += vj * dv * grad_w[a];
+                        gradient_sum[k][a] = weighted.mul_add(grad_w[a], gradient_sum[k][a]);
                     }
                 }
             }
         }
         let rhoi = me.mass / me.volume;
-        let laplacian = laplacian.map(F64x4::sum);
+        // L_i v = 2 sum_j V_j (v_i - v_j) F_ij
+        let laplacian = laplacian.map(|l| 2.0 * l.sum());
         let (viscous, fell_back) = if corrected {
-            let mut moments = moments.lane_sum();
+            let mut moments = moments.lane_sum(scheme);
             if needs_w {
                 moments.shepard += me.volume * kernel.w(0.0);
             }
             let correction = Correction::new(scheme, &moments);
             let viscous: Vector<D> = std::array::from_fn(|k| {
-                let gradient = correction
-                    .gradient
-                    .apply(s0[k].sum(), &s1[k].map(F64x4::sum));
+                // s0 = sum V (v_j - v_i)_k W, s1 = sum V (v_j - v_i)_k grad W
+                let s1 = gradient_sum[k].map(|g| -g.sum());
+                let gradient = correction.gradient.apply(-value_sum[k].sum(), &s1);
                 correction.laplacian(laplacian[k], &gradient)
             });
             (viscous, correction.fell_back)
@@ -279,17 +315,17 @@ impl<const D: usize> FluidPairs<'_, D> {
             (laplacian, false)
         };
         let dvdt =
-            std::array::from_fn(|k| pressure[k].sum() + mu / rhoi * viscous[k] + body_force[k]);
+            std::array::from_fn(|k| -pressure[k].sum() + mu / rhoi * viscous[k] + body_force[k]);
         (dvdt, rhoi * divergence.sum(), fell_back)
     }
 }
 
-/// a . b, lane-wise.
+/// a . b, lane-wise, by multiply-adds.
 #[inline(always)]
 fn lanes_dot<const D: usize>(a: &[F64x4; D], b: &[F64x4; D]) -> F64x4 {
     let mut s = a[0] * b[0];
     for k in 1..D {
-        s += a[k] * b[k];
+        s = a[k].mul_add(b[k], s);
     }
     s
 }
