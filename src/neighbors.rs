@@ -253,15 +253,22 @@ impl<const D: usize> NeighborList<D> {
     }
 
     /// Whether some particle moved more than half the skin since the last build (then a pair
-    /// could have come within the support unseen). A particle that wrapped through a periodic
-    /// side has moved by its nearest-image displacement.
+    /// could have come within the support unseen).
     pub fn needs_rebuild(&self, x: &[Vector<D>]) -> bool {
         use rayon::prelude::*;
-        let limit2 = 0.25 * self.skin * self.skin;
-        x.par_iter().zip(&self.reference).any(|(now, then)| {
-            let d = self.nearest_image(std::array::from_fn(|k| now[k] - then[k]));
-            crate::vector::dot(&d, &d) > limit2
-        })
+        x.par_iter()
+            .enumerate()
+            .any(|(i, now)| self.has_moved_too_far(i, now))
+    }
+
+    /// Whether particle i, now at `now`, moved more than half the skin since the last build.
+    /// A particle that wrapped through a periodic side has moved by its nearest-image
+    /// displacement.
+    #[inline]
+    pub fn has_moved_too_far(&self, i: usize, now: &Vector<D>) -> bool {
+        let then = &self.reference[i];
+        let d = self.nearest_image(std::array::from_fn(|k| now[k] - then[k]));
+        crate::vector::dot(&d, &d) > 0.25 * self.skin * self.skin
     }
 
     /// Calls `f(j, r_ij, r^2)` for every j != i with |r_ij| < support, in increasing id, where

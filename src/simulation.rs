@@ -322,11 +322,15 @@ impl<const D: usize> Simulation<D> {
 
     /// Advances by `dt`. On an instability the particles are left at the last good state.
     pub fn advance(&mut self, dt: f64) -> std::result::Result<(), Instability> {
-        match self.case.physics {
-            Physics::Heat => self.advance_heat(dt),
+        let first_bad = match self.case.physics {
+            Physics::Heat => {
+                self.advance_heat(dt);
+                self.first_bad_temperature()
+            }
             Physics::Fluid => self.advance_fluid(dt),
-        }
-        if let Some(bad) = self.find_instability() {
+        };
+        if let Some(i) = first_bad {
+            let bad = self.describe_instability(i);
             self.restore_previous();
             return Err(bad);
         }
@@ -402,23 +406,40 @@ impl<const D: usize> Simulation<D> {
 
     /// Kick-drift-kick (velocity Verlet), one evaluation of the rates per step: the second
     /// kick uses the rates at the new positions with the half-step velocity and density.
-    fn advance_fluid(&mut self, dt: f64) {
+    /// Returns the first material particle that is not `healthy` after the step.
+    ///
+    /// Each pass over the particles does all it can, since from 1e5 particles on the passes
+    /// stream from memory: the first kick and the drift also give the pressures, the fluid
+    /// records and the lists' displacement test; the second kick also gives the residual, the
+    /// density deviation and the health of every particle.
+    fn advance_fluid(&mut self, dt: f64) -> Option<usize> {
         let n = self.particles.n_material;
         let half = 0.5 * dt;
-        let p = &mut self.particles;
         let prev = &mut self.previous;
-        std::mem::swap(&mut p.x, &mut prev.x);
-        std::mem::swap(&mut p.v, &mut prev.v);
-        std::mem::swap(&mut p.rho, &mut prev.rho);
+        let Particles {
+            x,
+            v,
+            rho,
+            p: pressure,
+            mass,
+            ..
+        } = &mut self.particles;
+        std::mem::swap(x, &mut prev.x);
+        std::mem::swap(v, &mut prev.v);
+        std::mem::swap(rho, &mut prev.rho);
         let (a, drho) = (&self.acceleration, &self.density_rate);
         let domain = &self.case.domain;
         let periodic: [bool; D] = std::array::from_fn(|k| self.case.is_periodic(k));
-        p.v[..n]
+        let (eos, neighbors) = (&self.eos, &self.neighbors);
+        // Boundary particles do not move: both buffers hold the same positions and velocities.
+        let moved_too_far = v[..n]
             .par_iter_mut()
-            .zip(p.x[..n].par_iter_mut())
-            .zip(p.rho[..n].par_iter_mut())
+            .zip(x[..n].par_iter_mut())
+            .zip(rho[..n].par_iter_mut())
+            .zip(pressure[..n].par_iter_mut())
+            .zip(self.records[..n].par_iter_mut())
             .enumerate()
-            .for_each(|(i, ((v, x), rho))| {
+            .map(|(i, ((((v, x), rho), pressure), record))| {
                 *v = std::array::from_fn(|k| prev.v[i][k] + half * a[i][k]);
                 *x = std::array::from_fn(|k| {
                     let mut xk = prev.x[i][k] + dt * v[k];
@@ -433,41 +454,74 @@ impl<const D: usize> Simulation<D> {
                     xk
                 });
                 *rho = prev.rho[i] + half * drho[i];
-            });
-        // Boundary particles do not move: both buffers hold the same positions and velocities.
-        self.compute_fluid_rates();
-        let p = &mut self.particles;
+                *pressure = eos.pressure(*rho);
+                *record = fluid::FluidRecord::fluid(*x, *v, mass[i], *rho, *pressure);
+                neighbors.has_moved_too_far(i, x)
+            })
+            .reduce(|| false, |a, b| a | b);
+        if moved_too_far {
+            let started = std::time::Instant::now();
+            self.neighbors.build(&self.particles.x, &self.particles.id);
+            self.neighbor_builds += 1;
+            self.neighbor_seconds += started.elapsed().as_secs_f64();
+        }
+        self.rates_from_fluid_records();
+        let rho0 = self.eos.rho0;
+        let escape = self.escape_bounds();
         let (a, drho) = (&self.acceleration, &self.density_rate);
-        p.v[..n]
+        let Particles { x, v, rho, .. } = &mut self.particles;
+        let x = &*x;
+        let after = v[..n]
             .par_iter_mut()
-            .zip(p.rho[..n].par_iter_mut())
+            .zip(rho[..n].par_iter_mut())
             .enumerate()
-            .for_each(|(i, (v, rho))| {
+            .map(|(i, (v, rho))| {
                 for k in 0..D {
                     v[k] += half * a[i][k];
                 }
                 *rho += half * drho[i];
-            });
+                let ratio = *rho / rho0;
+                StepExtremes {
+                    max_acceleration: crate::vector::norm(&a[i]),
+                    max_speed: crate::vector::norm(v),
+                    max_density_deviation: (ratio - 1.0).abs(),
+                    first_bad: (!healthy_fluid(&x[i], v, ratio, &escape)).then_some(i),
+                }
+            })
+            .reduce(StepExtremes::default, StepExtremes::combine);
         // Residual max|dv/dt| tau / max|v|, tau = L^2 / nu
         let tau = self.case.smallest_extent().powi(2) / self.case.material.kinematic_viscosity;
-        let max_a = max_of(&a[..n], crate::vector::norm);
-        let max_v = max_of(&p.v[..n], crate::vector::norm);
-        self.residual = scaled_residual(max_a * tau, max_v);
+        self.residual = scaled_residual(after.max_acceleration * tau, after.max_speed);
+        if after.first_bad.is_none() {
+            self.max_density_deviation =
+                self.max_density_deviation.max(after.max_density_deviation);
+        }
+        after.first_bad
     }
 
-    /// Neighbour lists (rebuilt when a particle has moved half the skin), pressures, wall
-    /// extrapolation, then Eqs. 4-5 at the current state.
+    /// Neighbour lists (rebuilt when a particle has moved half the skin), pressures, records,
+    /// then `rates_from_fluid_records`: Eqs. 4-5 at the current state.
     fn compute_fluid_rates(&mut self) {
+        if self.neighbors.needs_rebuild(&self.particles.x) {
+            let started = std::time::Instant::now();
+            self.neighbors.build(&self.particles.x, &self.particles.id);
+            self.neighbor_builds += 1;
+            self.neighbor_seconds += started.elapsed().as_secs_f64();
+        }
         let BoundaryModel::Walls(walls) = &self.boundary else {
             unreachable!("fluid cases have walls");
         };
-        let started = std::time::Instant::now();
-        if self.neighbors.needs_rebuild(&self.particles.x) {
-            self.neighbors.build(&self.particles.x, &self.particles.id);
-            self.neighbor_builds += 1;
-        }
-        self.neighbor_seconds += started.elapsed().as_secs_f64();
         fluid::update_pressure(&mut self.particles, &self.eos);
+        fluid::pack(&self.particles, walls, &mut self.records);
+        self.rates_from_fluid_records();
+    }
+
+    /// Wall extrapolation and the wall records, then Eqs. 4-5, from the fluid's records and
+    /// pressures and the current lists.
+    fn rates_from_fluid_records(&mut self) {
+        let BoundaryModel::Walls(walls) = &self.boundary else {
+            unreachable!("fluid cases have walls");
+        };
         fluid::extrapolate_wall_pressure(
             &mut self.particles,
             &self.neighbors,
@@ -475,7 +529,7 @@ impl<const D: usize> Simulation<D> {
             &self.eos,
             &self.body_force,
         );
-        fluid::pack(&self.particles, walls, &mut self.records);
+        fluid::pack_walls(&self.particles, walls, &mut self.records);
         let n = self.particles.n_material;
         let domain = &self.case.domain;
         fluid::FluidPairs {
@@ -511,99 +565,73 @@ impl<const D: usize> Simulation<D> {
         }
     }
 
-    /// The first material particle with a non-finite value, a density outside [0.5, 2] rho0,
-    /// or a position more than a support radius beyond a non-periodic side.
-    fn find_instability(&mut self) -> Option<Instability> {
-        let n = self.particles.n_material;
-        let p = &self.particles;
-        // A particle has escaped beyond these bounds (none on a periodic axis).
+    /// A particle has escaped when it is beyond these bounds, a support radius outside the
+    /// non-periodic sides (none on a periodic axis).
+    fn escape_bounds(&self) -> [(f64, f64); D] {
         let reach = self.kernel.support_radius();
         let domain = &self.case.domain;
-        let escape: [(f64, f64); D] = std::array::from_fn(|k| {
+        std::array::from_fn(|k| {
             if self.case.is_periodic(k) {
                 (f64::NEG_INFINITY, f64::INFINITY)
             } else {
                 (domain.min[k] - reach, domain.max[k] + reach)
             }
-        });
-        // The first bad particle in index order, found in parallel (find_first is
-        // deterministic), then described.
-        let check = |i: usize| -> Option<Instability> {
-            let fail = |quantity, value: String, hint| {
-                Some(Instability {
-                    particle: p.id[i],
-                    quantity,
-                    value,
-                    hint,
-                })
-            };
-            match self.case.physics {
-                Physics::Heat => {
-                    let t = p.temperature[i];
-                    if !t.is_finite() {
-                        return fail(
-                            "temperature",
-                            format!("{t}"),
-                            "reduce time.dt or time.cfl (the explicit step limit is 0.1 rho c h^2 / k)",
-                        );
-                    }
-                }
-                Physics::Fluid => {
-                    let (x, v) = (&p.x[i], &p.v[i]);
-                    let ratio = p.rho[i] / self.eos.rho0;
-                    if x.iter().chain(v.iter()).any(|c| !c.is_finite()) {
-                        return fail(
-                            "position/velocity",
-                            format!("x = {x:?}, v = {v:?}"),
-                            "reduce time.dt or time.cfl, or raise material.sound_speed",
-                        );
-                    }
-                    if !ratio.is_finite() || !(0.5..=2.0).contains(&ratio) {
-                        return fail(
-                            "density",
-                            format!("rho/rho0 = {ratio}"),
-                            "raise material.sound_speed (about 10x the largest speed) or refine particles.dx",
-                        );
-                    }
-                    for k in 0..D {
-                        if x[k] < escape[k].0 || x[k] > escape[k].1 {
-                            return fail(
-                                "position",
-                                format!("x = {x:?} left the domain through axis {k}"),
-                                "reduce time.dt or time.cfl, or check the wall boundaries",
-                            );
-                        }
-                    }
-                }
-            }
-            None
-        };
-        // The same tests as `check`, without describing the failure.
-        let rho0 = self.eos.rho0;
-        let healthy = |i: usize| match self.case.physics {
-            Physics::Heat => p.temperature[i].is_finite(),
-            Physics::Fluid => {
-                let (x, v) = (&p.x[i], &p.v[i]);
-                let ratio = p.rho[i] / rho0;
-                // NaN fails every comparison
-                (0.5..=2.0).contains(&ratio)
-                    && (0..D).all(|k| x[k] >= escape[k].0 && x[k] <= escape[k].1)
-                    && x.iter().chain(v).all(|c| c.is_finite())
-            }
-        };
-        // In blocks, so that the parallel search costs little per particle.
+        })
+    }
+
+    /// The first material particle whose temperature is not finite (heat).
+    fn first_bad_temperature(&self) -> Option<usize> {
+        let n = self.particles.n_material;
+        let t = &self.particles.temperature;
+        // In blocks, so that the parallel search (deterministic: the first in index order)
+        // costs little per particle.
         const BLOCK: usize = 4096;
-        let first_bad = (0..n.div_ceil(BLOCK))
-            .into_par_iter()
-            .find_map_first(|b| (b * BLOCK..n.min((b + 1) * BLOCK)).find(|&i| !healthy(i)));
-        if let Some(i) = first_bad {
-            return check(i);
+        (0..n.div_ceil(BLOCK)).into_par_iter().find_map_first(|b| {
+            (b * BLOCK..n.min((b + 1) * BLOCK)).find(|&i| !t[i].is_finite())
+        })
+    }
+
+    /// What is wrong with particle i, which `healthy_fluid` or `first_bad_temperature` refused.
+    fn describe_instability(&self, i: usize) -> Instability {
+        let p = &self.particles;
+        let fail = |quantity, value: String, hint| Instability {
+            particle: p.id[i],
+            quantity,
+            value,
+            hint,
+        };
+        if self.case.physics == Physics::Heat {
+            return fail(
+                "temperature",
+                format!("{}", p.temperature[i]),
+                "reduce time.dt or time.cfl (the explicit step limit is 0.1 rho c h^2 / k)",
+            );
         }
-        if self.case.physics == Physics::Fluid {
-            let worst = max_of(&p.rho[..n], |rho| (rho / rho0 - 1.0).abs());
-            self.max_density_deviation = self.max_density_deviation.max(worst);
+        let (x, v) = (&p.x[i], &p.v[i]);
+        let ratio = p.rho[i] / self.eos.rho0;
+        if x.iter().chain(v).any(|c| !c.is_finite()) {
+            return fail(
+                "position/velocity",
+                format!("x = {x:?}, v = {v:?}"),
+                "reduce time.dt or time.cfl, or raise material.sound_speed",
+            );
         }
-        None
+        if !(0.5..=2.0).contains(&ratio) {
+            return fail(
+                "density",
+                format!("rho/rho0 = {ratio}"),
+                "raise material.sound_speed (about 10x the largest speed) or refine particles.dx",
+            );
+        }
+        let escape = self.escape_bounds();
+        let axis = (0..D)
+            .find(|&k| x[k] < escape[k].0 || x[k] > escape[k].1)
+            .unwrap_or(0);
+        fail(
+            "position",
+            format!("x = {x:?} left the domain through axis {axis}"),
+            "reduce time.dt or time.cfl, or check the wall boundaries",
+        )
     }
 
     /// The steady-state test of `time.steady_tolerance`.
@@ -612,6 +640,44 @@ impl<const D: usize> Simulation<D> {
             .time
             .steady_tolerance
             .is_some_and(|tol| self.residual < tol)
+    }
+}
+
+/// A fluid particle is healthy when its position and velocity are finite, its density ratio
+/// rho / rho0 is within [0.5, 2], and it has not escaped (`escape_bounds`).
+fn healthy_fluid<const D: usize>(
+    x: &Vector<D>,
+    v: &Vector<D>,
+    density_ratio: f64,
+    escape: &[(f64, f64); D],
+) -> bool {
+    // NaN fails every comparison
+    (0.5..=2.0).contains(&density_ratio)
+        && (0..D).all(|k| x[k] >= escape[k].0 && x[k] <= escape[k].1)
+        && x.iter().chain(v).all(|c| c.is_finite())
+}
+
+/// What the second kick finds over the fluid particles, reduced in parallel: maxima and the
+/// first unhealthy index are exact reductions, independent of the thread count.
+#[derive(Debug, Clone, Copy, Default)]
+struct StepExtremes {
+    max_acceleration: f64,
+    max_speed: f64,
+    max_density_deviation: f64,
+    first_bad: Option<usize>,
+}
+
+impl StepExtremes {
+    fn combine(a: Self, b: Self) -> Self {
+        StepExtremes {
+            max_acceleration: a.max_acceleration.max(b.max_acceleration),
+            max_speed: a.max_speed.max(b.max_speed),
+            max_density_deviation: a.max_density_deviation.max(b.max_density_deviation),
+            first_bad: match (a.first_bad, b.first_bad) {
+                (Some(i), Some(j)) => Some(i.min(j)),
+                (i, j) => i.or(j),
+            },
+        }
     }
 }
 

@@ -108,6 +108,22 @@ impl WallDistances {
     }
 }
 
+impl<const D: usize> FluidRecord<D> {
+    /// The record of a fluid particle.
+    #[inline(always)]
+    pub fn fluid(x: Vector<D>, v: Vector<D>, mass: f64, rho: f64, p: f64) -> Self {
+        FluidRecord {
+            x,
+            v,
+            mass,
+            volume: mass / rho,
+            p_over_rho2: p / (rho * rho),
+            wall_depth: 0.0,
+            wall_plane: 0,
+        }
+    }
+}
+
 /// Packs every particle's record (fluid and walls) into `records`, reusing its storage.
 pub fn pack<const D: usize>(
     particles: &Particles<D>,
@@ -116,34 +132,35 @@ pub fn pack<const D: usize>(
 ) {
     let p = particles;
     let n = p.n_material;
-    records.resize(
-        p.len(),
-        FluidRecord {
-            x: [0.0; D],
-            v: [0.0; D],
-            mass: 0.0,
-            volume: 0.0,
-            p_over_rho2: 0.0,
-            wall_depth: 0.0,
-            wall_plane: 0,
-        },
-    );
-    records.par_iter_mut().enumerate().for_each(|(j, r)| {
-        let rho = p.rho[j];
-        let (wall_depth, wall_plane) = match j.checked_sub(n).map(|w| &walls[w]) {
-            None => (0.0, 0),
-            Some(w) => (w.depth, wall_plane_index(w.axis, p.x[j][w.axis] > w.plane)),
-        };
-        *r = FluidRecord {
-            x: p.x[j],
-            v: p.v[j],
-            mass: p.mass[j],
-            volume: p.mass[j] / rho,
-            p_over_rho2: p.p[j] / (rho * rho),
-            wall_depth,
-            wall_plane,
-        };
+    records.resize(p.len(), FluidRecord::fluid([0.0; D], [0.0; D], 0.0, 1.0, 0.0));
+    records[..n].par_iter_mut().enumerate().for_each(|(i, r)| {
+        *r = FluidRecord::fluid(p.x[i], p.v[i], p.mass[i], p.rho[i], p.p[i]);
     });
+    pack_walls(particles, walls, records);
+}
+
+/// Packs the wall particles' records (`records[n_material..]`, with their current pressure and
+/// density).
+pub fn pack_walls<const D: usize>(
+    particles: &Particles<D>,
+    walls: &[WallParticle<D>],
+    records: &mut [FluidRecord<D>],
+) {
+    let p = particles;
+    let n = p.n_material;
+    records[n..]
+        .par_iter_mut()
+        .zip(walls)
+        .enumerate()
+        .for_each(|(w, (r, wall))| {
+            let j = n + w;
+            let high = p.x[j][wall.axis] > wall.plane;
+            *r = FluidRecord {
+                wall_depth: wall.depth,
+                wall_plane: wall_plane_index(wall.axis, high),
+                ..FluidRecord::fluid(p.x[j], p.v[j], p.mass[j], p.rho[j], p.p[j])
+            };
+        });
 }
 
 /// The pair loop of Eqs. 4-5: what it reads besides each particle's record.
