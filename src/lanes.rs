@@ -225,9 +225,16 @@ mod imp {
     }
 }
 
-/// The lanes as an array, lane by lane (other targets).
 #[cfg(not(all(target_arch = "x86_64", target_feature = "avx", target_feature = "fma")))]
-mod imp {
+use portable as imp;
+
+/// The lanes as an array, lane by lane: other targets' `imp`, and the reference the AVX
+/// version is tested against.
+#[cfg_attr(
+    all(target_arch = "x86_64", target_feature = "avx", target_feature = "fma"),
+    allow(dead_code)
+)]
+mod portable {
     use super::Real;
 
     pub type Inner = [f64; 4];
@@ -329,6 +336,33 @@ mod tests {
             F64x4::splat(-(1.0 + 2f64.powi(-29))),
         );
         assert_eq!(fused.to_array(), [2f64.powi(-60); 4]);
+    }
+
+    #[test]
+    fn every_operation_gives_the_bits_of_the_portable_lanes() {
+        let mut rng = crate::case::geometry::SplitMix64::new(17);
+        let mut draw = || std::array::from_fn(|_| 1e3 * rng.symmetric());
+        for _ in 0..1000 {
+            let (a, b, c): ([f64; 4], [f64; 4], [f64; 4]) = (draw(), draw(), draw());
+            let (va, vb, vc) = (imp::from_array(a), imp::from_array(b), imp::from_array(c));
+            let same = |x: imp::Inner, y: [f64; 4]| {
+                imp::to_array(x).map(f64::to_bits) == y.map(f64::to_bits)
+            };
+            assert!(same(imp::add(va, vb), portable::add(a, b)));
+            assert!(same(imp::sub(va, vb), portable::sub(a, b)));
+            assert!(same(imp::mul(va, vb), portable::mul(a, b)));
+            assert!(same(imp::div(va, vb), portable::div(a, b)));
+            assert!(same(imp::neg(va), portable::neg(a)));
+            assert!(same(imp::max(va, vb), portable::max(a, b)));
+            assert!(same(imp::min(va, vb), portable::min(a, b)));
+            assert!(same(
+                imp::sqrt(imp::mul(va, va)),
+                portable::sqrt(portable::mul(a, a))
+            ));
+            assert!(same(imp::round(va), portable::round(a)));
+            assert!(same(imp::mul_add(va, vb, vc), portable::mul_add(a, b, c)));
+            assert_eq!(imp::sum(va).to_bits(), portable::sum(a).to_bits());
+        }
     }
 
     #[test]

@@ -586,9 +586,9 @@ impl<const D: usize> Simulation<D> {
         // In blocks, so that the parallel search (deterministic: the first in index order)
         // costs little per particle.
         const BLOCK: usize = 4096;
-        (0..n.div_ceil(BLOCK)).into_par_iter().find_map_first(|b| {
-            (b * BLOCK..n.min((b + 1) * BLOCK)).find(|&i| !t[i].is_finite())
-        })
+        (0..n.div_ceil(BLOCK))
+            .into_par_iter()
+            .find_map_first(|b| (b * BLOCK..n.min((b + 1) * BLOCK)).find(|&i| !t[i].is_finite()))
     }
 
     /// What is wrong with particle i, which `healthy_fluid` or `first_bad_temperature` refused.

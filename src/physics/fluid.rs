@@ -132,7 +132,10 @@ pub fn pack<const D: usize>(
 ) {
     let p = particles;
     let n = p.n_material;
-    records.resize(p.len(), FluidRecord::fluid([0.0; D], [0.0; D], 0.0, 1.0, 0.0));
+    records.resize(
+        p.len(),
+        FluidRecord::fluid([0.0; D], [0.0; D], 0.0, 1.0, 0.0),
+    );
     records[..n].par_iter_mut().enumerate().for_each(|(i, r)| {
         *r = FluidRecord::fluid(p.x[i], p.v[i], p.mass[i], p.rho[i], p.p[i]);
     });
