@@ -482,8 +482,8 @@ impl<const D: usize> Simulation<D> {
                 *rho += half * drho[i];
                 let ratio = *rho / rho0;
                 StepExtremes {
-                    max_acceleration: crate::vector::norm(&a[i]),
-                    max_speed: crate::vector::norm(v),
+                    max_acceleration2: crate::vector::dot(&a[i], &a[i]),
+                    max_speed2: crate::vector::dot(v, v),
                     max_density_deviation: (ratio - 1.0).abs(),
                     first_bad: (!healthy_fluid(&x[i], v, ratio, &escape)).then_some(i),
                 }
@@ -491,7 +491,10 @@ impl<const D: usize> Simulation<D> {
             .reduce(StepExtremes::default, StepExtremes::combine);
         // Residual max|dv/dt| tau / max|v|, tau = L^2 / nu
         let tau = self.case.smallest_extent().powi(2) / self.case.material.kinematic_viscosity;
-        self.residual = scaled_residual(after.max_acceleration * tau, after.max_speed);
+        self.residual = scaled_residual(
+            after.max_acceleration2.sqrt() * tau,
+            after.max_speed2.sqrt(),
+        );
         if after.first_bad.is_none() {
             self.max_density_deviation =
                 self.max_density_deviation.max(after.max_density_deviation);
@@ -661,8 +664,9 @@ fn healthy_fluid<const D: usize>(
 /// first unhealthy index are exact reductions, independent of the thread count.
 #[derive(Debug, Clone, Copy, Default)]
 struct StepExtremes {
-    max_acceleration: f64,
-    max_speed: f64,
+    /// max |dv/dt|^2 and max |v|^2 (one square root per step, not two per particle)
+    max_acceleration2: f64,
+    max_speed2: f64,
     max_density_deviation: f64,
     first_bad: Option<usize>,
 }
@@ -670,8 +674,8 @@ struct StepExtremes {
 impl StepExtremes {
     fn combine(a: Self, b: Self) -> Self {
         StepExtremes {
-            max_acceleration: a.max_acceleration.max(b.max_acceleration),
-            max_speed: a.max_speed.max(b.max_speed),
+            max_acceleration2: a.max_acceleration2.max(b.max_acceleration2),
+            max_speed2: a.max_speed2.max(b.max_speed2),
             max_density_deviation: a.max_density_deviation.max(b.max_density_deviation),
             first_bad: match (a.first_bad, b.first_bad) {
                 (Some(i), Some(j)) => Some(i.min(j)),
