@@ -523,6 +523,42 @@ mod tests {
     }
 
     #[test]
+    fn lanes_hold_the_list_four_at_a_time() {
+        let mut rng = SplitMix64::new(21);
+        let n = 400;
+        let x: Vec<Vector<2>> = (0..n)
+            .map(|_| [0.5 * (rng.symmetric() + 1.0), 0.5 * (rng.symmetric() + 1.0)])
+            .collect();
+        let id: Vec<usize> = (0..n).collect();
+        let support = 0.12;
+        let mut lists = NeighborList::new(support, 0.01, [0.0; 2], [1.0; 2], [true, false], n);
+        lists.build(&x, &id);
+        for i in 0..n {
+            let mut from_list = Vec::new();
+            lists.for_each_neighbor(&x, i, |j, rij, _| from_list.push((j, rij)));
+            let (mut from_lanes, mut padding) = (Vec::new(), 0);
+            for (j, _, rij) in lists.lanes(&x, |x| x, i) {
+                let r = rij.map(F64x4::to_array);
+                for l in 0..LANES {
+                    let rl = [r[0][l], r[1][l]];
+                    if crate::vector::dot(&rl, &rl) < support * support {
+                        from_lanes.push((j[l], rl));
+                    } else if rl[0] == FAR {
+                        // past the end of the list: i itself, far away
+                        assert_eq!(j[l], i);
+                        padding += 1;
+                    }
+                }
+            }
+            assert_eq!(
+                from_lanes, from_list,
+                "particle {i}: same pairs, order and bits"
+            );
+            assert!(padding < LANES);
+        }
+    }
+
+    #[test]
     fn matches_brute_force_2d() {
         check::<2>([false, false], 1);
         check::<2>([true, false], 2);
