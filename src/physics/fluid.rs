@@ -349,3 +349,143 @@ fn lanes_dot<const D: usize>(a: &[F64x4; D], b: &[F64x4; D]) -> F64x4 {
     }
     s
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bundled::Bundled;
+    use crate::case::geometry::{self, SplitMix64};
+    use crate::case::{Case, Override};
+    use crate::particles::Kind;
+
+    /// Eqs. 4-5 at fluid particle i, one neighbour at a time, as written in the module header:
+    /// the reference the lane loop is checked against.
+    #[allow(clippy::too_many_arguments)]
+    fn reference_rates(
+        i: usize,
+        p: &Particles<2>,
+        walls: &[WallParticle<2>],
+        neighbors: &NeighborList<2>,
+        kernel: &SmoothingKernel,
+        mu: f64,
+        scheme: Scheme,
+    ) -> (Vector<2>, f64) {
+        let n = p.n_material;
+        let (xi, vi, rhoi) = (p.x[i], p.v[i], p.rho[i]);
+        let eta2 = super::super::eta2(kernel.h);
+        let (mut divergence, mut pressure, mut laplacian) = (0.0, [0.0; 2], [0.0; 2]);
+        let mut moments = Moments::<2>::zero();
+        let mut s1 = [[0.0; 2]; 2];
+        neighbors.for_each_neighbor(&p.x, i, |j, rij, r2| {
+            let r = r2.sqrt();
+            let dw = kernel.dw_dr(r);
+            let grad: Vector<2> = std::array::from_fn(|k| rij[k] * dw / r);
+            let vj = p.mass[j] / p.rho[j];
+            let v_viscous = if j < n {
+                p.v[j]
+            } else {
+                walls[j - n].fictitious_velocity(&xi, &vi)
+            };
+            divergence += vj * dot(&std::array::from_fn(|k| vi[k] - p.v[j][k]), &grad);
+            let pj = p.p[j] / (p.rho[j] * p.rho[j]);
+            let f = r * dw / (r2 + eta2);
+            for k in 0..2 {
+                pressure[k] -= p.mass[j] * (p.p[i] / (rhoi * rhoi) + pj) * grad[k];
+                laplacian[k] += 2.0 * vj * f * (vi[k] - v_viscous[k]);
+                for a in 0..2 {
+                    s1[k][a] += vj * (v_viscous[k] - vi[k]) * grad[a];
+                }
+            }
+            moments.add_needed(scheme, vj, &rij, r2, &grad, 0.0, f);
+        });
+        let correction = Correction::new(scheme, &moments);
+        let viscous: Vector<2> = std::array::from_fn(|k| {
+            if scheme == Scheme::Sph {
+                laplacian[k]
+            } else {
+                correction.laplacian(laplacian[k], &correction.gradient.apply(0.0, &s1[k]))
+            }
+        });
+        (
+            std::array::from_fn(|k| pressure[k] + mu / rhoi * viscous[k]),
+            rhoi * divergence,
+        )
+    }
+
+    /// The lane loop against the reference on the Couette channel (a moving wall, periodic
+    /// sides) with disturbed velocities and densities, for plain SPH and for cspm.
+    #[test]
+    fn lane_pair_loop_matches_the_pairwise_formulas() {
+        let bundled = Bundled::find("couette").unwrap();
+        for scheme in [Scheme::Sph, Scheme::Cspm] {
+            let set = [Override::parse(&format!("particles.scheme={}", scheme.name())).unwrap()];
+            let case = Case::parse(bundled.text, "couette", &set).unwrap();
+            let kernel = SmoothingKernel::new(case.kernel, case.h, 2);
+            let mass = case.dx * case.dx;
+            let mut p = Particles::<2>::default();
+            let mut rng = SplitMix64::new(5);
+            for x in geometry::material_lattice::<2>(&case) {
+                p.push(Kind::Fluid, x, mass, 1.0, 0.0);
+                let last = p.len() - 1;
+                p.v[last] = [1e-5 * rng.symmetric(), 1e-5 * rng.symmetric()];
+                p.rho[last] = 1.0 + 1e-3 * rng.symmetric();
+            }
+            let points = geometry::boundary_lattice::<2>(&case);
+            let walls = crate::boundary::wall_particles(&case, &points);
+            for (x, w) in points.iter().zip(&walls) {
+                p.push(Kind::Boundary, *x, mass, 1.0 + 1e-3 * rng.symmetric(), 0.0);
+                let last = p.len() - 1;
+                p.v[last] = w.velocity;
+            }
+            p.p = p.rho.iter().map(|rho| 0.01 * (rho - 1.0)).collect();
+            let pad = (case.boundary_layers + 1) as f64 * case.dx;
+            let (lo, hi) = ([0.0, -pad], [case.domain.max[0], case.domain.max[1] + pad]);
+            let mut neighbors = NeighborList::new(
+                kernel.support_radius(),
+                0.1 * case.h,
+                lo,
+                hi,
+                [true, false],
+                p.len(),
+            );
+            neighbors.build(&p.x, &p.id);
+            let mut records = Vec::new();
+            pack(&p, &walls, &mut records);
+            let n = p.n_material;
+            let (mut dvdt, mut drhodt, mut fell_back) =
+                (vec![[0.0; 2]; n], vec![0.0; n], vec![false; n]);
+            let mu = 1e-6;
+            FluidPairs {
+                records: &records,
+                neighbors: &neighbors,
+                kernel: &kernel,
+                dynamic_viscosity: mu,
+                body_force: [0.0; 2],
+                scheme,
+                wall_planes: [[0.0, case.domain.max[0]], [0.0, case.domain.max[1]]],
+            }
+            .rates(&mut dvdt, &mut drhodt, &mut fell_back);
+            let scale_a = dvdt
+                .iter()
+                .map(|a| a[0].abs().max(a[1].abs()))
+                .fold(0.0, f64::max);
+            let scale_rho = drhodt.iter().map(|d| d.abs()).fold(0.0, f64::max);
+            assert!(scale_a > 0.0 && scale_rho > 0.0);
+            for i in 0..n {
+                let (a, drho) = reference_rates(i, &p, &walls, &neighbors, &kernel, mu, scheme);
+                for k in 0..2 {
+                    assert!(
+                        (dvdt[i][k] - a[k]).abs() <= 1e-11 * scale_a,
+                        "{scheme:?} particle {i} dv/dt[{k}]: lanes {} reference {}",
+                        dvdt[i][k],
+                        a[k]
+                    );
+                }
+                assert!(
+                    (drhodt[i] - drho).abs() <= 1e-11 * scale_rho,
+                    "{scheme:?} particle {i}"
+                );
+            }
+        }
+    }
+}
