@@ -383,6 +383,7 @@ pub const FPM_MAX_CONDITION: f64 = 1e10;
 impl<const D: usize> GradientOperator<D> {
     /// The operator of `scheme` for a particle with moments `m`, and whether FPM had to fall
     /// back (singular or ill-conditioned moment matrix).
+    #[inline(always)]
     pub fn new(scheme: Scheme, m: &Moments<D>) -> (Self, bool) {
         let diagonal = || {
             let d: Vector<D> = std::array::from_fn(|a| {
@@ -489,6 +490,7 @@ pub struct Correction<const D: usize> {
 
 impl<const D: usize> Correction<D> {
     /// The gradient and the scalar-normalised Laplacian, from the moments alone (the fluid's).
+    #[inline(always)]
     pub fn new(scheme: Scheme, m: &Moments<D>) -> Self {
         let (gradient, fell_back) = GradientOperator::new(scheme, m);
         Correction {
