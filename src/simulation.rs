@@ -460,10 +460,7 @@ impl<const D: usize> Simulation<D> {
             })
             .reduce(|| false, |a, b| a | b);
         if moved_too_far {
-            let started = std::time::Instant::now();
-            self.neighbors.build(&self.particles.x, &self.particles.id);
-            self.neighbor_builds += 1;
-            self.neighbor_seconds += started.elapsed().as_secs_f64();
+            self.rebuild_lists();
         }
         self.rates_from_fluid_records();
         let rho0 = self.eos.rho0;
@@ -506,10 +503,7 @@ impl<const D: usize> Simulation<D> {
     /// then `rates_from_fluid_records`: Eqs. 4-5 at the current state.
     fn compute_fluid_rates(&mut self) {
         if self.neighbors.needs_rebuild(&self.particles.x) {
-            let started = std::time::Instant::now();
-            self.neighbors.build(&self.particles.x, &self.particles.id);
-            self.neighbor_builds += 1;
-            self.neighbor_seconds += started.elapsed().as_secs_f64();
+            self.rebuild_lists();
         }
         let BoundaryModel::Walls(walls) = &self.boundary else {
             unreachable!("fluid cases have walls");
@@ -517,6 +511,14 @@ impl<const D: usize> Simulation<D> {
         fluid::update_pressure(&mut self.particles, &self.eos);
         fluid::pack(&self.particles, walls, &mut self.records);
         self.rates_from_fluid_records();
+    }
+
+    /// Rebuilds the neighbour lists from the current positions, counting the build and its time.
+    fn rebuild_lists(&mut self) {
+        let started = std::time::Instant::now();
+        self.neighbors.build(&self.particles.x, &self.particles.id);
+        self.neighbor_builds += 1;
+        self.neighbor_seconds += started.elapsed().as_secs_f64();
     }
 
     /// Wall extrapolation and the wall records, then Eqs. 4-5, from the fluid's records and

@@ -798,6 +798,13 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
 mod tests {
     use super::*;
 
+    #[test]
+    fn a_scheme_is_found_again_by_its_index() {
+        for scheme in [Scheme::Sph, Scheme::Cspm, Scheme::Fpm, Scheme::Dfpm] {
+            assert_eq!(Scheme::from_index(scheme as u8), scheme);
+        }
+    }
+
     const MINIMAL: &str = r#"
 name = "t"
 physics = "heat"
