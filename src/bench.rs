@@ -85,6 +85,24 @@ pub struct BenchResult {
     pub neighbor_share: f64,
     /// Bytes the simulation's arrays hold after the first step, per particle.
     pub bytes_per_particle: f64,
+    /// Particle-steps per second of every run of this bench (`median` keeps the median run).
+    pub runs: Vec<f64>,
+}
+
+/// The run with the median particle-steps/s among `runs` of one bench (the upper of the two
+/// middle runs for an even count), holding every run's figure in `runs`.
+pub fn median(mut runs: Vec<BenchResult>) -> BenchResult {
+    assert!(!runs.is_empty(), "at least one run");
+    runs.sort_by(|a, b| {
+        a.particle_steps_per_second
+            .total_cmp(&b.particle_steps_per_second)
+    });
+    let all: Vec<f64> = runs.iter().map(|r| r.particle_steps_per_second).collect();
+    let middle = runs.len() / 2;
+    BenchResult {
+        runs: all,
+        ..runs.swap_remove(middle)
+    }
 }
 
 /// Runs one benchmark for about `particle_steps` particle-steps (at least 5 steps).
@@ -130,6 +148,7 @@ fn measure<const D: usize>(bench: &Bench, case: &Case, particle_steps: f64) -> R
         material_particle_steps_per_second: sim.particles.n_material as f64 * steps as f64 / wall,
         neighbor_share: (sim.neighbor_seconds - neighbor_before) / wall,
         bytes_per_particle: memory / n as f64,
+        runs: vec![n as f64 * steps as f64 / wall],
     })
 }
 
@@ -147,7 +166,7 @@ fn step<const D: usize>(sim: &mut Simulation<D>, dt: f64) -> Result<()> {
 pub fn table(results: &[BenchResult]) -> String {
     use std::fmt::Write as _;
     let mut s = format!(
-        "{:<16} {:>9} {:>9} {:>7} {:>8} {:>14} {:>14} {:>9} {:>8}\n",
+        "{:<16} {:>9} {:>9} {:>7} {:>8} {:>14} {:>14} {:>9} {:>8}  {}\n",
         "bench",
         "particles",
         "material",
@@ -156,12 +175,13 @@ pub fn table(results: &[BenchResult]) -> String {
         "p-steps/s",
         "material p-s/s",
         "nbr share",
-        "B/part"
+        "B/part",
+        "runs (p-steps/s)"
     );
     for r in results {
         let _ = writeln!(
             s,
-            "{:<16} {:>9} {:>9} {:>7} {:>8.2} {:>14.3e} {:>14.3e} {:>8.1}% {:>8.0}",
+            "{:<16} {:>9} {:>9} {:>7} {:>8.2} {:>14.3e} {:>14.3e} {:>8.1}% {:>8.0}  {}",
             r.name,
             r.particles,
             r.material_particles,
@@ -170,10 +190,22 @@ pub fn table(results: &[BenchResult]) -> String {
             r.particle_steps_per_second,
             r.material_particle_steps_per_second,
             100.0 * r.neighbor_share,
-            r.bytes_per_particle
+            r.bytes_per_particle,
+            spread(&r.runs)
         );
     }
     s
+}
+
+/// "min-max of n" of several runs' figures, "" for one run.
+fn spread(runs: &[f64]) -> String {
+    let (lo, hi) = runs.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &r| {
+        (lo.min(r), hi.max(r))
+    });
+    match runs.len() {
+        0 | 1 => String::new(),
+        n => format!("{lo:.2e}-{hi:.2e} of {n}"),
+    }
 }
 
 #[cfg(test)]
@@ -205,6 +237,24 @@ mod tests {
                 b.name
             );
         }
+    }
+
+    #[test]
+    fn median_keeps_the_middle_run_and_every_figure() {
+        let b = &benches(true)[0];
+        let one = run_bench(b, 1e4).unwrap();
+        let runs: Vec<BenchResult> = [3.0, 1.0, 2.0]
+            .iter()
+            .map(|&pps| BenchResult {
+                particle_steps_per_second: pps,
+                steps: pps as u64,
+                ..one.clone()
+            })
+            .collect();
+        let m = median(runs);
+        assert_eq!((m.particle_steps_per_second, m.steps), (2.0, 2));
+        assert_eq!(m.runs, vec![1.0, 2.0, 3.0]);
+        assert!(table(&[m]).contains("1.00e0-3.00e0 of 3"));
     }
 
     #[test]

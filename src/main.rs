@@ -102,6 +102,9 @@ enum Command {
         /// Particle-steps per benchmark (sets the step count).
         #[arg(long, default_value_t = 2e7)]
         particle_steps: f64,
+        /// Runs of each benchmark, in rounds over all of them; the median run is reported.
+        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+        repeat: u32,
         /// Benchmarks whose name contains this (default: all).
         filter: Option<String>,
     },
@@ -231,26 +234,29 @@ fn execute(command: Command) -> sph::Result<ExitCode> {
             quick,
             threads,
             particle_steps,
+            repeat,
             filter,
         } => {
             use_threads(threads)?;
-            let mut results = Vec::new();
-            for b in sph::bench::benches(quick) {
-                if filter
-                    .as_ref()
-                    .is_some_and(|f| !b.name.contains(f.as_str()))
-                {
-                    continue;
+            let chosen: Vec<_> = sph::bench::benches(quick)
+                .into_iter()
+                .filter(|b| filter.as_ref().is_none_or(|f| b.name.contains(f.as_str())))
+                .collect();
+            // Round by round, so that a slow spell of a shared machine spreads over all.
+            let mut runs: Vec<Vec<sph::bench::BenchResult>> = vec![Vec::new(); chosen.len()];
+            for _ in 0..repeat {
+                for (b, runs) in chosen.iter().zip(&mut runs) {
+                    let r = sph::bench::run_bench(b, particle_steps)?;
+                    if !json {
+                        eprintln!(
+                            "{}: {:.3e} particle-steps/s",
+                            r.name, r.particle_steps_per_second
+                        );
+                    }
+                    runs.push(r);
                 }
-                let r = sph::bench::run_bench(&b, particle_steps)?;
-                if !json {
-                    eprintln!(
-                        "{}: {:.3e} particle-steps/s",
-                        r.name, r.particle_steps_per_second
-                    );
-                }
-                results.push(r);
             }
+            let results: Vec<_> = runs.into_iter().map(sph::bench::median).collect();
             if json {
                 println!(
                     "{}",
