@@ -1,0 +1,240 @@
+//! The fluid pair loop three ways, timed side by side on one thread (docs/performance.md):
+//!
+//! - lanes: `FluidPairs::rates`, each particle sums its own neighbours four at a time (the
+//!   solver's loop);
+//! - per particle: the same sums one neighbour at a time, every pair evaluated twice (once from
+//!   each side), as the scalar loop of the previous version;
+//! - pairwise symmetric: each fluid-fluid pair evaluated once and added to both particles
+//!   (Newton's third law), one neighbour at a time, sequentially.
+//!
+//! Plain SPH scheme, PySPH's channel at dx = 1/300 (36 000 fluid particles), Eqs. 4-5 with
+//! Morris wall velocities. Run: `cargo run --release --example pair_loop_alternatives`.
+
+use sph::boundary::{WallParticle, wall_particles};
+use sph::bundled::Bundled;
+use sph::case::Scheme;
+use sph::case::geometry::{boundary_lattice, material_lattice};
+use sph::kernel::SmoothingKernel;
+use sph::neighbors::NeighborList;
+use sph::particles::{Kind, Particles};
+use sph::physics::fluid::{FluidPairs, FluidRecord, pack};
+use sph::{Case, Override};
+use std::time::Instant;
+
+type Rates = (Vec<[f64; 2]>, Vec<f64>);
+
+/// What the scalar loops read: the records, the lists, the walls and the constants.
+struct Setup {
+    records: Vec<FluidRecord<2>>,
+    walls: Vec<WallParticle<2>>,
+    neighbors: NeighborList<2>,
+    kernel: SmoothingKernel,
+    n: usize,
+    mu: f64,
+    eta2: f64,
+}
+
+impl Setup {
+    /// (dv/dt, d rho/dt) from the three sums of each particle.
+    fn finish(&self, divergence: &[f64], pressure: &[[f64; 2]], laplacian: &[[f64; 2]]) -> Rates {
+        let rho = |i: usize| self.records[i].mass / self.records[i].volume;
+        let dvdt = (0..self.n)
+            .map(|i| std::array::from_fn(|k| pressure[i][k] + self.mu / rho(i) * laplacian[i][k]))
+            .collect();
+        (dvdt, (0..self.n).map(|i| rho(i) * divergence[i]).collect())
+    }
+
+    /// Every pair evaluated from both sides.
+    fn per_particle(&self) -> Rates {
+        let (mut div, mut pr, mut lap) = (
+            vec![0.0; self.n],
+            vec![[0.0; 2]; self.n],
+            vec![[0.0; 2]; self.n],
+        );
+        for i in 0..self.n {
+            let me = &self.records[i];
+            self.neighbors.for_each_neighbor_in(
+                &self.records,
+                |r| &r.x,
+                i,
+                |j, o, rij, r2| {
+                    let dw_over_r = self.kernel.dw_dr(r2.sqrt()) / r2.sqrt();
+                    let grad = rij.map(|c| c * dw_over_r);
+                    let v_viscous = if j < self.n {
+                        o.v
+                    } else {
+                        self.walls[j - self.n].fictitious_velocity(&me.x, &me.v)
+                    };
+                    let vij = [me.v[0] - o.v[0], me.v[1] - o.v[1]];
+                    div[i] += o.volume * (vij[0] * grad[0] + vij[1] * grad[1]);
+                    let pressure_factor = o.mass * (me.p_over_rho2 + o.p_over_rho2);
+                    let f = r2 * dw_over_r / (r2 + self.eta2);
+                    for k in 0..2 {
+                        pr[i][k] -= pressure_factor * grad[k];
+                        lap[i][k] += 2.0 * o.volume * f * (me.v[k] - v_viscous[k]);
+                    }
+                },
+            );
+        }
+        self.finish(&div, &pr, &lap)
+    }
+
+    /// Each fluid-fluid pair once, added to both particles; fluid-wall pairs once, to the fluid.
+    fn symmetric(&self) -> Rates {
+        let (mut div, mut pr, mut lap) = (
+            vec![0.0; self.n],
+            vec![[0.0; 2]; self.n],
+            vec![[0.0; 2]; self.n],
+        );
+        for i in 0..self.n {
+            let me = &self.records[i];
+            self.neighbors.for_each_neighbor_in(
+                &self.records,
+                |r| &r.x,
+                i,
+                |j, o, rij, r2| {
+                    if j < i {
+                        return;
+                    }
+                    let dw_over_r = self.kernel.dw_dr(r2.sqrt()) / r2.sqrt();
+                    let grad = rij.map(|c| c * dw_over_r);
+                    let vij = [me.v[0] - o.v[0], me.v[1] - o.v[1]];
+                    let v_dot_grad = vij[0] * grad[0] + vij[1] * grad[1];
+                    let p_sum = me.p_over_rho2 + o.p_over_rho2;
+                    let f = r2 * dw_over_r / (r2 + self.eta2);
+                    div[i] += o.volume * v_dot_grad;
+                    if j >= self.n {
+                        let v_viscous = self.walls[j - self.n].fictitious_velocity(&me.x, &me.v);
+                        for k in 0..2 {
+                            pr[i][k] -= o.mass * p_sum * grad[k];
+                            lap[i][k] += 2.0 * o.volume * f * (me.v[k] - v_viscous[k]);
+                        }
+                        return;
+                    }
+                    div[j] += me.volume * v_dot_grad;
+                    for k in 0..2 {
+                        pr[i][k] -= o.mass * p_sum * grad[k];
+                        pr[j][k] += me.mass * p_sum * grad[k];
+                        lap[i][k] += 2.0 * o.volume * f * vij[k];
+                        lap[j][k] -= 2.0 * me.volume * f * vij[k];
+                    }
+                },
+            );
+        }
+        self.finish(&div, &pr, &lap)
+    }
+}
+
+fn main() {
+    let set: Vec<Override> = ["particles.scheme=sph", "particles.dx=0.0033333333333333335"]
+        .iter()
+        .map(|s| Override::parse(s).unwrap())
+        .collect();
+    let case = Case::parse(
+        Bundled::find("poiseuille-pysph").unwrap().text,
+        "channel",
+        &set,
+    )
+    .unwrap();
+    let kernel = SmoothingKernel::new(case.kernel, case.h, 2);
+    let mass = case.dx * case.dx;
+    let mut p = Particles::<2>::default();
+    for x in material_lattice::<2>(&case) {
+        // a sheared, slightly compressed state, so that every term is non-zero
+        p.push(Kind::Fluid, x, mass, 1.0 + 1e-4 * (5.0 * x[0]).cos(), 0.0);
+        let last = p.len() - 1;
+        p.v[last] = [1e-4 * (7.0 * x[1]).sin(), 1e-5];
+    }
+    let points = boundary_lattice::<2>(&case);
+    let walls = wall_particles(&case, &points);
+    for (x, w) in points.iter().zip(&walls) {
+        p.push(Kind::Boundary, *x, mass, 1.0, 0.0);
+        let last = p.len() - 1;
+        p.v[last] = w.velocity;
+    }
+    p.p = p.rho.iter().map(|rho| 0.01 * (rho - 1.0)).collect();
+    let pad = (case.boundary_layers + 1) as f64 * case.dx;
+    let (lo, hi) = ([0.0, -pad], [case.domain.max[0], case.domain.max[1] + pad]);
+    let mut neighbors = NeighborList::new(
+        kernel.support_radius(),
+        0.1 * case.h,
+        lo,
+        hi,
+        [true, false],
+        p.len(),
+    );
+    neighbors.build(&p.x, &p.id);
+    let mut records = Vec::new();
+    pack(&p, &walls, &mut records);
+    let n = p.n_material;
+    let setup = Setup {
+        records,
+        walls,
+        neighbors,
+        kernel,
+        n,
+        mu: 0.01,
+        eta2: sph::physics::eta2(case.h),
+    };
+    let pairs = FluidPairs {
+        records: &setup.records,
+        neighbors: &setup.neighbors,
+        kernel: &setup.kernel,
+        dynamic_viscosity: setup.mu,
+        body_force: [0.0; 2],
+        scheme: Scheme::Sph,
+        wall_planes: [[0.0, case.domain.max[0]], [0.0, case.domain.max[1]]],
+    };
+    let lanes = || {
+        let (mut dvdt, mut drhodt, mut fell_back) =
+            (vec![[0.0; 2]; n], vec![0.0; n], vec![false; n]);
+        pairs.rates(&mut dvdt, &mut drhodt, &mut fell_back);
+        (dvdt, drhodt)
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let variants: [(&str, &(dyn Fn() -> Rates + Sync)); 3] = [
+        ("lanes, per particle (the solver)", &lanes),
+        ("scalar, per particle", &|| setup.per_particle()),
+        ("scalar, pairwise symmetric", &|| setup.symmetric()),
+    ];
+    // Rounds over the three, so that a slow spell of the machine spreads over all.
+    let (rounds, reps) = (5, 20);
+    let mut times = vec![Vec::new(); variants.len()];
+    let mut results = Vec::new();
+    for _ in 0..rounds {
+        for (v, (_, run)) in variants.iter().enumerate() {
+            let started = Instant::now();
+            let mut last = None;
+            pool.install(|| {
+                for _ in 0..reps {
+                    last = Some(run());
+                }
+            });
+            times[v].push(started.elapsed().as_secs_f64() / reps as f64);
+            if results.len() < variants.len() {
+                results.push(last.unwrap());
+            }
+        }
+    }
+    let scale = results[0]
+        .0
+        .iter()
+        .map(|a| a[0].abs().max(a[1].abs()))
+        .fold(0.0, f64::max);
+    println!("{n} fluid particles, one thread, median of {rounds} rounds of {reps} evaluations");
+    for (v, (name, _)) in variants.iter().enumerate() {
+        times[v].sort_by(f64::total_cmp);
+        let worst = (0..n)
+            .flat_map(|i| (0..2).map(move |k| (i, k)))
+            .map(|(i, k)| (results[v].0[i][k] - results[0].0[i][k]).abs())
+            .fold(0.0, f64::max);
+        println!(
+            "{name:<34} {:>8.3} ms per evaluation   max |dv/dt - lanes| / max |dv/dt| = {:.1e}",
+            1e3 * times[v][rounds / 2],
+            worst / scale
+        );
+    }
+}
