@@ -158,7 +158,7 @@ fn step<const D: usize>(sim: &mut Simulation<D>, dt: f64) -> Result<()> {
             "benchmark went unstable: particle {} {}",
             bad.particle, bad.quantity
         ),
-        saved: std::path::PathBuf::new(),
+        saved: None,
     })
 }
 

@@ -9,9 +9,13 @@ pub enum Error {
     #[error("{0}")]
     Input(String),
 
-    /// The run went unstable; the last good state was written to `saved`.
-    #[error("{message}\nlast good state written to {}", saved.display())]
-    Unstable { message: String, saved: PathBuf },
+    /// The run went unstable; the last good state was written to `saved` (a run; a benchmark
+    /// writes nothing).
+    #[error("{message}{}", saved.as_ref().map(|s| format!("\nlast good state written to {}", s.display())).unwrap_or_default())]
+    Unstable {
+        message: String,
+        saved: Option<PathBuf>,
+    },
 
     /// The steady solve's linear solver did not reach its tolerance.
     #[error("{0}")]
@@ -58,3 +62,26 @@ impl Error {
 }
 
 pub type Result<T> = std::result::Result<T, Error>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_instability_names_its_saved_state_only_when_there_is_one() {
+        let run = Error::Unstable {
+            message: "run went unstable".into(),
+            saved: Some(PathBuf::from("out/failed.csv")),
+        };
+        assert_eq!(
+            run.to_string(),
+            "run went unstable\nlast good state written to out/failed.csv"
+        );
+        let bench = Error::Unstable {
+            message: "benchmark went unstable".into(),
+            saved: None,
+        };
+        assert_eq!(bench.to_string(), "benchmark went unstable");
+        assert_eq!((run.exit_code(), bench.exit_code()), (1, 1));
+    }
+}

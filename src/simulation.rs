@@ -711,6 +711,6 @@ pub fn unstable_error(bad: &Instability, step: u64, time: f64, saved: std::path:
             "run went unstable at step {step} (t = {time:.6e}): particle {} has {} {}\nhint: {}",
             bad.particle, bad.quantity, bad.value, bad.hint
         ),
-        saved,
+        saved: Some(saved),
     }
 }

@@ -41,8 +41,12 @@ fn unstable(case: &sph::Case) -> String {
     let dir = tempfile::tempdir().unwrap();
     let e = run_in_dir(case, dir.path()).unwrap_err();
     assert_eq!(e.exit_code(), 1);
-    let Error::Unstable { ref saved, .. } = e else {
-        panic!("expected an instability, got {e}");
+    let Error::Unstable {
+        saved: Some(ref saved),
+        ..
+    } = e
+    else {
+        panic!("expected an instability with its last good state, got {e}");
     };
     assert_eq!(saved, &dir.path().join("failed.csv"));
     let failed = std::fs::read_to_string(saved).unwrap();
