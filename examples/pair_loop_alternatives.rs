@@ -10,10 +10,13 @@
 //! Plain SPH scheme, PySPH's channel at dx = 1/300 (36 000 fluid particles), Eqs. 4-5 with
 //! Morris wall velocities. Run: `cargo run --release --example pair_loop_alternatives`.
 
-use sph::boundary::{WallParticle, wall_particles};
+// Index loops over the two components read like the component formulas, as in the library.
+#![allow(clippy::needless_range_loop)]
+
+use sph::boundary::{WallParticle, push_walls};
 use sph::bundled::Bundled;
 use sph::case::Scheme;
-use sph::case::geometry::{boundary_lattice, material_lattice};
+use sph::case::geometry::material_lattice;
 use sph::kernel::SmoothingKernel;
 use sph::neighbors::NeighborList;
 use sph::particles::{Kind, Particles};
@@ -34,94 +37,120 @@ struct Setup {
     eta2: f64,
 }
 
+/// Each fluid particle's sums of Eqs. 4-5: sum V_j v_ij . grad W, the pressure sum, and the
+/// viscous Laplacian.
+struct Sums {
+    divergence: Vec<f64>,
+    pressure: Vec<[f64; 2]>,
+    laplacian: Vec<[f64; 2]>,
+}
+
+/// What a pair shares between its two sides.
+struct Pair {
+    grad: [f64; 2],
+    vij: [f64; 2],
+    /// F_ij = r dW/dr / (r^2 + eta^2)
+    f: f64,
+    /// p_i / rho_i^2 + p_j / rho_j^2
+    p_sum: f64,
+}
+
 impl Setup {
-    /// (dv/dt, d rho/dt) from the three sums of each particle.
-    fn finish(&self, divergence: &[f64], pressure: &[[f64; 2]], laplacian: &[[f64; 2]]) -> Rates {
+    fn pair(&self, me: &FluidRecord<2>, o: &FluidRecord<2>, rij: [f64; 2], r2: f64) -> Pair {
+        let dw_over_r = self.kernel.dw_dr(r2.sqrt()) / r2.sqrt();
+        Pair {
+            grad: rij.map(|c| c * dw_over_r),
+            vij: [me.v[0] - o.v[0], me.v[1] - o.v[1]],
+            f: r2 * dw_over_r / (r2 + self.eta2),
+            p_sum: me.p_over_rho2 + o.p_over_rho2,
+        }
+    }
+
+    /// Pair (i, j) added to fluid particle i's sums; a wall j at its fictitious velocity.
+    fn add_to_i(&self, sums: &mut Sums, i: usize, j: usize, o: &FluidRecord<2>, pair: &Pair) {
+        let me = &self.records[i];
+        let v_viscous = if j < self.n {
+            o.v
+        } else {
+            self.walls[j - self.n].fictitious_velocity(&me.x, &me.v)
+        };
+        sums.divergence[i] += o.volume * (pair.vij[0] * pair.grad[0] + pair.vij[1] * pair.grad[1]);
+        for k in 0..2 {
+            sums.pressure[i][k] -= o.mass * pair.p_sum * pair.grad[k];
+            sums.laplacian[i][k] += 2.0 * o.volume * pair.f * (me.v[k] - v_viscous[k]);
+        }
+    }
+
+    /// Fluid pair (i, j) added to j's sums, by symmetry: grad_j W = -grad_i W, v_ji = -v_ij.
+    fn add_to_j(&self, sums: &mut Sums, i: usize, j: usize, pair: &Pair) {
+        let me = &self.records[i];
+        sums.divergence[j] += me.volume * (pair.vij[0] * pair.grad[0] + pair.vij[1] * pair.grad[1]);
+        for k in 0..2 {
+            sums.pressure[j][k] += me.mass * pair.p_sum * pair.grad[k];
+            sums.laplacian[j][k] -= 2.0 * me.volume * pair.f * pair.vij[k];
+        }
+    }
+
+    /// `visit(sums, i, j, record j, pair)` for every pair (i, j) within the support that
+    /// `keep(i, j)` keeps (the pair quantities are computed for those only), then
+    /// (dv/dt, d rho/dt) from the sums.
+    fn rates(
+        &self,
+        keep: impl Fn(usize, usize) -> bool,
+        mut visit: impl FnMut(&mut Sums, usize, usize, &FluidRecord<2>, &Pair),
+    ) -> Rates {
+        let mut sums = Sums {
+            divergence: vec![0.0; self.n],
+            pressure: vec![[0.0; 2]; self.n],
+            laplacian: vec![[0.0; 2]; self.n],
+        };
+        for i in 0..self.n {
+            let me = &self.records[i];
+            self.neighbors.for_each_neighbor_in(
+                &self.records,
+                |r| &r.x,
+                i,
+                |j, o, rij, r2| {
+                    if keep(i, j) {
+                        visit(&mut sums, i, j, o, &self.pair(me, o, rij, r2));
+                    }
+                },
+            );
+        }
         let rho = |i: usize| self.records[i].mass / self.records[i].volume;
         let dvdt = (0..self.n)
-            .map(|i| std::array::from_fn(|k| pressure[i][k] + self.mu / rho(i) * laplacian[i][k]))
+            .map(|i| {
+                std::array::from_fn(|k| {
+                    sums.pressure[i][k] + self.mu / rho(i) * sums.laplacian[i][k]
+                })
+            })
             .collect();
-        (dvdt, (0..self.n).map(|i| rho(i) * divergence[i]).collect())
+        (
+            dvdt,
+            (0..self.n).map(|i| rho(i) * sums.divergence[i]).collect(),
+        )
     }
 
     /// Every pair evaluated from both sides.
     fn per_particle(&self) -> Rates {
-        let (mut div, mut pr, mut lap) = (
-            vec![0.0; self.n],
-            vec![[0.0; 2]; self.n],
-            vec![[0.0; 2]; self.n],
-        );
-        for i in 0..self.n {
-            let me = &self.records[i];
-            self.neighbors.for_each_neighbor_in(
-                &self.records,
-                |r| &r.x,
-                i,
-                |j, o, rij, r2| {
-                    let dw_over_r = self.kernel.dw_dr(r2.sqrt()) / r2.sqrt();
-                    let grad = rij.map(|c| c * dw_over_r);
-                    let v_viscous = if j < self.n {
-                        o.v
-                    } else {
-                        self.walls[j - self.n].fictitious_velocity(&me.x, &me.v)
-                    };
-                    let vij = [me.v[0] - o.v[0], me.v[1] - o.v[1]];
-                    div[i] += o.volume * (vij[0] * grad[0] + vij[1] * grad[1]);
-                    let pressure_factor = o.mass * (me.p_over_rho2 + o.p_over_rho2);
-                    let f = r2 * dw_over_r / (r2 + self.eta2);
-                    for k in 0..2 {
-                        pr[i][k] -= pressure_factor * grad[k];
-                        lap[i][k] += 2.0 * o.volume * f * (me.v[k] - v_viscous[k]);
-                    }
-                },
-            );
-        }
-        self.finish(&div, &pr, &lap)
+        self.rates(
+            |_, _| true,
+            |sums, i, j, o, pair| self.add_to_i(sums, i, j, o, pair),
+        )
     }
 
-    /// Each fluid-fluid pair once, added to both particles; fluid-wall pairs once, to the fluid.
+    /// Each fluid-fluid pair once (j > i), added to both particles; fluid-wall pairs once, to
+    /// the fluid.
     fn symmetric(&self) -> Rates {
-        let (mut div, mut pr, mut lap) = (
-            vec![0.0; self.n],
-            vec![[0.0; 2]; self.n],
-            vec![[0.0; 2]; self.n],
-        );
-        for i in 0..self.n {
-            let me = &self.records[i];
-            self.neighbors.for_each_neighbor_in(
-                &self.records,
-                |r| &r.x,
-                i,
-                |j, o, rij, r2| {
-                    if j < i {
-                        return;
-                    }
-                    let dw_over_r = self.kernel.dw_dr(r2.sqrt()) / r2.sqrt();
-                    let grad = rij.map(|c| c * dw_over_r);
-                    let vij = [me.v[0] - o.v[0], me.v[1] - o.v[1]];
-                    let v_dot_grad = vij[0] * grad[0] + vij[1] * grad[1];
-                    let p_sum = me.p_over_rho2 + o.p_over_rho2;
-                    let f = r2 * dw_over_r / (r2 + self.eta2);
-                    div[i] += o.volume * v_dot_grad;
-                    if j >= self.n {
-                        let v_viscous = self.walls[j - self.n].fictitious_velocity(&me.x, &me.v);
-                        for k in 0..2 {
-                            pr[i][k] -= o.mass * p_sum * grad[k];
-                            lap[i][k] += 2.0 * o.volume * f * (me.v[k] - v_viscous[k]);
-                        }
-                        return;
-                    }
-                    div[j] += me.volume * v_dot_grad;
-                    for k in 0..2 {
-                        pr[i][k] -= o.mass * p_sum * grad[k];
-                        pr[j][k] += me.mass * p_sum * grad[k];
-                        lap[i][k] += 2.0 * o.volume * f * vij[k];
-                        lap[j][k] -= 2.0 * me.volume * f * vij[k];
-                    }
-                },
-            );
-        }
-        self.finish(&div, &pr, &lap)
+        self.rates(
+            |i, j| j > i,
+            |sums, i, j, o, pair| {
+                self.add_to_i(sums, i, j, o, pair);
+                if j < self.n {
+                    self.add_to_j(sums, i, j, pair);
+                }
+            },
+        )
     }
 }
 
@@ -145,24 +174,10 @@ fn main() {
         let last = p.len() - 1;
         p.v[last] = [1e-4 * (7.0 * x[1]).sin(), 1e-5];
     }
-    let points = boundary_lattice::<2>(&case);
-    let walls = wall_particles(&case, &points);
-    for (x, w) in points.iter().zip(&walls) {
-        p.push(Kind::Boundary, *x, mass, 1.0, 0.0);
-        let last = p.len() - 1;
-        p.v[last] = w.velocity;
-    }
+    let walls = push_walls(&case, &mut p, mass, 1.0);
     p.p = p.rho.iter().map(|rho| 0.01 * (rho - 1.0)).collect();
-    let pad = (case.boundary_layers + 1) as f64 * case.dx;
-    let (lo, hi) = ([0.0, -pad], [case.domain.max[0], case.domain.max[1] + pad]);
-    let mut neighbors = NeighborList::new(
-        kernel.support_radius(),
-        0.1 * case.h,
-        lo,
-        hi,
-        [true, false],
-        p.len(),
-    );
+    let mut neighbors =
+        NeighborList::for_case(&case, kernel.support_radius(), 0.1 * case.h, p.len());
     neighbors.build(&p.x, &p.id);
     let mut records = Vec::new();
     pack(&p, &walls, &mut records);

@@ -8,6 +8,7 @@
 //!   the fluid as in Adami, Hu & Adams 2012.
 
 use crate::case::{Case, Side};
+use crate::particles::{Kind, Particles};
 use crate::vector::Vector;
 
 /// A mirrored ghost's temperature: T_g = offset + sign * T_source.
@@ -134,6 +135,25 @@ impl<const D: usize> WallParticle<D> {
         };
         std::array::from_fn(|k| self.velocity[k] - ratio * (vi[k] - self.velocity[k]))
     }
+}
+
+/// Pushes a fluid case's wall particles (the boundary lattice behind its walls) onto
+/// `particles`, each with `mass`, density `rho0` and its wall's velocity, and returns them
+/// classified (`wall_particles`), in the same order.
+pub fn push_walls<const D: usize>(
+    case: &Case,
+    particles: &mut Particles<D>,
+    mass: f64,
+    rho0: f64,
+) -> Vec<WallParticle<D>> {
+    let points = crate::case::geometry::boundary_lattice::<D>(case);
+    let walls = wall_particles(case, &points);
+    for (x, w) in points.iter().zip(&walls) {
+        particles.push(Kind::Boundary, *x, mass, rho0, 0.0);
+        let last = particles.len() - 1;
+        particles.v[last] = w.velocity;
+    }
+    walls
 }
 
 /// Classifies boundary lattice points behind the walls.

@@ -12,6 +12,7 @@
 //! id. A sum over neighbours therefore depends only on the particle state, not on when the
 //! lists were built nor on the thread count.
 
+use crate::case::Case;
 use crate::lanes::{F64x4, LANES, Real};
 use crate::vector::Vector;
 
@@ -218,6 +219,17 @@ impl<const D: usize> NeighborList<D> {
             reference: Vec::new(),
             grid: CellGrid::new(support + skin, lo, hi, periodic),
         }
+    }
+
+    /// Lists for a case's particles: the grid spans the domain, widened on each non-periodic
+    /// axis by the boundary layers and one spacing more, and wraps on the periodic axes.
+    pub fn for_case(case: &Case, support: f64, skin: f64, rows: usize) -> Self {
+        let pad = (case.boundary_layers + 1) as f64 * case.dx;
+        let periodic: [bool; D] = std::array::from_fn(|k| case.is_periodic(k));
+        let widen = |k: usize| if periodic[k] { 0.0 } else { pad };
+        let lo = std::array::from_fn(|k| case.domain.min[k] - widen(k));
+        let hi = std::array::from_fn(|k| case.domain.max[k] + widen(k));
+        NeighborList::new(support, skin, lo, hi, periodic, rows)
     }
 
     /// Rebuilds every list from the current positions, each sorted by `id`. Reuses the lists'

@@ -136,29 +136,15 @@ impl<const D: usize> Simulation<D> {
                 for &x in &material {
                     particles.push(Kind::Fluid, x, mass, rho0, 0.0);
                 }
-                let points = geometry::boundary_lattice::<D>(case);
-                let walls = boundary::wall_particles(case, &points);
-                for (x, w) in points.iter().zip(&walls) {
-                    particles.push(Kind::Boundary, *x, mass, rho0, 0.0);
-                    let last = particles.len() - 1;
-                    particles.v[last] = w.velocity;
-                }
-                BoundaryModel::Walls(walls)
+                BoundaryModel::Walls(boundary::push_walls(case, &mut particles, mass, rho0))
             }
         };
-        let pad = (case.boundary_layers + 1) as f64 * case.dx;
-        let periodic: [bool; D] = std::array::from_fn(|k| case.is_periodic(k));
-        let lo: Vector<D> =
-            std::array::from_fn(|k| case.domain.min[k] - if periodic[k] { 0.0 } else { pad });
-        let hi: Vector<D> =
-            std::array::from_fn(|k| case.domain.max[k] + if periodic[k] { 0.0 } else { pad });
         // Heat particles never move: lists without a skin, built once, for material rows only.
         let (skin, rows) = match case.physics {
             Physics::Heat => (0.0, particles.n_material),
             Physics::Fluid => (NEIGHBOR_SKIN * case.h, particles.len()),
         };
-        let mut neighbors =
-            NeighborList::new(kernel.support_radius(), skin, lo, hi, periodic, rows);
+        let mut neighbors = NeighborList::for_case(case, kernel.support_radius(), skin, rows);
         neighbors.build(&particles.x, &particles.id);
         let n = particles.len();
         let previous = Fields::of(&particles);

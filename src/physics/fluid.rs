@@ -430,24 +430,13 @@ mod tests {
                 p.v[last] = [1e-5 * rng.symmetric(), 1e-5 * rng.symmetric()];
                 p.rho[last] = 1.0 + 1e-3 * rng.symmetric();
             }
-            let points = geometry::boundary_lattice::<2>(&case);
-            let walls = crate::boundary::wall_particles(&case, &points);
-            for (x, w) in points.iter().zip(&walls) {
-                p.push(Kind::Boundary, *x, mass, 1.0 + 1e-3 * rng.symmetric(), 0.0);
-                let last = p.len() - 1;
-                p.v[last] = w.velocity;
+            let walls = crate::boundary::push_walls(&case, &mut p, mass, 1.0);
+            for rho in &mut p.rho[p.n_material..] {
+                *rho = 1.0 + 1e-3 * rng.symmetric();
             }
             p.p = p.rho.iter().map(|rho| 0.01 * (rho - 1.0)).collect();
-            let pad = (case.boundary_layers + 1) as f64 * case.dx;
-            let (lo, hi) = ([0.0, -pad], [case.domain.max[0], case.domain.max[1] + pad]);
-            let mut neighbors = NeighborList::new(
-                kernel.support_radius(),
-                0.1 * case.h,
-                lo,
-                hi,
-                [true, false],
-                p.len(),
-            );
+            let mut neighbors =
+                NeighborList::for_case(&case, kernel.support_radius(), 0.1 * case.h, p.len());
             neighbors.build(&p.x, &p.id);
             let mut records = Vec::new();
             pack(&p, &walls, &mut records);
