@@ -38,23 +38,19 @@ impl SteadySystem {
     /// The steady equations of every material row of `operator`; particle j >= the number of
     /// rows is ghost `ghosts[j - rows]`.
     pub fn assemble(operator: &ConductionOperator, ghosts: &[Ghost], material: &Material) -> Self {
-        let n = operator.start.len() - 1;
+        let n = operator.rows();
         let source = material.heat_source / material.conductivity;
         let (rows, rhs): (Vec<Vec<(u32, f64)>>, Vec<f64>) = (0..n)
             .into_par_iter()
             .map(|i| {
-                let (lo, hi) = (operator.start[i], operator.start[i + 1]);
-                let mut row = Vec::with_capacity(hi - lo + 1);
+                let mut row = Vec::new();
                 let (mut diagonal, mut b) = (0.0, source);
-                for (&j, &a) in operator.neighbor[lo..hi]
-                    .iter()
-                    .zip(&operator.coefficient[lo..hi])
-                {
+                for (j, a) in operator.row(i) {
                     diagonal += a;
-                    if (j as usize) < n {
-                        row.push((j, -a));
+                    if j < n {
+                        row.push((j as u32, -a));
                     } else {
-                        let g = &ghosts[j as usize - n];
+                        let g = &ghosts[j - n];
                         row.push((g.source as u32, -a * g.sign));
                         b += a * g.offset;
                     }

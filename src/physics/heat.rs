@@ -9,6 +9,8 @@
 //! combination lap_i T = sum_j a_ij (T_j - T_i): `ConductionOperator` builds the a_ij once and
 //! each time step is one sparse product.
 
+use std::collections::HashMap;
+
 use rayon::prelude::*;
 
 use crate::approx::Correction;
@@ -17,13 +19,46 @@ use crate::kernel::SmoothingKernel;
 use crate::neighbors::NeighborList;
 use crate::particles::Particles;
 
-/// lap_i T = sum_j a_ij (T_j - T_i) for every material particle i, rows in compressed form.
+/// lap_i T = sum_j a_ij (T_j - T_i) for every material particle i.
+///
+/// Rows are stored once per distinct content: a row is its neighbours' offsets j - i with
+/// their a_ij, and rows equal bit for bit share one stored pattern. On a lattice the a_ij
+/// depend only on the bits of the r_ij (and every derived sum, the corrections included), so
+/// the interior rows collapse into a few patterns: 7 750 for the 1000 x 1000 heat-source plate
+/// (a 2.2 MB table against 292 MB of plain rows), which keeps the product out of main memory.
+/// On disordered particles every row is its own pattern and the layout is plain compressed rows
+/// plus one index per row. The product is the same, bit for bit, as over plain rows.
 #[derive(Debug, Clone, Default)]
 pub struct ConductionOperator {
-    /// Row i is `start[i]..start[i + 1]` of `neighbor` and `coefficient`.
-    pub start: Vec<usize>,
-    pub neighbor: Vec<u32>,
-    pub coefficient: Vec<f64>,
+    /// Row i is pattern `row_pattern[i]`.
+    row_pattern: Vec<u32>,
+    /// Pattern p is `pattern_start[p]..pattern_start[p + 1]` of `offset` and `coefficient`.
+    pattern_start: Vec<usize>,
+    /// j - i of each entry.
+    offset: Vec<i32>,
+    coefficient: Vec<f64>,
+}
+
+/// Rows assembled per parallel task before their patterns are merged.
+const ROWS_PER_TASK: usize = 4096;
+
+/// Distinct rows numbered in order of first appearance: `patterns[k]` is pattern k.
+#[derive(Default)]
+struct PatternTable {
+    index: HashMap<Vec<(i32, u64)>, u32>,
+    patterns: Vec<Vec<(i32, u64)>>,
+}
+
+impl PatternTable {
+    fn id(&mut self, row: Vec<(i32, u64)>) -> u32 {
+        if let Some(&id) = self.index.get(&row) {
+            return id;
+        }
+        let id = self.patterns.len() as u32;
+        self.patterns.push(row.clone());
+        self.index.insert(row, id);
+        id
+    }
 }
 
 impl ConductionOperator {
@@ -44,64 +79,108 @@ impl ConductionOperator {
     ) -> Self {
         let eta2 = super::eta2(kernel.h);
         let (x, m, rho) = (&particles.x, &particles.mass, &particles.rho);
-        let rows: Vec<Vec<(u32, f64)>> = (0..particles.n_material)
-            .into_par_iter()
-            .map(|i| {
-                let c = &corrections[i];
-                let (a0, a1) = c.gradient.linear_map();
-                let weights = c.weights();
-                let uses_gradient = weights.p.iter().any(|&p| p != 0.0);
-                let mut row = Vec::new();
-                lists.for_each_neighbor(x, i, |j, rij, r2| {
-                    let r = r2.sqrt();
-                    let dw = kernel.dw_dr(r);
-                    let vj = m[j] / rho[j];
-                    // (r_ij . grad_i W_ij) / (r^2 + eta^2) = r dW/dr / (r^2 + eta^2)
-                    let f_ij = r * dw / (r2 + eta2);
-                    let mut a = vj * f_ij * weights.pair(&rij, r2);
-                    if uses_gradient {
-                        let w = kernel.w(r);
-                        for (alpha, p_alpha) in weights.p.iter().enumerate() {
-                            let mut g = a0[alpha] * w;
-                            for b in 0..D {
-                                g += a1[alpha][b] * rij[b] * dw / r;
-                            }
-                            a += p_alpha * vj * g;
+        let row = |i: usize| {
+            let c = &corrections[i];
+            let (a0, a1) = c.gradient.linear_map();
+            let weights = c.weights();
+            let uses_gradient = weights.p.iter().any(|&p| p != 0.0);
+            let mut row = Vec::new();
+            lists.for_each_neighbor(x, i, |j, rij, r2| {
+                let r = r2.sqrt();
+                let dw = kernel.dw_dr(r);
+                let vj = m[j] / rho[j];
+                // (r_ij . grad_i W_ij) / (r^2 + eta^2) = r dW/dr / (r^2 + eta^2)
+                let f_ij = r * dw / (r2 + eta2);
+                let mut a = vj * f_ij * weights.pair(&rij, r2);
+                if uses_gradient {
+                    let w = kernel.w(r);
+                    for (alpha, p_alpha) in weights.p.iter().enumerate() {
+                        let mut g = a0[alpha] * w;
+                        for b in 0..D {
+                            g += a1[alpha][b] * rij[b] * dw / r;
                         }
+                        a += p_alpha * vj * g;
                     }
-                    row.push((j as u32, a));
-                });
-                row
+                }
+                row.push((j as i32 - i as i32, a.to_bits()));
+            });
+            row
+        };
+        // Each task finds the distinct rows of its block; merging the blocks in order numbers
+        // the patterns by first appearance, the same for any thread count.
+        let n = particles.n_material;
+        let blocks: Vec<(PatternTable, Vec<u32>)> = (0..n.div_ceil(ROWS_PER_TASK))
+            .into_par_iter()
+            .map(|b| {
+                let mut table = PatternTable::default();
+                let rows = b * ROWS_PER_TASK..((b + 1) * ROWS_PER_TASK).min(n);
+                let ids = rows.map(|i| table.id(row(i))).collect();
+                (table, ids)
             })
             .collect();
+        let mut table = PatternTable::default();
+        let mut row_pattern = Vec::with_capacity(n);
+        for (block, ids) in blocks {
+            let global: Vec<u32> = block.patterns.into_iter().map(|p| table.id(p)).collect();
+            row_pattern.extend(ids.iter().map(|&k| global[k as usize]));
+        }
         let mut op = ConductionOperator {
-            start: Vec::with_capacity(rows.len() + 1),
+            row_pattern,
+            pattern_start: vec![0],
             ..Default::default()
         };
-        op.start.push(0);
-        for row in rows {
-            for (j, a) in row {
-                op.neighbor.push(j);
-                op.coefficient.push(a);
+        for pattern in table.patterns {
+            for (offset, bits) in pattern {
+                op.offset.push(offset);
+                op.coefficient.push(f64::from_bits(bits));
             }
-            op.start.push(op.neighbor.len());
+            op.pattern_start.push(op.offset.len());
         }
         op
     }
 
-    /// Bytes held by the coefficient rows.
+    /// The number of rows (material particles).
+    pub fn rows(&self) -> usize {
+        self.row_pattern.len()
+    }
+
+    /// The number of distinct stored rows.
+    pub fn patterns(&self) -> usize {
+        self.pattern_start.len().saturating_sub(1)
+    }
+
+    /// Row i as (j, a_ij) in neighbour order.
+    pub fn row(&self, i: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
+        let (offset, coefficient) = self.pattern(i);
+        offset
+            .iter()
+            .zip(coefficient)
+            .map(move |(&o, &a)| ((i as isize + o as isize) as usize, a))
+    }
+
+    #[inline(always)]
+    fn pattern(&self, i: usize) -> (&[i32], &[f64]) {
+        let p = self.row_pattern[i] as usize;
+        let (lo, hi) = (self.pattern_start[p], self.pattern_start[p + 1]);
+        (&self.offset[lo..hi], &self.coefficient[lo..hi])
+    }
+
+    /// Bytes held by the row index and the patterns.
     pub fn memory_bytes(&self) -> usize {
-        8 * self.start.capacity() + 4 * self.neighbor.capacity() + 8 * self.coefficient.capacity()
+        4 * self.row_pattern.capacity()
+            + 8 * self.pattern_start.capacity()
+            + 4 * self.offset.capacity()
+            + 8 * self.coefficient.capacity()
     }
 
     /// lap_i T for material particle i.
     #[inline(always)]
     pub fn laplacian(&self, t: &[f64], i: usize) -> f64 {
-        let (lo, hi) = (self.start[i], self.start[i + 1]);
+        let (offset, coefficient) = self.pattern(i);
         let ti = t[i];
         let mut sum = 0.0;
-        for (&j, &a) in self.neighbor[lo..hi].iter().zip(&self.coefficient[lo..hi]) {
-            sum += a * (t[j as usize] - ti);
+        for (&o, &a) in offset.iter().zip(coefficient) {
+            sum += a * (t[(i as isize + o as isize) as usize] - ti);
         }
         sum
     }
@@ -113,10 +192,92 @@ impl ConductionOperator {
             material.specific_heat,
             material.heat_source,
         );
-        let n = self.start.len() - 1;
-        rate[..n]
+        rate[..self.rows()]
             .par_iter_mut()
             .enumerate()
             .for_each(|(i, r)| *r = (k * self.laplacian(t, i) + q) / (rho[i] * c));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::bundled::Bundled;
+    use crate::case::{Case, Override};
+    use crate::simulation::Simulation;
+
+    /// The bundled heat-source plate at `dx` with `extra` overrides, plain SPH.
+    fn plate(dx: f64, extra: &[&str]) -> Simulation<2> {
+        let mut overrides = vec![
+            Override::parse(&format!("particles.dx={dx:?}")).unwrap(),
+            Override::parse("particles.scheme=\"sph\"").unwrap(),
+        ];
+        overrides.extend(extra.iter().map(|o| Override::parse(o).unwrap()));
+        let text = Bundled::find("heat-source").unwrap().text;
+        Simulation::new(&Case::parse(text, "heat-source", &overrides).unwrap()).unwrap()
+    }
+
+    /// max_i |op lap_i T - lap_i T| / max_i sum_j |term_ij|, the reference being plain SPH's
+    /// Laplacian -2 sum_j V_j F_ij (T_j - T_i) summed over every particle within the support
+    /// (no neighbour list), for a field T that is not smooth.
+    fn error_against_all_pairs(sim: &Simulation<2>) -> f64 {
+        let p = &sim.particles;
+        let (kernel, eta2) = (&sim.kernel, super::super::eta2(sim.kernel.h));
+        let t: Vec<f64> = (0..p.len())
+            .map(|i| ((i * 7919) % 101) as f64 / 101.0)
+            .collect();
+        let (mut error, mut scale) = (0.0f64, 0.0f64);
+        for i in 0..p.n_material {
+            let (mut lap, mut size) = (0.0, 0.0);
+            for j in 0..p.len() {
+                let r2 = (0..2).map(|k| (p.x[i][k] - p.x[j][k]).powi(2)).sum::<f64>();
+                if j == i || r2 >= kernel.support_radius().powi(2) {
+                    continue;
+                }
+                let r = r2.sqrt();
+                let term =
+                    -2.0 * p.mass[j] / p.rho[j] * r * kernel.dw_dr(r) / (r2 + eta2) * (t[j] - t[i]);
+                lap += term;
+                size += term.abs();
+            }
+            error = error.max((sim.conduction().laplacian(&t, i) - lap).abs());
+            scale = scale.max(size);
+        }
+        error / scale
+    }
+
+    #[test]
+    fn lattice_rows_share_patterns_and_keep_the_product() {
+        // dx = 1/64: every r_ij is exact, so all interior rows (58 x 58 of 64 x 64) are one.
+        let sim = plate(1.0 / 64.0, &[]);
+        let op = sim.conduction();
+        assert_eq!(op.rows(), 4096);
+        assert!(op.patterns() < op.rows() / 4, "{} patterns", op.patterns());
+        let e = error_against_all_pairs(&sim);
+        assert!(e < 1e-14, "relative error {e:e}");
+    }
+
+    #[test]
+    fn disordered_rows_keep_their_own_patterns_and_the_product() {
+        let sim = plate(1.0 / 20.0, &["particles.jitter=0.2"]);
+        let op = sim.conduction();
+        // Jittered interior rows are all different (the boundary's may still repeat).
+        assert!(op.patterns() > op.rows() / 2, "{} patterns", op.patterns());
+        let e = error_against_all_pairs(&sim);
+        assert!(e < 1e-14, "relative error {e:e}");
+    }
+
+    #[test]
+    fn rows_list_each_neighbour_once_with_its_coefficient() {
+        let sim = plate(1.0 / 20.0, &["particles.jitter=0.2"]);
+        let op = sim.conduction();
+        let t: Vec<f64> = (0..sim.particles.len()).map(|i| (i as f64).sin()).collect();
+        for i in 0..op.rows() {
+            let mut js: Vec<usize> = op.row(i).map(|(j, _)| j).collect();
+            let from_row: f64 = op.row(i).map(|(j, a)| a * (t[j] - t[i])).sum();
+            assert_eq!(from_row.to_bits(), op.laplacian(&t, i).to_bits(), "row {i}");
+            js.dedup();
+            assert_eq!(js.len(), op.row(i).count(), "row {i} repeats a neighbour");
+            assert!(js.iter().all(|&j| j != i && j < sim.particles.len()));
+        }
     }
 }
