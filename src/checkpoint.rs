@@ -25,7 +25,8 @@ use crate::simulation::EvolvingState;
 
 pub const FILE_NAME: &str = "checkpoint.bin";
 pub const MAGIC: &[u8; 8] = b"SPHCKPT\0";
-pub const FORMAT_VERSION: u32 = 1;
+/// Version 2 added the neighbour lists' build positions (`EvolvingState::list_positions`).
+pub const FORMAT_VERSION: u32 = 2;
 const HEADER_LEN: usize = 8 + 4 + 8 + 8;
 
 /// A run frozen between two steps.
@@ -79,6 +80,7 @@ impl Checkpoint {
             &s.acceleration,
             &s.density_rate,
             &s.temperature_rate,
+            &s.list_positions,
         ] {
             w.f64s(a);
         }
@@ -160,6 +162,7 @@ impl Checkpoint {
             acceleration: r.f64s()?,
             density_rate: r.f64s()?,
             temperature_rate: r.f64s()?,
+            list_positions: r.f64s()?,
         };
         let snapshots = (0..r.count(16)?)
             .map(|_| Ok((r.f64()?, r.str()?)))
@@ -295,6 +298,7 @@ mod tests {
                 acceleration: vec![0.0; 4],
                 density_rate: vec![1e-20, 0.0],
                 temperature_rate: vec![0.0, 3.0],
+                list_positions: vec![0.1, 0.3, 0.0, 2e-300],
                 time: 0.1 + 0.2,
                 steps: 17,
                 residual: f64::INFINITY,

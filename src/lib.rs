@@ -33,6 +33,7 @@ pub mod output;
 pub mod particles;
 pub mod physics;
 pub mod progress;
+pub mod reorder;
 pub mod run;
 pub mod simulation;
 pub mod starter;

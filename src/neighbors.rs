@@ -252,6 +252,26 @@ impl<const D: usize> NeighborList<D> {
         self.reference.extend_from_slice(x);
     }
 
+    /// The first `n` particles of `x` in cell order, into `order`: cells in the grid's order
+    /// (axis 0 fastest), particles in index order within a cell. Particles near in space are
+    /// then near in memory.
+    pub fn cell_order(&mut self, x: &[Vector<D>], n: usize, order: &mut Vec<u32>) {
+        self.grid.rebuild(x);
+        order.clear();
+        order.extend(
+            self.grid
+                .sorted
+                .iter()
+                .filter(|&&k| k < n)
+                .map(|&k| k as u32),
+        );
+    }
+
+    /// The positions the lists were last built from (those of the displacement test).
+    pub fn built_from(&self) -> &[Vector<D>] {
+        &self.reference
+    }
+
     /// x_i - x_j (the difference `d` given) taken to the nearest periodic image:
     /// d - L round(d / L) on each periodic axis, which adds exactly 0 or +-L.
     #[inline(always)]

@@ -1,5 +1,6 @@
 //! The particle store: struct of arrays, material particles first (`0..n_material`), then
-//! boundary particles. `id` is the particle's stable number in the output files.
+//! boundary particles. `id` is the particle's stable number in the output files; the fluid
+//! solver stores its material particles in cell order (`Simulation`), so index and id differ.
 
 use crate::vector::Vector;
 
@@ -58,6 +59,16 @@ impl<const D: usize> Particles<D> {
             + f(&self.rho)
             + f(&self.p)
             + f(&self.temperature)
+    }
+
+    /// The index of each id: `index_of_id()[id]` is where particle `id` is stored. Output files
+    /// list particles in id order; the solver may store them in another (cell order).
+    pub fn index_of_id(&self) -> Vec<usize> {
+        let mut index = vec![0; self.len()];
+        for (i, &id) in self.id.iter().enumerate() {
+            index[id] = i;
+        }
+        index
     }
 
     pub fn n_boundary(&self) -> usize {

@@ -309,7 +309,7 @@ fn profile<const D: usize>(
     out: &mut Vec<ProfilePoint>,
 ) -> ProfileError {
     let mut pairs = Vec::with_capacity(p.n_material);
-    for i in 0..p.n_material {
+    for &i in &p.index_of_id()[..p.n_material] {
         let xl = case.local(&p.x[i]);
         let (u, ue) = (compared_value(p, case, i), exact.value(&xl, t));
         out.push(ProfilePoint {
@@ -338,8 +338,9 @@ fn final_errors<const D: usize>(
         .analytic
         .as_ref()
         .expect("an exact solution comes from [analytic]");
-    let values: Vec<([f64; D], f64, f64)> = (0..p.n_material)
-        .map(|i| {
+    let values: Vec<([f64; D], f64, f64)> = p.index_of_id()[..p.n_material]
+        .iter()
+        .map(|&i| {
             let xl = case.local(&p.x[i]);
             (xl, compared_value(p, case, i), exact.value(&xl, t))
         })

@@ -13,6 +13,7 @@ use crate::particles::{Kind, Particles};
 use crate::physics::eos::Eos;
 use crate::physics::fluid;
 use crate::physics::heat::ConductionOperator;
+use crate::reorder::Permutation;
 use crate::vector::{Vector, from_slice};
 
 /// The neighbour-list skin of moving particles, as a fraction of h: lists hold pairs within
@@ -49,7 +50,8 @@ impl<const D: usize> Fields<D> {
 }
 
 /// Every evolving value of a simulation, in exact f64 form, vectors flattened (particle-major,
-/// `dim` components each), for every particle, boundary included: what a checkpoint stores.
+/// `dim` components each), for every particle in id order, boundary included: what a
+/// checkpoint stores.
 /// The rest of a `Simulation` (masses, kinds, boundary rules, grid) is rebuilt from the case.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct EvolvingState {
@@ -62,6 +64,8 @@ pub struct EvolvingState {
     pub acceleration: Vec<f64>,
     pub density_rate: Vec<f64>,
     pub temperature_rate: Vec<f64>,
+    /// Fluid: the positions the neighbour lists were last built from (empty for heat).
+    pub list_positions: Vec<f64>,
     pub time: f64,
     pub steps: u64,
     pub residual: f64,
@@ -92,6 +96,8 @@ pub struct Simulation<const D: usize> {
     records: Vec<fluid::FluidRecord<D>>,
     /// Fluid: which particles' FPM matrix fell back in the last evaluation.
     fell_back: Vec<bool>,
+    /// Fluid: the cell order of the material particles and its scratch (`rebuild_lists`).
+    cell_order: Permutation,
     /// FPM fallbacks to the decoupled gradient: particles (heat) or particle-steps (fluid).
     pub scheme_fallbacks: u64,
     temperature_rate: Vec<f64>,
@@ -145,7 +151,9 @@ impl<const D: usize> Simulation<D> {
             Physics::Fluid => (NEIGHBOR_SKIN * case.h, particles.len()),
         };
         let mut neighbors = NeighborList::for_case(case, kernel.support_radius(), skin, rows);
-        neighbors.build(&particles.x, &particles.id);
+        if case.physics == Physics::Heat {
+            neighbors.build(&particles.x, &particles.id);
+        }
         let n = particles.len();
         let previous = Fields::of(&particles);
         let mut sim = Simulation {
@@ -159,6 +167,7 @@ impl<const D: usize> Simulation<D> {
             conduction: ConductionOperator::default(),
             records: Vec::new(),
             fell_back: vec![false; n],
+            cell_order: Permutation::default(),
             scheme_fallbacks: 0,
             temperature_rate: vec![0.0; n],
             acceleration: vec![[0.0; D]; n],
@@ -177,7 +186,10 @@ impl<const D: usize> Simulation<D> {
         };
         match case.physics {
             Physics::Heat => sim.build_conduction(),
-            Physics::Fluid => sim.compute_fluid_rates(),
+            Physics::Fluid => {
+                sim.rebuild_lists();
+                sim.compute_fluid_rates();
+            }
         }
         Ok(sim)
     }
@@ -209,19 +221,28 @@ impl<const D: usize> Simulation<D> {
         self.conduction = ConductionOperator::new(p, &self.neighbors, &self.kernel, &corrections);
     }
 
-    /// A copy of every evolving value (see `EvolvingState`).
+    /// A copy of every evolving value (see `EvolvingState`), in id order.
     pub fn state(&self) -> EvolvingState {
         let p = &self.particles;
+        let index = p.index_of_id();
+        let scalars = |values: &[f64]| -> Vec<f64> { index.iter().map(|&i| values[i]).collect() };
+        let vectors =
+            |values: &[Vector<D>]| -> Vec<f64> { index.iter().flat_map(|&i| values[i]).collect() };
+        let list_positions = match self.case.physics {
+            Physics::Heat => Vec::new(),
+            Physics::Fluid => vectors(self.neighbors.built_from()),
+        };
         EvolvingState {
             dim: D,
-            x: p.x.concat(),
-            v: p.v.concat(),
-            rho: p.rho.clone(),
-            p: p.p.clone(),
-            temperature: p.temperature.clone(),
-            acceleration: self.acceleration.concat(),
-            density_rate: self.density_rate.clone(),
-            temperature_rate: self.temperature_rate.clone(),
+            x: vectors(&p.x),
+            v: vectors(&p.v),
+            rho: scalars(&p.rho),
+            p: scalars(&p.p),
+            temperature: scalars(&p.temperature),
+            acceleration: vectors(&self.acceleration),
+            density_rate: scalars(&self.density_rate),
+            temperature_rate: scalars(&self.temperature_rate),
+            list_positions,
             time: self.time,
             steps: self.steps,
             residual: self.residual,
@@ -245,7 +266,8 @@ impl<const D: usize> Simulation<D> {
             (s.density_rate.len(), n),
             (s.temperature_rate.len(), n),
         ];
-        if s.dim != D || lengths.iter().any(|(got, want)| got != want) {
+        let lists_ok = s.list_positions.is_empty() || s.list_positions.len() == n * D;
+        if s.dim != D || !lists_ok || lengths.iter().any(|(got, want)| got != want) {
             return Err(Error::input(format!(
                 "the state holds {} values per particle array in {}D; this case has {n} particles in {D}D",
                 s.rho.len(),
@@ -254,6 +276,13 @@ impl<const D: usize> Simulation<D> {
         }
         let vectors =
             |flat: &[f64]| -> Vec<Vector<D>> { flat.chunks_exact(D).map(from_slice).collect() };
+        // The state is in id order: so are the particles from here on.
+        let index = self.particles.index_of_id();
+        self.cell_order.order.clear();
+        self.cell_order
+            .order
+            .extend(index[..self.particles.n_material].iter().map(|&i| i as u32));
+        self.reorder_material();
         let p = &mut self.particles;
         p.x = vectors(&s.x);
         p.v = vectors(&s.v);
@@ -270,9 +299,17 @@ impl<const D: usize> Simulation<D> {
         self.scheme_fallbacks = s.scheme_fallbacks;
         // The last-good buffers only need the boundary part (never rewritten) to match.
         self.previous = Fields::of(p);
-        // Lists are sorted by id: rebuilt now, they give the same sums as the original run's.
+        // Lists built from the positions the original run built them from hold the same
+        // candidates, sorted by id: the same sums to the bit. (A state without them rebuilds
+        // at the current positions: the same physics, not always the same bits, since the
+        // candidates beyond the support shift the pair loop's lanes.)
         if self.case.physics == Physics::Fluid {
-            self.neighbors.build(&p.x, &p.id);
+            let built_from = if s.list_positions.is_empty() {
+                p.x.clone()
+            } else {
+                vectors(&s.list_positions)
+            };
+            self.neighbors.build(&built_from, &p.id);
         }
         Ok(())
     }
@@ -452,8 +489,8 @@ impl<const D: usize> Simulation<D> {
         let rho0 = self.eos.rho0;
         let escape = self.escape_bounds();
         let (a, drho) = (&self.acceleration, &self.density_rate);
-        let Particles { x, v, rho, .. } = &mut self.particles;
-        let x = &*x;
+        let Particles { x, v, rho, id, .. } = &mut self.particles;
+        let (x, id) = (&*x, &*id);
         let after = v[..n]
             .par_iter_mut()
             .zip(rho[..n].par_iter_mut())
@@ -468,7 +505,7 @@ impl<const D: usize> Simulation<D> {
                     max_acceleration2: crate::vector::dot(&a[i], &a[i]),
                     max_speed2: crate::vector::dot(v, v),
                     max_density_deviation: (ratio - 1.0).abs(),
-                    first_bad: (!healthy_fluid(&x[i], v, ratio, &escape)).then_some(i),
+                    first_bad: (!healthy_fluid(&x[i], v, ratio, &escape)).then_some((id[i], i)),
                 }
             })
             .reduce(StepExtremes::default, StepExtremes::combine);
@@ -482,7 +519,7 @@ impl<const D: usize> Simulation<D> {
             self.max_density_deviation =
                 self.max_density_deviation.max(after.max_density_deviation);
         }
-        after.first_bad
+        after.first_bad.map(|(_, i)| i)
     }
 
     /// Neighbour lists (rebuilt when a particle has moved half the skin), pressures, records,
@@ -500,11 +537,79 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// Rebuilds the neighbour lists from the current positions, counting the build and its time.
+    /// With `particles.reorder` the material particles are first stored in cell order, so that
+    /// a particle's neighbours are near it in memory however the flow has mixed them. The lists
+    /// are sorted by id, so the order of storage changes no sum: the results are the same to
+    /// the bit with or without it.
     fn rebuild_lists(&mut self) {
         let started = std::time::Instant::now();
+        if self.case.reorder {
+            let n = self.particles.n_material;
+            self.neighbors
+                .cell_order(&self.particles.x, n, &mut self.cell_order.order);
+            self.reorder_material();
+        }
         self.neighbors.build(&self.particles.x, &self.particles.id);
         self.neighbor_builds += 1;
         self.neighbor_seconds += started.elapsed().as_secs_f64();
+    }
+
+    /// Stores the material particles in the order of `cell_order.order` (new particle k is old
+    /// particle `order[k]`): every per-particle array, the last good state and the fluid
+    /// records. The lists must be rebuilt after it.
+    fn reorder_material(&mut self) {
+        let order = &mut self.cell_order;
+        if order.is_identity() {
+            return;
+        }
+        let p = &mut self.particles;
+        order.apply(&mut p.id);
+        order.apply(&mut p.kind);
+        order.apply(&mut p.x);
+        order.apply(&mut p.v);
+        order.apply(&mut p.mass);
+        order.apply(&mut p.rho);
+        order.apply(&mut p.p);
+        order.apply(&mut p.temperature);
+        let prev = &mut self.previous;
+        order.apply(&mut prev.x);
+        order.apply(&mut prev.v);
+        order.apply(&mut prev.rho);
+        order.apply(&mut prev.temperature);
+        order.apply(&mut self.acceleration);
+        order.apply(&mut self.density_rate);
+        order.apply(&mut self.temperature_rate);
+        order.apply(&mut self.fell_back);
+        if self.records.len() >= order.order.len() {
+            order.apply(&mut self.records);
+        }
+    }
+
+    /// Stores the material particles in `order` (new particle k is old particle `order[k]`, a
+    /// permutation of 0..n_material) and rebuilds the lists: what a flow that has mixed its
+    /// particles looks like in memory. The results do not change (see `rebuild_lists`).
+    /// Fluid only: heat particles keep the lattice order their boundary rules and repeated
+    /// conduction rows rely on.
+    pub fn store_material_in(&mut self, order: &[u32]) -> Result<()> {
+        if self.case.physics != Physics::Fluid {
+            return Err(Error::input("heat particles keep their lattice order"));
+        }
+        let n = self.particles.n_material;
+        let mut seen = vec![false; n];
+        let permutation = order.len() == n
+            && order
+                .iter()
+                .all(|&k| (k as usize) < n && !std::mem::replace(&mut seen[k as usize], true));
+        if !permutation {
+            return Err(Error::input(format!(
+                "an order of the {n} material particles must hold each of 0..{n} once"
+            )));
+        }
+        self.cell_order.order.clear();
+        self.cell_order.order.extend_from_slice(order);
+        self.reorder_material();
+        self.neighbors.build(&self.particles.x, &self.particles.id);
+        Ok(())
     }
 
     /// Wall extrapolation and the wall records, then Eqs. 4-5, from the fluid's records and
@@ -656,7 +761,8 @@ struct StepExtremes {
     max_acceleration2: f64,
     max_speed2: f64,
     max_density_deviation: f64,
-    first_bad: Option<usize>,
+    /// The unhealthy particle of lowest id, as (id, index): the same for any storage order.
+    first_bad: Option<(usize, usize)>,
 }
 
 impl StepExtremes {

@@ -119,6 +119,12 @@ const TABLES: &[Table] = &[
                 "random seed for jitter; default 1",
             ),
             key(
+                "reorder",
+                Off("true"),
+                Off("true"),
+                "fluid: store particles in cell order at each list rebuild (speed only); default true",
+            ),
+            key(
                 "boundary_layers",
                 Off("3"),
                 Off("3"),

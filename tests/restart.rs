@@ -102,6 +102,31 @@ fn a_periodic_checkpoint_resumes_with_a_later_end_to_the_same_bits() {
     assert_eq!(c.record.snapshots.len(), 2);
 }
 
+/// `fluid_case` driven hard (as tests/reorder.rs): lists rebuilt every few steps.
+fn fast_fluid(sets: &[&str]) -> sph::Case {
+    let mut all = vec!["forces.body=[1.25, 0.0]", "material.sound_speed=0.125"];
+    all.extend_from_slice(sets);
+    fluid_case(&all)
+}
+
+#[test]
+fn a_fluid_run_that_rebuilds_its_lists_resumes_to_the_same_bits() {
+    // The checkpoint falls between two rebuilds: lists rebuilt at the resumed positions would
+    // hold other candidates than the original's, and the sums would differ in the last bits.
+    let c = extend(
+        fast_fluid,
+        "output.checkpoint_interval=0.0047",
+        "time.end=0.01",
+        "time.end=0.02",
+    );
+    let n = c.state.x.len();
+    assert_eq!(c.state.list_positions.len(), n);
+    assert!(
+        c.state.list_positions != c.state.x,
+        "the lists were built at the checkpoint's step: the test shows nothing"
+    );
+}
+
 #[test]
 fn a_resume_may_change_only_the_end_and_outputs() {
     let dir = tempfile::tempdir().unwrap();

@@ -131,6 +131,8 @@ pub struct Case {
     pub scheme: Scheme,
     pub jitter: f64,
     pub seed: u64,
+    /// Fluid: material particles stored in cell order at every neighbour-list rebuild.
+    pub reorder: bool,
     pub boundary_layers: usize,
     /// One per side, in `SIDE_NAMES` order (4 in 2D, 6 in 3D).
     pub sides: Vec<Side>,
@@ -355,6 +357,7 @@ impl Case {
             scheme: p.scheme,
             jitter: p.jitter,
             seed: p.seed,
+            reorder: p.reorder,
             boundary_layers,
             sides,
             material,

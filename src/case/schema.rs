@@ -155,6 +155,9 @@ pub struct RawParticles {
     pub jitter: f64,
     #[serde(default = "default_seed")]
     pub seed: u64,
+    /// Fluid: store the particles in cell order at every list rebuild.
+    #[serde(default = "default_reorder")]
+    pub reorder: bool,
     /// Layers of boundary particles outside each non-periodic side; default: as many as the
     /// support radius needs, ceil(kappa h / dx).
     pub boundary_layers: Option<usize>,
@@ -168,6 +171,9 @@ fn default_scheme() -> Scheme {
 }
 fn default_seed() -> u64 {
     1
+}
+fn default_reorder() -> bool {
+    true
 }
 
 /// h / dx when the case does not set it: the customary value for each kernel.

@@ -18,9 +18,7 @@ pub fn particles_csv<const D: usize>(p: &Particles<D>) -> String {
         let _ = write!(s, ",{}", vel[k]);
     }
     s.push_str(",rho,p,T\n");
-    let mut order: Vec<usize> = (0..p.len()).collect();
-    order.sort_by_key(|&i| p.id[i]);
-    for i in order {
+    for i in p.index_of_id() {
         let _ = write!(s, "{},{}", p.id[i], p.kind[i].name());
         for k in 0..D {
             let _ = write!(s, ",{:?}", p.x[i][k]);

@@ -5,17 +5,18 @@ use std::fmt::Write;
 
 use crate::particles::Particles;
 
-/// The .vtu text of a particle state, with point data id, kind (0 material, 1 boundary),
-/// velocity, density, pressure and temperature.
+/// The .vtu text of a particle state, in id order, with point data id, kind (0 material, 1
+/// boundary), velocity, density, pressure and temperature.
 pub fn particles_vtu<const D: usize>(p: &Particles<D>) -> String {
     let n = p.len();
+    let order = p.index_of_id();
     let mut s = String::with_capacity(n * 200);
     s.push_str("<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n<UnstructuredGrid>\n");
     let _ = writeln!(s, "<Piece NumberOfPoints=\"{n}\" NumberOfCells=\"{n}\">");
     s.push_str(
         "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n",
     );
-    for x in &p.x {
+    for x in order.iter().map(|&i| &p.x[i]) {
         let z = if D == 3 { x[2] } else { 0.0 };
         let _ = writeln!(s, "{:?} {:?} {:?}", x[0], x[1], z);
     }
@@ -28,17 +29,17 @@ pub fn particles_vtu<const D: usize>(p: &Particles<D>) -> String {
     // VTK_VERTEX = 1
     join(&mut s, (0..n).map(|_| 1));
     s.push_str("</DataArray>\n</Cells>\n<PointData Scalars=\"T\" Vectors=\"velocity\">\n");
-    array(&mut s, "id", "Int64", p.id.iter());
+    array(&mut s, "id", "Int64", 0..n);
     array(
         &mut s,
         "boundary",
         "UInt8",
-        p.kind
+        order
             .iter()
-            .map(|k| (*k == crate::particles::Kind::Boundary) as u8),
+            .map(|&i| (p.kind[i] == crate::particles::Kind::Boundary) as u8),
     );
     s.push_str("<DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" format=\"ascii\">\n");
-    for v in &p.v {
+    for v in order.iter().map(|&i| &p.v[i]) {
         let z = if D == 3 { v[2] } else { 0.0 };
         let _ = writeln!(s, "{:?} {:?} {:?}", v[0], v[1], z);
     }
@@ -47,14 +48,19 @@ pub fn particles_vtu<const D: usize>(p: &Particles<D>) -> String {
         &mut s,
         "rho",
         "Float64",
-        p.rho.iter().map(|v| format!("{v:?}")),
+        order.iter().map(|&i| format!("{:?}", p.rho[i])),
     );
-    array(&mut s, "p", "Float64", p.p.iter().map(|v| format!("{v:?}")));
+    array(
+        &mut s,
+        "p",
+        "Float64",
+        order.iter().map(|&i| format!("{:?}", p.p[i])),
+    );
     array(
         &mut s,
         "T",
         "Float64",
-        p.temperature.iter().map(|v| format!("{v:?}")),
+        order.iter().map(|&i| format!("{:?}", p.temperature[i])),
     );
     s.push_str("</PointData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n");
     s
