@@ -85,7 +85,11 @@ fn main() {
         .skip(1)
         .map(|a| a.parse().expect("n x n fluid particles: n"))
         .collect();
-    let sizes = if sizes.is_empty() { vec![316, 1000] } else { sizes };
+    let sizes = if sizes.is_empty() {
+        vec![316, 1000]
+    } else {
+        sizes
+    };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()

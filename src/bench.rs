@@ -11,6 +11,7 @@ use crate::bundled::Bundled;
 use crate::case::{Case, Override};
 use crate::error::{Error, Result};
 use crate::integrate::chosen_dt;
+use crate::memory;
 use crate::simulation::Simulation;
 
 /// One benchmark: a bundled case resized to about `particles` particles.
@@ -85,6 +86,9 @@ pub struct BenchResult {
     pub neighbor_share: f64,
     /// Bytes the simulation's arrays hold after the first step, per particle.
     pub bytes_per_particle: f64,
+    /// The most heap bytes in use at once, from before the simulation was set up to the end
+    /// of the run, per particle (`None` unless `memory::PeakTracker` is the global allocator).
+    pub peak_bytes_per_particle: Option<f64>,
     /// Particle-steps per second of every run of this bench (`median` keeps the median run).
     pub runs: Vec<f64>,
 }
@@ -125,6 +129,7 @@ pub fn run_bench(bench: &Bench, particle_steps: f64) -> Result<BenchResult> {
 }
 
 fn measure<const D: usize>(bench: &Bench, case: &Case, particle_steps: f64) -> Result<BenchResult> {
+    let mark = memory::mark();
     let mut sim = Simulation::<D>::new(case)?;
     let (dt, _) = chosen_dt(case);
     let n = sim.particles.len();
@@ -138,6 +143,7 @@ fn measure<const D: usize>(bench: &Bench, case: &Case, particle_steps: f64) -> R
         step(&mut sim, dt)?;
     }
     let wall = started.elapsed().as_secs_f64();
+    let peak = memory::peak_since(mark);
     Ok(BenchResult {
         name: bench.name.clone(),
         particles: n,
@@ -148,6 +154,7 @@ fn measure<const D: usize>(bench: &Bench, case: &Case, particle_steps: f64) -> R
         material_particle_steps_per_second: sim.particles.n_material as f64 * steps as f64 / wall,
         neighbor_share: (sim.neighbor_seconds - neighbor_before) / wall,
         bytes_per_particle: memory / n as f64,
+        peak_bytes_per_particle: peak.map(|b| b as f64 / n as f64),
         runs: vec![n as f64 * steps as f64 / wall],
     })
 }
@@ -166,7 +173,7 @@ fn step<const D: usize>(sim: &mut Simulation<D>, dt: f64) -> Result<()> {
 pub fn table(results: &[BenchResult]) -> String {
     use std::fmt::Write as _;
     let mut s = format!(
-        "{:<16} {:>9} {:>9} {:>7} {:>8} {:>14} {:>14} {:>9} {:>8}  {}\n",
+        "{:<16} {:>9} {:>9} {:>7} {:>8} {:>14} {:>14} {:>9} {:>8} {:>8}  {}\n",
         "bench",
         "particles",
         "material",
@@ -176,12 +183,13 @@ pub fn table(results: &[BenchResult]) -> String {
         "material p-s/s",
         "nbr share",
         "B/part",
+        "peak B/p",
         "runs (p-steps/s)"
     );
     for r in results {
         let _ = writeln!(
             s,
-            "{:<16} {:>9} {:>9} {:>7} {:>8.2} {:>14.3e} {:>14.3e} {:>8.1}% {:>8.0}  {}",
+            "{:<16} {:>9} {:>9} {:>7} {:>8.2} {:>14.3e} {:>14.3e} {:>8.1}% {:>8.0} {:>8}  {}",
             r.name,
             r.particles,
             r.material_particles,
@@ -191,6 +199,8 @@ pub fn table(results: &[BenchResult]) -> String {
             r.material_particle_steps_per_second,
             100.0 * r.neighbor_share,
             r.bytes_per_particle,
+            r.peak_bytes_per_particle
+                .map_or("-".to_string(), |b| format!("{b:.0}")),
             spread(&r.runs)
         );
     }

@@ -28,6 +28,7 @@ pub mod integrate;
 pub mod kernel;
 pub mod lanes;
 pub mod linsolve;
+pub mod memory;
 pub mod neighbors;
 pub mod output;
 pub mod particles;

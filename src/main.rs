@@ -12,6 +12,10 @@ use sph::case::{DEFAULT_MAX_PARTICLES, Override, Physics, TimeMethod};
 use sph::output::summary::Summary;
 use sph::{Case, Error, RunOptions};
 
+/// Counts heap bytes, so that `sph bench` can report the peak memory per particle.
+#[global_allocator]
+static ALLOCATOR: sph::memory::PeakTracker = sph::memory::PeakTracker;
+
 #[derive(Parser)]
 #[command(
     name = "sph",

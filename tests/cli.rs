@@ -238,3 +238,37 @@ fn validate_prints_a_table_and_passes() {
     );
     assert!(!s.contains("FAIL"));
 }
+
+#[test]
+fn bench_reports_throughput_and_peak_memory_as_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = sph(
+        &[
+            "bench",
+            "--quick",
+            "--json",
+            "--particle-steps",
+            "2e4",
+            "heat-2d-1e3",
+        ],
+        dir.path(),
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let results: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let r = &results[0];
+    assert_eq!(r["name"], "heat-2d-1e3");
+    assert!(r["particle_steps_per_second"].as_f64().unwrap() > 0.0);
+    let (held, peak) = (
+        r["bytes_per_particle"].as_f64().unwrap(),
+        r["peak_bytes_per_particle"].as_f64().unwrap(),
+    );
+    // The peak includes the set-up and every array the simulation holds.
+    assert!(
+        peak >= held && peak < 100.0 * held,
+        "held {held}, peak {peak}"
+    );
+}
