@@ -587,7 +587,8 @@ impl<const D: usize> Simulation<D> {
 
     /// Stores the material particles in `order` (new particle k is old particle `order[k]`, a
     /// permutation of 0..n_material) and rebuilds the lists: what a flow that has mixed its
-    /// particles looks like in memory. The results do not change (see `rebuild_lists`).
+    /// particles looks like in memory. The results do not change (see `rebuild_lists`), at
+    /// whatever step it is called.
     /// Fluid only: heat particles keep the lattice order their boundary rules and repeated
     /// conduction rows rely on.
     pub fn store_material_in(&mut self, order: &[u32]) -> Result<()> {
@@ -607,8 +608,12 @@ impl<const D: usize> Simulation<D> {
         }
         self.cell_order.order.clear();
         self.cell_order.order.extend_from_slice(order);
+        // The lists are built again from the positions they were built from, in the new
+        // order: the same candidates, so the same bits, at any point of a run.
+        let mut built_from = self.neighbors.built_from().to_vec();
+        self.cell_order.apply(&mut built_from);
         self.reorder_material();
-        self.neighbors.build(&self.particles.x, &self.particles.id);
+        self.neighbors.build(&built_from, &self.particles.id);
         Ok(())
     }
 

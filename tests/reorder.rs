@@ -109,6 +109,20 @@ fn any_storage_order_gives_the_same_bits() {
 }
 
 #[test]
+fn storing_in_another_order_mid_run_changes_no_bit() {
+    let case = fast_channel(&["particles.reorder=false"]);
+    let reference = bits(&run(&case, None, 120).state());
+    let mut sim = run(&case, None, 60);
+    let n = sim.particles.n_material;
+    sim.store_material_in(&shuffled(n, 5)).unwrap();
+    let dt = chosen_dt(&case).0;
+    for _ in 0..60 {
+        sim.advance(dt).unwrap();
+    }
+    assert!(bits(&sim.state()) == reference);
+}
+
+#[test]
 fn an_instability_names_the_same_particle_in_any_storage_order() {
     // Pushed through the bottom wall: many particles escape in the same step.
     let first_bad = |sets: &[&str], order: Option<Vec<u32>>| {
