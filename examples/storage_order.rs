@@ -14,7 +14,6 @@
 use std::time::Instant;
 
 use sph::bundled::Bundled;
-use sph::case::geometry::SplitMix64;
 use sph::integrate::chosen_dt;
 use sph::{Case, Override, Simulation};
 
@@ -35,12 +34,7 @@ fn case(n: usize, reorder: bool) -> Case {
 fn throughput(case: &Case, shuffle: bool, steps: usize) -> f64 {
     let mut sim = Simulation::<2>::new(case).unwrap();
     if shuffle {
-        let n = sim.particles.n_material;
-        let mut rng = SplitMix64::new(1);
-        let mut order: Vec<u32> = (0..n as u32).collect();
-        for k in (1..n).rev() {
-            order.swap(k, (rng.next_u64() % (k as u64 + 1)) as usize);
-        }
+        let order = sph::reorder::random_order(sim.particles.n_material, 1);
         sim.store_material_in(&order).unwrap();
     }
     let dt = chosen_dt(case).0;

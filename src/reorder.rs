@@ -42,21 +42,28 @@ impl Permutation {
     }
 }
 
+/// A random order of 0..n (Fisher-Yates, from `seed`): what a flow that has mixed its particles
+/// looks like in memory, for tests and benchmarks of the storage order.
+pub fn random_order(n: usize, seed: u64) -> Vec<u32> {
+    let mut rng = crate::case::geometry::SplitMix64::new(seed);
+    let mut order: Vec<u32> = (0..n as u32).collect();
+    for k in (1..n).rev() {
+        order.swap(k, (rng.next_u64() % (k as u64 + 1)) as usize);
+    }
+    order
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::case::geometry::SplitMix64;
 
     #[test]
     fn applies_any_order_and_leaves_the_tail() {
-        let mut rng = SplitMix64::new(7);
         for n in [0usize, 1, 2, 5, 100] {
-            // A random order by Fisher-Yates.
-            let mut order: Vec<u32> = (0..n as u32).collect();
-            for k in (1..n).rev() {
-                let j = (rng.next_u64() % (k as u64 + 1)) as usize;
-                order.swap(k, j);
-            }
+            let order = random_order(n, 7);
+            let mut sorted = order.clone();
+            sorted.sort_unstable();
+            assert!(sorted.iter().enumerate().all(|(k, &o)| o as usize == k));
             let old: Vec<usize> = (0..n + 3).map(|k| 10 * k).collect();
             let mut values = old.clone();
             let mut p = Permutation {

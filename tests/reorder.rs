@@ -5,8 +5,8 @@
 mod common;
 
 use common::fluid_case;
-use sph::case::geometry::SplitMix64;
 use sph::integrate::chosen_dt;
+use sph::reorder::random_order;
 use sph::simulation::EvolvingState;
 use sph::{Case, Simulation};
 
@@ -38,16 +38,6 @@ fn bits(s: &EvolvingState) -> Vec<u64> {
     .flat_map(|a| a.iter().map(|v| v.to_bits()))
     .chain([s.residual.to_bits(), s.max_density_deviation.to_bits()])
     .collect()
-}
-
-/// A random order of 0..n (Fisher-Yates).
-fn shuffled(n: usize, seed: u64) -> Vec<u32> {
-    let mut rng = SplitMix64::new(seed);
-    let mut order: Vec<u32> = (0..n as u32).collect();
-    for k in (1..n).rev() {
-        order.swap(k, (rng.next_u64() % (k as u64 + 1)) as usize);
-    }
-    order
 }
 
 /// `steps` steps of `case`, after storing the material particles in `order` if given.
@@ -98,7 +88,7 @@ fn any_storage_order_gives_the_same_bits() {
     let n = Simulation::<2>::new(&case).unwrap().particles.n_material;
     let reference = bits(&run(&case, None, 100).state());
     for seed in [1, 2] {
-        let order = shuffled(n, seed);
+        let order = random_order(n, seed);
         let kept = run(&case, Some(&order), 100);
         assert!(!in_id_order(&kept));
         assert!(bits(&kept.state()) == reference, "shuffle {seed}, kept");
@@ -114,7 +104,7 @@ fn storing_in_another_order_mid_run_changes_no_bit() {
     let reference = bits(&run(&case, None, 120).state());
     let mut sim = run(&case, None, 60);
     let n = sim.particles.n_material;
-    sim.store_material_in(&shuffled(n, 5)).unwrap();
+    sim.store_material_in(&random_order(n, 5)).unwrap();
     let dt = chosen_dt(&case).0;
     for _ in 0..60 {
         sim.advance(dt).unwrap();
@@ -146,7 +136,7 @@ fn an_instability_names_the_same_particle_in_any_storage_order() {
         .particles
         .n_material;
     for seed in [3, 4] {
-        assert_eq!(first_bad(&[], Some(shuffled(n, seed))), plain);
+        assert_eq!(first_bad(&[], Some(random_order(n, seed))), plain);
     }
 }
 

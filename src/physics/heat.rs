@@ -77,6 +77,10 @@ impl ConductionOperator {
         kernel: &SmoothingKernel,
         corrections: &[Correction<D>],
     ) -> Self {
+        assert!(
+            particles.len() <= i32::MAX as usize,
+            "offsets j - i are stored as i32"
+        );
         let eta2 = super::eta2(kernel.h);
         let (x, m, rho) = (&particles.x, &particles.mass, &particles.rho);
         let row = |i: usize| {
