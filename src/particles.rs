@@ -2,6 +2,7 @@
 //! boundary particles. `id` is the particle's stable number in the output files; the fluid
 //! solver stores its material particles in cell order (`Simulation`), so index and id differ.
 
+use crate::reorder::Permutation;
 use crate::vector::Vector;
 
 /// What a particle is, as written in the `kind` column of final.csv.
@@ -69,6 +70,19 @@ impl<const D: usize> Particles<D> {
             index[id] = i;
         }
         index
+    }
+
+    /// Every array in `order` (`Permutation::apply`: the first `order.len()` particles, the
+    /// material ones, move; the rest stay).
+    pub fn reorder(&mut self, order: &mut Permutation) {
+        order.apply(&mut self.id);
+        order.apply(&mut self.kind);
+        order.apply(&mut self.x);
+        order.apply(&mut self.v);
+        order.apply(&mut self.mass);
+        order.apply(&mut self.rho);
+        order.apply(&mut self.p);
+        order.apply(&mut self.temperature);
     }
 
     pub fn n_boundary(&self) -> usize {

@@ -47,6 +47,14 @@ impl<const D: usize> Fields<D> {
             temperature: p.temperature.clone(),
         }
     }
+
+    /// Every field in `order` (`Permutation::apply`).
+    fn reorder(&mut self, order: &mut Permutation) {
+        order.apply(&mut self.x);
+        order.apply(&mut self.v);
+        order.apply(&mut self.rho);
+        order.apply(&mut self.temperature);
+    }
 }
 
 /// Every evolving value of a simulation, in exact f64 form, vectors flattened (particle-major,
@@ -562,20 +570,8 @@ impl<const D: usize> Simulation<D> {
         if order.is_identity() {
             return;
         }
-        let p = &mut self.particles;
-        order.apply(&mut p.id);
-        order.apply(&mut p.kind);
-        order.apply(&mut p.x);
-        order.apply(&mut p.v);
-        order.apply(&mut p.mass);
-        order.apply(&mut p.rho);
-        order.apply(&mut p.p);
-        order.apply(&mut p.temperature);
-        let prev = &mut self.previous;
-        order.apply(&mut prev.x);
-        order.apply(&mut prev.v);
-        order.apply(&mut prev.rho);
-        order.apply(&mut prev.temperature);
+        self.particles.reorder(order);
+        self.previous.reorder(order);
         order.apply(&mut self.acceleration);
         order.apply(&mut self.density_rate);
         order.apply(&mut self.temperature_rate);
