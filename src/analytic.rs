@@ -3,7 +3,8 @@
 
 use std::f64::consts::PI;
 
-use crate::case::{Case, Side, Solution};
+use crate::case::{BodyKind, Case, Side, Solution, Thermal, Wall};
+use crate::geometry::Shape;
 
 /// An exact solution u(x, t) bound to a case's geometry and material.
 #[derive(Debug, Clone)]
@@ -37,12 +38,211 @@ pub enum ExactSolution {
         nu: f64,
         terms: usize,
     },
+    /// A disc (2D) or ball (3D) of radius r with source q, conductivity k, wall at t_w, steady:
+    /// T = T_w + q (r^2 - |x - c|^2) / (2 D k) (D = 2: Q (R^2 - r^2) / (4 k)).
+    Disc {
+        center: Vec<f64>,
+        r: f64,
+        t_w: f64,
+        q: f64,
+        k: f64,
+    },
+    /// An annulus r1 < r < r2 at t1 and t2, steady: T = T1 + (T2 - T1) ln(r / r1) / ln(r2 / r1).
+    Annulus {
+        center: Vec<f64>,
+        r1: f64,
+        r2: f64,
+        t1: f64,
+        t2: f64,
+    },
+    /// Inner cylinder r1 at angular speed w1, outer r2 at rest, steady: u_theta = A r + B / r.
+    TaylorCouette {
+        center: Vec<f64>,
+        r1: f64,
+        r2: f64,
+        w1: f64,
+    },
+    /// A pipe of radius r around the line through `center` along `axis`, force f along the axis,
+    /// steady: u = f (R^2 - r^2) / (4 nu).
+    Pipe {
+        center: Vec<f64>,
+        axis: Vec<f64>,
+        r: f64,
+        f: f64,
+        nu: f64,
+    },
+}
+
+/// The ball (circle or sphere) a wall body's shape is, with the wall.
+fn ball(case: &Case, container: bool) -> Option<(&Wall, &Vec<f64>, f64)> {
+    case.bodies.iter().find_map(|b| match (&b.shape, &b.wall) {
+        (Shape::Ball { center, radius }, Some(w)) if w.container == container => {
+            Some((w, center, *radius))
+        }
+        _ => None,
+    })
+}
+
+/// The wall temperature a solution needs.
+fn dirichlet(wall: &Wall) -> Result<f64, String> {
+    match wall.thermal {
+        Thermal::Temperature(t) => Ok(t),
+        _ => Err("needs its circular walls at a `temperature`".to_string()),
+    }
+}
+
+fn same_centre(a: &[f64], b: &[f64]) -> Result<(), String> {
+    if a.iter().zip(b).all(|(p, q)| (p - q).abs() <= 1e-12 * (1.0 + p.abs())) {
+        Ok(())
+    } else {
+        Err("needs the two circular walls to share a centre".to_string())
+    }
 }
 
 impl ExactSolution {
+    /// The contract-v2 solutions, from the case's bodies; `Err` says what the case lacks.
+    /// Positions are local (from the domain's min corner), like `value`'s argument.
+    pub fn from_bodies(case: &Case, solution: Solution) -> Result<ExactSolution, String> {
+        let local = |c: &Vec<f64>| -> Vec<f64> {
+            c.iter().zip(&case.domain.min).map(|(c, m)| c - m).collect()
+        };
+        let fluid = case.bodies.iter().any(|b| b.kind == BodyKind::Fluid);
+        match solution {
+            Solution::Disc => {
+                if fluid {
+                    return Err("is a heat solution: the case needs a solid body".into());
+                }
+                let (wall, center, r) =
+                    ball(case, true).ok_or("needs a circular (spherical) container wall")?;
+                Ok(ExactSolution::Disc {
+                    center: local(center),
+                    r,
+                    t_w: dirichlet(wall)?,
+                    q: case.material.heat_source,
+                    k: case.material.conductivity,
+                })
+            }
+            Solution::Annulus => {
+                if fluid || case.dim != 2 {
+                    return Err("is a 2D heat solution: the case needs a solid body".into());
+                }
+                let (inner, c1, r1) =
+                    ball(case, false).ok_or("needs a circular inner wall (container = false)")?;
+                let (outer, c2, r2) =
+                    ball(case, true).ok_or("needs a circular outer wall (container = true)")?;
+                same_centre(c1, c2)?;
+                if case.material.heat_source != 0.0 {
+                    return Err("has no heat source; set the material's heat_source to 0".into());
+                }
+                Ok(ExactSolution::Annulus {
+                    center: local(c1),
+                    r1,
+                    r2,
+                    t1: dirichlet(inner)?,
+                    t2: dirichlet(outer)?,
+                })
+            }
+            Solution::TaylorCouette => {
+                if !fluid || case.dim != 2 {
+                    return Err("is a 2D flow: the case needs a fluid body".into());
+                }
+                let (inner, c1, r1) =
+                    ball(case, false).ok_or("needs a circular inner wall (container = false)")?;
+                let (outer, c2, r2) =
+                    ball(case, true).ok_or("needs a circular outer wall (container = true)")?;
+                same_centre(c1, c2)?;
+                same_centre(&inner.center, c1)
+                    .map_err(|_| "needs the inner wall to turn about its own centre")?;
+                if outer.is_moving() || inner.velocity.iter().any(|e| !e.is_constant() || e.eval(&[0.0]) != 0.0) {
+                    return Err("needs the outer wall at rest and the inner one turning only".into());
+                }
+                if case.body_force.iter().chain(&case.gravity).any(|f| *f != 0.0) {
+                    return Err("has no body force or gravity".into());
+                }
+                Ok(ExactSolution::TaylorCouette {
+                    center: local(c1),
+                    r1,
+                    r2,
+                    w1: inner.angular_velocity[2],
+                })
+            }
+            Solution::Pipe => {
+                if !fluid || case.dim != 3 {
+                    return Err("is a 3D flow: the case needs a fluid body".into());
+                }
+                let found = case.bodies.iter().find_map(|b| match (&b.shape, &b.wall) {
+                    (Shape::Cylinder { center, axis, radius, .. }, Some(w)) if w.container => {
+                        Some((center, axis, *radius, w))
+                    }
+                    _ => None,
+                });
+                let (center, axis, r, wall) = found.ok_or("needs a cylinder container wall")?;
+                if wall.is_moving() {
+                    return Err("needs the pipe wall at rest".into());
+                }
+                let along = (0..3).find(|&k| axis[k].abs() == 1.0).ok_or("needs the pipe's axis along x, y or z")?;
+                if !case.is_periodic(along) {
+                    return Err("needs the domain periodic along the pipe's axis".into());
+                }
+                let force: Vec<f64> = (0..3).map(|k| case.body_force[k] + case.gravity[k]).collect();
+                if (0..3).any(|k| k != along && force[k] != 0.0) {
+                    return Err("takes a body force along the pipe's axis only".into());
+                }
+                Ok(ExactSolution::Pipe {
+                    center: local(&center.to_vec()),
+                    axis: axis.to_vec(),
+                    r,
+                    f: force[along] * axis[along],
+                    nu: case.material.kinematic_viscosity,
+                })
+            }
+            _ => Err("is not a solution of bodies".into()),
+        }
+    }
+
+    /// The value the solution is compared with at a particle: u_theta (Taylor-Couette), the
+    /// axial velocity (pipe), T (heat), the x-velocity (the other flows).
+    pub fn compared(&self, x: &[f64], v: &[f64], temperature: f64) -> f64 {
+        match self {
+            ExactSolution::Plate { .. }
+            | ExactSolution::HeatSource { .. }
+            | ExactSolution::Disc { .. }
+            | ExactSolution::Annulus { .. } => temperature,
+            ExactSolution::Poiseuille { .. } | ExactSolution::Couette { .. } => v[0],
+            ExactSolution::TaylorCouette { center, .. } => {
+                let (dx, dy) = (x[0] - center[0], x[1] - center[1]);
+                (-dy * v[0] + dx * v[1]) / (dx * dx + dy * dy).sqrt()
+            }
+            ExactSolution::Pipe { axis, .. } => (0..3).map(|k| v[k] * axis[k]).sum(),
+        }
+    }
+
+    /// What errors are measured from: the lowest exact temperature of the curved-wall heat
+    /// problems (errors relative to T - T_min, so an offset cannot shrink them), else 0.
+    pub fn baseline(&self) -> f64 {
+        match *self {
+            ExactSolution::Disc {
+                ref center,
+                r,
+                t_w,
+                q,
+                k,
+            } => t_w.min(t_w + q * r * r / (2.0 * center.len() as f64 * k)),
+            ExactSolution::Annulus { t1, t2, .. } => t1.min(t2),
+            _ => 0.0,
+        }
+    }
+
+
     /// The solution a case names in `[analytic]`, if any (the case has been checked to match it).
     pub fn for_case(case: &Case) -> Option<ExactSolution> {
         let a = case.analytic.as_ref()?;
+        if matches!(
+            a.solution,
+            Solution::Disc | Solution::Annulus | Solution::TaylorCouette | Solution::Pipe
+        ) {
+            return ExactSolution::from_bodies(case, a.solution).ok();
+        }
         let terms = a.terms;
         let width = case.domain.extent(0);
         let height = case.domain.extent(1);
@@ -72,6 +272,9 @@ impl ExactSolution {
                 nu: case.material.kinematic_viscosity,
                 terms,
             },
+            Solution::Disc | Solution::Annulus | Solution::TaylorCouette | Solution::Pipe => {
+                unreachable!("solutions of bodies are built above")
+            }
             Solution::Couette => {
                 let Side::Wall { velocity } = &case.sides[3] else {
                     unreachable!("checked by Case: couette has a top wall")
@@ -144,8 +347,36 @@ impl ExactSolution {
                     .sum();
                 v0 * y / l + transient
             }
+            ExactSolution::Disc { ref center, r, t_w, q, k } => {
+                let d = center.len() as f64;
+                let r2: f64 = x.iter().zip(center).map(|(x, c)| (x - c).powi(2)).sum();
+                t_w + q * (r * r - r2) / (2.0 * d * k)
+            }
+            ExactSolution::Annulus { ref center, r1, r2, t1, t2 } => {
+                let r = ((x[0] - center[0]).powi(2) + (x[1] - center[1]).powi(2)).sqrt();
+                t1 + (t2 - t1) * (r / r1).ln() / (r2 / r1).ln()
+            }
+            ExactSolution::TaylorCouette { ref center, r1, r2, w1 } => {
+                let r = ((x[0] - center[0]).powi(2) + (x[1] - center[1]).powi(2)).sqrt();
+                let (a, b) = taylor_couette_coefficients(r1, r2, w1);
+                a * r + b / r
+            }
+            ExactSolution::Pipe { ref center, ref axis, r, f, nu } => {
+                let d: Vec<f64> = (0..3).map(|k| x[k] - center[k]).collect();
+                let along: f64 = (0..3).map(|k| d[k] * axis[k]).sum();
+                let r2: f64 = (0..3).map(|k| (d[k] - along * axis[k]).powi(2)).sum();
+                f * (r * r - r2) / (4.0 * nu)
+            }
         }
     }
+}
+
+/// Taylor-Couette's u_theta = A r + B / r: A = -w1 r1^2 / (r2^2 - r1^2),
+/// B = w1 r1^2 r2^2 / (r2^2 - r1^2). The torque per unit length of the fluid on the inner
+/// cylinder is -4 pi mu B.
+pub fn taylor_couette_coefficients(r1: f64, r2: f64, w1: f64) -> (f64, f64) {
+    let span = r2 * r2 - r1 * r1;
+    (-w1 * r1 * r1 / span, w1 * r1 * r1 * r2 * r2 / span)
 }
 
 /// Relative error norms (CASE_FORMAT.md):

@@ -19,6 +19,58 @@ pub struct Ghost {
     pub sign: f64,
 }
 
+/// The temperature rules of every boundary particle (heat): boundary particle g takes
+///   T_g = offset_g + sum_s w_gs T_s
+/// over material particles s. A mirrored ghost has one term (w = +-1); a wall particle of any
+/// shape has the interpolation weights of its mirror point (src/body/wall.rs).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct GhostRules {
+    offset: Vec<f64>,
+    /// Rule g is `terms[start[g]..start[g + 1]]`.
+    start: Vec<usize>,
+    terms: Vec<(u32, f64)>,
+}
+
+impl GhostRules {
+    /// Appends the rule of the next boundary particle.
+    pub fn push(&mut self, offset: f64, terms: impl IntoIterator<Item = (usize, f64)>) {
+        if self.start.is_empty() {
+            self.start.push(0);
+        }
+        self.offset.push(offset);
+        self.terms
+            .extend(terms.into_iter().map(|(s, w)| (s as u32, w)));
+        self.start.push(self.terms.len());
+    }
+
+    pub fn len(&self) -> usize {
+        self.offset.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.offset.is_empty()
+    }
+
+    /// Rule g: its offset and its (material particle, weight) terms.
+    pub fn rule(&self, g: usize) -> (f64, &[(u32, f64)]) {
+        (self.offset[g], &self.terms[self.start[g]..self.start[g + 1]])
+    }
+
+    /// T_g from the material temperatures, summed in the rule's order from the offset.
+    #[inline]
+    pub fn temperature(&self, g: usize, material: &[f64]) -> f64 {
+        let (offset, terms) = self.rule(g);
+        terms
+            .iter()
+            .fold(offset, |t, &(s, w)| t + w * material[s as usize])
+    }
+
+    pub fn memory_bytes(&self) -> usize {
+        8 * (self.offset.capacity() + self.start.capacity())
+            + std::mem::size_of::<(u32, f64)>() * self.terms.capacity()
+    }
+}
+
 /// Mirrored ghost positions and rules for the material positions `x` (all material).
 ///
 /// A ghost beyond several sides (a corner) is the image through each of them in turn. Where

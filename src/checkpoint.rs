@@ -197,6 +197,7 @@ impl Checkpoint {
             },
             state,
             record: RunRecord {
+                observers: Vec::new(),
                 snapshots,
                 profile_points,
                 profiles,

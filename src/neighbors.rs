@@ -129,9 +129,21 @@ impl<const D: usize> CellGrid<D> {
         &self,
         x: &[Vector<D>],
         i: usize,
+        f: impl FnMut(usize, Vector<D>, f64),
+    ) {
+        self.for_each_near(x, &x[i], f);
+    }
+
+    /// Calls `f(j, point - x_j, r^2)` for every j within the radius of `point` (any position,
+    /// not only a particle's), nearest periodic image.
+    #[inline]
+    pub fn for_each_near(
+        &self,
+        x: &[Vector<D>],
+        point: &Vector<D>,
         mut f: impl FnMut(usize, Vector<D>, f64),
     ) {
-        let xi = x[i];
+        let xi = *point;
         let ci = self.cell_coords(&xi);
         let offsets = 3usize.pow(D as u32);
         'cells: for o in 0..offsets {
@@ -250,6 +262,26 @@ impl<const D: usize> NeighborList<D> {
         });
         self.reference.clear();
         self.reference.extend_from_slice(x);
+    }
+
+    /// Calls `f(j, point - x_j, r^2)` for every particle j of `x` within `radius` (at most the
+    /// support) of `point`, in the grid's fixed order. `x` must have moved less than half the
+    /// skin since the last build (as between the solver's rebuilds).
+    pub fn for_each_near(
+        &self,
+        x: &[Vector<D>],
+        point: &Vector<D>,
+        radius: f64,
+        mut f: impl FnMut(usize, Vector<D>, f64),
+    ) {
+        let radius2 = radius * radius;
+        self.grid.for_each_near(x, point, |j, _, _| {
+            let r = self.nearest_image(crate::vector::sub(point, &x[j]));
+            let r2 = crate::vector::dot(&r, &r);
+            if r2 < radius2 {
+                f(j, r, r2);
+            }
+        });
     }
 
     /// The first `n` particles of `x` in cell order, into `order`: cells in the grid's order

@@ -36,6 +36,9 @@ pub struct Particles<const D: usize> {
     pub rho: Vec<f64>,
     pub p: Vec<f64>,
     pub temperature: Vec<f64>,
+    /// The body each particle belongs to (`Simulation::body_names`): v1 cases have two,
+    /// 0 the material and 1 the boundary; v2 cases index `Case::bodies`.
+    pub body: Vec<u16>,
     /// Particles `0..n_material` are material (fluid or solid); the rest are boundary.
     pub n_material: usize,
 }
@@ -60,6 +63,7 @@ impl<const D: usize> Particles<D> {
             + f(&self.rho)
             + f(&self.p)
             + f(&self.temperature)
+            + 2 * self.body.capacity()
     }
 
     /// The index of each id: `index_of_id()[id]` is where particle `id` is stored. Output files
@@ -83,6 +87,7 @@ impl<const D: usize> Particles<D> {
         order.apply(&mut self.rho);
         order.apply(&mut self.p);
         order.apply(&mut self.temperature);
+        order.apply(&mut self.body);
     }
 
     pub fn n_boundary(&self) -> usize {
@@ -103,6 +108,7 @@ impl<const D: usize> Particles<D> {
         self.rho.push(rho);
         self.p.push(0.0);
         self.temperature.push(temperature);
+        self.body.push((kind == Kind::Boundary) as u16);
         if kind != Kind::Boundary {
             self.n_material += 1;
         }

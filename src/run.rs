@@ -16,6 +16,7 @@ use crate::output::{create_dir, csv, plot, vtk, write_atomic};
 use crate::particles::Particles;
 use crate::progress::{Progress, StepState};
 use crate::simulation::{Simulation, unstable_error};
+use crate::observe;
 use crate::steady;
 
 /// How a run reports and where it writes.
@@ -39,6 +40,8 @@ pub struct RunRecord {
     /// The rows of profile.csv so far.
     pub profile_points: Vec<ProfilePoint>,
     pub profiles: Vec<ProfileError>,
+    /// The samples of each observer so far, in the case's order.
+    pub observers: Vec<observe::Series>,
 }
 
 /// Runs a case to its end (or steady state) and writes its outputs.
@@ -125,7 +128,11 @@ fn run_in<const D: usize>(
             c.record
         }
         None => {
-            let mut r = RunRecord::default();
+            let mut r = RunRecord {
+                observers: vec![observe::Series::default(); case.observers.len()],
+                ..RunRecord::default()
+            };
+            observe::sample(&sim, &mut r.observers, false);
             // A steady solve has one state to write, the solution, at t = 0.
             if case.output.vtk && case.time.method == TimeMethod::Explicit {
                 write_snapshot(&dir, case, &sim.particles, 0.0, &mut r.snapshots)?;
@@ -144,8 +151,10 @@ fn run_in<const D: usize>(
             while !(sim.is_steady() || schedule.finished()) {
                 let (step, lands) = schedule.step_from(sim.time, dt);
                 if let Err(bad) = sim.advance(step) {
+                    // What the observers saw up to the last good state is kept too.
+                    observe::write_csv(&dir, case, &record.observers)?;
                     let saved = dir.join("failed.csv");
-                    write_atomic(&saved, csv::particles_csv(&sim.particles).as_bytes())?;
+                    write_atomic(&saved, csv::particles_csv(&sim.particles, &sim.body_names()).as_bytes())?;
                     return Err(unstable_error(&bad, sim.steps + 1, sim.time + step, saved));
                 }
                 if lands {
@@ -168,6 +177,7 @@ fn run_in<const D: usize>(
                         ));
                     }
                 }
+                observe::sample(&sim, &mut record.observers, false);
                 let interrupted = options
                     .interrupt
                     .as_ref()
@@ -199,6 +209,12 @@ fn run_in<const D: usize>(
         }
     }
     let wall_seconds = started.elapsed().as_secs_f64();
+    if record.observers.len() != case.observers.len() {
+        // A steady solve takes no sample before its end.
+        record.observers = vec![observe::Series::default(); case.observers.len()];
+    }
+    observe::sample(&sim, &mut record.observers, true);
+    observe::write_csv(&dir, case, &record.observers)?;
 
     let error = exact.as_ref().map(|exact| {
         if case.physics == Physics::Fluid && !record.profiles.iter().any(|p| p.time == sim.time) {
@@ -214,7 +230,7 @@ fn run_in<const D: usize>(
     });
     write_atomic(
         &dir.join("final.csv"),
-        csv::particles_csv(&sim.particles).as_bytes(),
+        csv::particles_csv(&sim.particles, &sim.body_names()).as_bytes(),
     )?;
     let snapshots = &mut record.snapshots;
     if case.output.vtk {
@@ -241,6 +257,7 @@ fn run_in<const D: usize>(
             sim.time,
             &record.profile_points,
         )?;
+        observe::draw(&dir, case, &record.observers)?;
     }
     let particles = &sim.particles;
     let total = particles.len();
@@ -252,6 +269,10 @@ fn run_in<const D: usize>(
             total,
             material: particles.n_material,
             boundary: particles.n_boundary(),
+            // A particle that leaves the domain fails the run (open boundaries and removal
+            // come with free-surface flow), so none is ever lost or removed yet.
+            lost: 0,
+            removed: 0,
         },
         steps: sim.steps,
         time: sim.time,
@@ -268,6 +289,7 @@ fn run_in<const D: usize>(
         scheme_fallbacks: (case.scheme == Scheme::Fpm).then_some(sim.scheme_fallbacks),
         max_density_deviation: (case.physics == Physics::Fluid)
             .then_some(sim.max_density_deviation),
+        observers: observe::summaries(case, &record.observers),
         profiles: record.profiles,
     };
     let json = serde_json::to_string_pretty(&summary).expect("summaries serialise");
@@ -292,12 +314,21 @@ fn write_snapshot<const D: usize>(
     Ok(())
 }
 
-/// The compared field of material particle i: T for heat, the x-velocity for flows.
-fn compared_value<const D: usize>(p: &Particles<D>, case: &Case, i: usize) -> f64 {
-    match case.physics {
-        Physics::Heat => p.temperature[i],
-        Physics::Fluid => p.v[i][0],
-    }
+/// The compared field of material particle i (`ExactSolution::compared`), and the exact
+/// value, both from the solution's baseline.
+fn compared_pair<const D: usize>(
+    p: &Particles<D>,
+    case: &Case,
+    exact: &ExactSolution,
+    i: usize,
+    t: f64,
+) -> (f64, f64) {
+    let xl = case.local(&p.x[i]);
+    let base = exact.baseline();
+    (
+        exact.compared(&xl, &p.v[i], p.temperature[i]) - base,
+        exact.value(&xl, t) - base,
+    )
 }
 
 /// Appends the (y, u, u_exact) points of every fluid particle at time t; returns the norms.
@@ -310,8 +341,7 @@ fn profile<const D: usize>(
 ) -> ProfileError {
     let mut pairs = Vec::with_capacity(p.n_material);
     for &i in &p.index_of_id()[..p.n_material] {
-        let xl = case.local(&p.x[i]);
-        let (u, ue) = (compared_value(p, case, i), exact.value(&xl, t));
+        let (u, ue) = compared_pair(p, case, exact, i, t);
         out.push(ProfilePoint {
             time: t,
             y: p.x[i][1],
@@ -341,8 +371,8 @@ fn final_errors<const D: usize>(
     let values: Vec<([f64; D], f64, f64)> = p.index_of_id()[..p.n_material]
         .iter()
         .map(|&i| {
-            let xl = case.local(&p.x[i]);
-            (xl, compared_value(p, case, i), exact.value(&xl, t))
+            let (u, ue) = compared_pair(p, case, exact, i, t);
+            (case.local(&p.x[i]), u, ue)
         })
         .collect();
     let all = ErrorNorms::from_pairs(values.iter().map(|v| (v.1, v.2)));

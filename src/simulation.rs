@@ -4,7 +4,9 @@
 use rayon::prelude::*;
 
 use crate::approx::{Correction, Moments};
-use crate::boundary::{self, Ghost, WallParticle};
+use crate::body::fill::{self, Filled};
+use crate::body::wall::{self, SurfaceWalls};
+use crate::boundary::{self, GhostRules, WallParticle};
 use crate::case::{Case, Physics, Scheme, geometry};
 use crate::error::{Error, Result};
 use crate::kernel::SmoothingKernel;
@@ -23,10 +25,13 @@ pub const NEIGHBOR_SKIN: f64 = 0.1;
 /// The particles outside the domain and how they get their values.
 #[derive(Debug, Clone)]
 pub enum BoundaryModel<const D: usize> {
-    /// Heat: mirrored ghosts, one rule per boundary particle.
-    Ghosts(Vec<Ghost>),
-    /// Fluid: wall particles, one per boundary particle.
+    /// Heat: one temperature rule per boundary particle (mirrored ghosts of the box sides, or
+    /// the mirror points of walls of any shape).
+    Ghosts(GhostRules),
+    /// Fluid, v1: wall particles behind the box's sides (Morris 1997), one per boundary particle.
     Walls(Vec<WallParticle<D>>),
+    /// Fluid, v2: wall particles of wall bodies of any shape (Adami, Hu & Adams 2012).
+    Surfaces(SurfaceWalls<D>),
 }
 
 /// The evolving fields of the last good state (the step in progress writes into `Particles`).
@@ -113,6 +118,8 @@ pub struct Simulation<const D: usize> {
     density_rate: Vec<f64>,
     previous: Fields<D>,
     pub time: f64,
+    /// The step in progress (the rates of its second kick are those at time + step_dt).
+    step_dt: f64,
     pub steps: u64,
     /// Steady-state residual max|dQ/dt| tau / max|Q| of the last step.
     pub residual: f64,
@@ -130,27 +137,62 @@ impl<const D: usize> Simulation<D> {
         let m = &case.material;
         let rho0 = m.density;
         let mass = rho0 * case.dx.powi(D as i32);
-        let material = geometry::material_lattice::<D>(case);
         let mut particles = Particles::<D>::default();
-        let boundary = match case.physics {
-            Physics::Heat => {
-                for &x in &material {
-                    particles.push(Kind::Solid, x, mass, rho0, m.initial_temperature);
+        let mut surfaces = Vec::new();
+        let boundary = if case.bodies.is_empty() {
+            let material = geometry::material_lattice::<D>(case);
+            match case.physics {
+                Physics::Heat => {
+                    for &x in &material {
+                        particles.push(Kind::Solid, x, mass, rho0, m.initial_temperature);
+                    }
+                    let ghosts = boundary::mirrored_ghosts(case, &material);
+                    let mut rules = GhostRules::default();
+                    for (x, g) in ghosts {
+                        let t = g.offset + g.sign * m.initial_temperature;
+                        particles.push(Kind::Boundary, x, mass, rho0, t);
+                        rules.push(g.offset, [(g.source, g.sign)]);
+                    }
+                    BoundaryModel::Ghosts(rules)
                 }
-                let ghosts = boundary::mirrored_ghosts(case, &material);
-                let mut rules = Vec::with_capacity(ghosts.len());
-                for (x, g) in ghosts {
-                    let t = g.offset + g.sign * m.initial_temperature;
-                    particles.push(Kind::Boundary, x, mass, rho0, t);
-                    rules.push(g);
+                Physics::Fluid => {
+                    for &x in &material {
+                        particles.push(Kind::Fluid, x, mass, rho0, 0.0);
+                    }
+                    BoundaryModel::Walls(boundary::push_walls(case, &mut particles, mass, rho0))
                 }
-                BoundaryModel::Ghosts(rules)
             }
-            Physics::Fluid => {
-                for &x in &material {
-                    particles.push(Kind::Fluid, x, mass, rho0, 0.0);
+        } else {
+            let Filled { material, walls } = fill::fill::<D>(case)?;
+            let kind = match case.physics {
+                Physics::Heat => Kind::Solid,
+                Physics::Fluid => Kind::Fluid,
+            };
+            let mut rng = geometry::SplitMix64::new(case.seed);
+            for (x, b) in material {
+                let x = if case.jitter > 0.0 {
+                    x.map(|xk| xk + case.jitter * case.dx * rng.symmetric())
+                } else {
+                    x
+                };
+                particles.push(kind, x, mass, rho0, m.initial_temperature);
+                *particles.body.last_mut().expect("just pushed") = b;
+            }
+            for (x, surface) in walls {
+                particles.push(Kind::Boundary, x, mass, rho0, m.initial_temperature);
+                *particles.body.last_mut().expect("just pushed") = surface.body;
+                surfaces.push(surface);
+            }
+            set_initial_fields(case, &mut particles, m)?;
+            match case.physics {
+                // The rules need the lists: set below.
+                Physics::Heat => BoundaryModel::Ghosts(GhostRules::default()),
+                Physics::Fluid => {
+                    let mut walls = SurfaceWalls::new(case, std::mem::take(&mut surfaces));
+                    // Before the last-good copy is taken: both buffers hold the wall velocities.
+                    walls.set_motion(case, &mut particles, 0.0);
+                    BoundaryModel::Surfaces(walls)
                 }
-                BoundaryModel::Walls(boundary::push_walls(case, &mut particles, mass, rho0))
             }
         };
         // Heat particles never move: lists without a skin, built once, for material rows only.
@@ -158,9 +200,19 @@ impl<const D: usize> Simulation<D> {
             Physics::Heat => (0.0, particles.n_material),
             Physics::Fluid => (NEIGHBOR_SKIN * case.h, particles.len()),
         };
-        let mut neighbors = NeighborList::for_case(case, kernel.support_radius(), skin, rows);
+        let mut neighbors = if case.bodies.is_empty() {
+            NeighborList::for_case(case, kernel.support_radius(), skin, rows)
+        } else {
+            lists_around(case, &particles.x, kernel.support_radius(), skin, rows)
+        };
         if case.physics == Physics::Heat {
             neighbors.build(&particles.x, &particles.id);
+        }
+        let mut boundary = boundary;
+        if !surfaces.is_empty() {
+            let (rules, _short) =
+                wall::mirror_rules(case, &particles, &surfaces, &neighbors, &kernel);
+            boundary = BoundaryModel::Ghosts(rules);
         }
         let n = particles.len();
         let previous = Fields::of(&particles);
@@ -171,7 +223,8 @@ impl<const D: usize> Simulation<D> {
                 rho0,
                 c0: m.sound_speed,
             },
-            body_force: from_slice(&case.body_force),
+            // Both act on every fluid particle and enter the wall pressure alike.
+            body_force: std::array::from_fn(|k| case.body_force[k] + case.gravity[k]),
             conduction: ConductionOperator::default(),
             records: Vec::new(),
             fell_back: vec![false; n],
@@ -186,6 +239,7 @@ impl<const D: usize> Simulation<D> {
             neighbors,
             boundary,
             time: 0.0,
+            step_dt: 0.0,
             steps: 0,
             residual: f64::INFINITY,
             max_density_deviation: 0.0,
@@ -193,7 +247,10 @@ impl<const D: usize> Simulation<D> {
             neighbor_builds: 0,
         };
         match case.physics {
-            Physics::Heat => sim.build_conduction(),
+            Physics::Heat => {
+                sim.refresh_ghosts();
+                sim.build_conduction();
+            }
             Physics::Fluid => {
                 sim.rebuild_lists();
                 sim.compute_fluid_rates();
@@ -334,8 +391,13 @@ impl<const D: usize> Simulation<D> {
                 + self.temperature_rate.capacity()
                 + self.density_rate.capacity());
         let boundary = match &self.boundary {
-            BoundaryModel::Ghosts(g) => g.capacity() * std::mem::size_of::<Ghost>(),
+            BoundaryModel::Ghosts(g) => g.memory_bytes(),
             BoundaryModel::Walls(w) => w.capacity() * std::mem::size_of::<WallParticle<D>>(),
+            BoundaryModel::Surfaces(w) => {
+                w.surface.capacity() * std::mem::size_of::<fill::Surface<D>>()
+                    + (w.acceleration.capacity() + w.smoothed_velocity.capacity()) * 8 * D
+                    + w.slip.capacity()
+            }
         };
         self.particles.memory_bytes()
             + vectors
@@ -349,6 +411,26 @@ impl<const D: usize> Simulation<D> {
 
     pub fn boundary(&self) -> &BoundaryModel<D> {
         &self.boundary
+    }
+
+    /// The neighbour lists (and, through them, the cell grid) of the current state.
+    pub fn neighbors(&self) -> &NeighborList<D> {
+        &self.neighbors
+    }
+
+    /// Fluid: the packed records of the last rate evaluation (every particle).
+    pub fn records(&self) -> &[fluid::FluidRecord<D>] {
+        &self.records
+    }
+
+    /// The name of each body, indexed by `Particles::body`: the case's bodies (contract v2), or
+    /// `material` and `boundary` for a v1 case.
+    pub fn body_names(&self) -> Vec<String> {
+        if self.case.bodies.is_empty() {
+            vec!["material".to_string(), "boundary".to_string()]
+        } else {
+            self.case.bodies.iter().map(|b| b.name.clone()).collect()
+        }
     }
 
     /// Advances by `dt`. On an instability the particles are left at the last good state.
@@ -425,13 +507,13 @@ impl<const D: usize> Simulation<D> {
     /// T_g = offset + sign * T_source for every mirrored ghost: call after setting material
     /// temperatures by hand.
     pub fn refresh_ghosts(&mut self) {
-        let BoundaryModel::Ghosts(ghosts) = &self.boundary else {
+        let BoundaryModel::Ghosts(rules) = &self.boundary else {
             return;
         };
         let n = self.particles.n_material;
         let (material, ghost_t) = self.particles.temperature.split_at_mut(n);
-        for (t, g) in ghost_t.iter_mut().zip(ghosts) {
-            *t = g.offset + g.sign * material[g.source];
+        for (g, t) in ghost_t.iter_mut().enumerate() {
+            *t = rules.temperature(g, material);
         }
     }
 
@@ -445,6 +527,7 @@ impl<const D: usize> Simulation<D> {
     /// density deviation and the health of every particle.
     fn advance_fluid(&mut self, dt: f64) -> Option<usize> {
         let n = self.particles.n_material;
+        self.step_dt = dt;
         let half = 0.5 * dt;
         let prev = &mut self.previous;
         let Particles {
@@ -536,11 +619,8 @@ impl<const D: usize> Simulation<D> {
         if self.neighbors.needs_rebuild(&self.particles.x) {
             self.rebuild_lists();
         }
-        let BoundaryModel::Walls(walls) = &self.boundary else {
-            unreachable!("fluid cases have walls");
-        };
         fluid::update_pressure(&mut self.particles, &self.eos);
-        fluid::pack(&self.particles, walls, &mut self.records);
+        fluid::pack_fluid(&self.particles, &mut self.records);
         self.rates_from_fluid_records();
     }
 
@@ -616,17 +696,33 @@ impl<const D: usize> Simulation<D> {
     /// Wall extrapolation and the wall records, then Eqs. 4-5, from the fluid's records and
     /// pressures and the current lists.
     fn rates_from_fluid_records(&mut self) {
-        let BoundaryModel::Walls(walls) = &self.boundary else {
-            unreachable!("fluid cases have walls");
-        };
-        fluid::extrapolate_wall_pressure(
-            &mut self.particles,
-            &self.neighbors,
-            &self.kernel,
-            &self.eos,
-            &self.body_force,
-        );
-        fluid::pack_walls(&self.particles, walls, &mut self.records);
+        match &mut self.boundary {
+            BoundaryModel::Walls(walls) => {
+                fluid::extrapolate_wall_pressure(
+                    &mut self.particles,
+                    &self.neighbors,
+                    &self.kernel,
+                    &self.eos,
+                    &self.body_force,
+                );
+                fluid::pack_walls(&self.particles, walls, &mut self.records);
+            }
+            BoundaryModel::Surfaces(walls) => {
+                if walls.time_dependent {
+                    // The rates are those at the end of the step in progress.
+                    walls.set_motion(&self.case, &mut self.particles, self.time + self.step_dt);
+                }
+                walls.extrapolate(
+                    &mut self.particles,
+                    &self.neighbors,
+                    &self.kernel,
+                    &self.eos,
+                    &self.body_force,
+                );
+                fluid::pack_surface_walls(&self.particles, walls, &mut self.records);
+            }
+            BoundaryModel::Ghosts(_) => unreachable!("fluid cases have walls"),
+        }
         let n = self.particles.n_material;
         let domain = &self.case.domain;
         fluid::FluidPairs {
@@ -738,6 +834,72 @@ impl<const D: usize> Simulation<D> {
             .steady_tolerance
             .is_some_and(|tol| self.residual < tol)
     }
+}
+
+/// Contract v2 `[initial]`: velocity and pressure (fluid; the density follows from the
+/// equation of state) or temperature (heat) of every material particle from its expressions.
+fn set_initial_fields<const D: usize>(
+    case: &Case,
+    p: &mut Particles<D>,
+    m: &crate::case::Material,
+) -> Result<()> {
+    let initial = &case.initial;
+    let eos = Eos {
+        kind: m.equation_of_state,
+        rho0: m.density,
+        c0: m.sound_speed,
+    };
+    for i in 0..p.n_material {
+        let x = p.x[i];
+        let at = [x[0], x[1], if D == 3 { x[2] } else { 0.0 }, 0.0];
+        let finite = |key: &str, value: f64| -> Result<f64> {
+            if value.is_finite() {
+                Ok(value)
+            } else {
+                Err(Error::input(format!(
+                    "{key} is {value} at x = {x:?}: expected a finite value everywhere in the material"
+                )))
+            }
+        };
+        if case.physics == Physics::Fluid {
+            if let Some(v) = &initial.velocity {
+                for k in 0..D {
+                    p.v[i][k] = finite(&format!("initial.velocity[{k}]"), v[k].eval(&at))?;
+                }
+            }
+            if let Some(e) = &initial.pressure {
+                let pressure = finite("initial.pressure", e.eval(&at))?;
+                p.rho[i] = eos.density(pressure);
+                p.p[i] = pressure;
+            }
+        } else if let Some(e) = &initial.temperature {
+            p.temperature[i] = finite("initial.temperature", e.eval(&at))?;
+        }
+    }
+    Ok(())
+}
+
+/// Neighbour lists whose grid spans every particle (contract v2 bodies may reach past the
+/// domain), one period on the periodic axes.
+fn lists_around<const D: usize>(
+    case: &Case,
+    x: &[Vector<D>],
+    support: f64,
+    skin: f64,
+    rows: usize,
+) -> NeighborList<D> {
+    let periodic: [bool; D] = std::array::from_fn(|k| case.is_periodic(k));
+    let mut lo: Vector<D> = std::array::from_fn(|k| case.domain.min[k]);
+    let mut hi: Vector<D> = std::array::from_fn(|k| case.domain.max[k]);
+    for xi in x {
+        for k in 0..D {
+            if !periodic[k] {
+                lo[k] = lo[k].min(xi[k] - case.dx);
+                hi[k] = hi[k].max(xi[k] + case.dx);
+            }
+        }
+    }
+    NeighborList::new(support, skin, lo, hi, periodic, rows)
 }
 
 /// A fluid particle is healthy when its position and velocity are finite, its density ratio

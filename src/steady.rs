@@ -5,11 +5,12 @@
 //!
 //!   k sum_j a_ij (T_j - T_i) + Q = 0,
 //!
-//! where a neighbour j may be a mirrored ghost with T_j = offset + sign T_source: its offset
-//! moves to the right-hand side and its coefficient onto column `source`. Divided by -k this
-//! is a sparse system A T = b over the material temperatures, with
+//! where a neighbour j may be a boundary particle with T_j = offset_j + sum_s w_js T_s (a
+//! mirrored ghost, w = +-1, or a wall's mirror point): its offset moves to the right-hand side
+//! and its coefficient onto the columns s. Divided by -k this is a sparse system A T = b over
+//! the material temperatures, with
 //!
-//!   A_ii = sum_j a_ij,  A_i,col(j) -= a_ij sign_j,  b_i = Q / k + sum_{ghosts j} a_ij offset_j.
+//!   A_ii = sum_j a_ij,  A_i,s -= a_ij w_js,  b_i = Q / k + sum_{ghosts j} a_ij offset_j.
 //!
 //! A is not symmetric (the corrected schemes' coefficients, the ghost elimination), so it is
 //! solved by BiCGSTAB preconditioned with ILU(0) (src/linsolve), to a relative residual
@@ -20,7 +21,7 @@
 
 use rayon::prelude::*;
 
-use crate::boundary::Ghost;
+use crate::boundary::GhostRules;
 use crate::case::Material;
 use crate::error::{Error, Result};
 use crate::linsolve::{CsrMatrix, Ilu0, NotConverged, bicgstab};
@@ -36,8 +37,8 @@ pub struct SteadySystem {
 
 impl SteadySystem {
     /// The steady equations of every material row of `operator`; particle j >= the number of
-    /// rows is ghost `ghosts[j - rows]`.
-    pub fn assemble(operator: &ConductionOperator, ghosts: &[Ghost], material: &Material) -> Self {
+    /// rows follows rule j - rows of `ghosts`.
+    pub fn assemble(operator: &ConductionOperator, ghosts: &GhostRules, material: &Material) -> Self {
         let n = operator.rows();
         let source = material.heat_source / material.conductivity;
         let (rows, rhs): (Vec<Vec<(u32, f64)>>, Vec<f64>) = (0..n)
@@ -50,9 +51,9 @@ impl SteadySystem {
                     if j < n {
                         row.push((j as u32, -a));
                     } else {
-                        let g = &ghosts[j - n];
-                        row.push((g.source as u32, -a * g.sign));
-                        b += a * g.offset;
+                        let (offset, terms) = ghosts.rule(j - n);
+                        row.extend(terms.iter().map(|&(s, w)| (s, -a * w)));
+                        b += a * offset;
                     }
                 }
                 row.push((i as u32, diagonal));

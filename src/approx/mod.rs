@@ -603,7 +603,7 @@ fn jacobi<const N: usize>(a: &[[f64; N]; N], n: usize, b: &[f64; N], sweeps: usi
 }
 
 /// Gauss-Jordan inverse with partial pivoting of the leading n x n block; None if singular.
-fn invert<const N: usize>(a: &[[f64; N]; N], n: usize) -> Option<[[f64; N]; N]> {
+pub(crate) fn invert<const N: usize>(a: &[[f64; N]; N], n: usize) -> Option<[[f64; N]; N]> {
     let mut m = *a;
     let mut inv = [[0.0; N]; N];
     for (k, row) in inv.iter_mut().enumerate().take(n) {
@@ -642,6 +642,8 @@ fn norm1<const N: usize>(a: &[[f64; N]; N], n: usize) -> f64 {
         .map(|c| (0..n).map(|r| a[r][c].abs()).sum::<f64>())
         .fold(0.0, f64::max)
 }
+
+pub mod mls;
 
 #[cfg(test)]
 mod tests;

@@ -1,18 +1,20 @@
 //! A case: the validated description of one run. User input is parsed and checked here, once;
 //! the solver core only ever sees a `Case`.
 
+pub mod bodies;
 pub mod geometry;
 pub mod overrides;
 pub mod schema;
 
 use std::path::{Path, PathBuf};
 
+pub use bodies::{Body, BodyKind, Initial, Observer, ObserverKind, Thermal, Wall};
 pub use overrides::Override;
-pub use schema::{EquationOfState, Physics, Scheme, Solution, TimeMethod};
+pub use schema::{EquationOfState, Physics, Scheme, Solution, TimeMethod, WallVelocity};
 
 use crate::error::{Error, Result};
 use crate::kernel::{Kernel, KernelKind};
-use schema::{RawBox, RawCase, RawSide, SideType};
+use schema::{RawBox, RawCase, RawMaterial, RawSide, SideType};
 
 /// Side names in axis order: side `2 * axis` is the low side, `2 * axis + 1` the high side.
 pub const SIDE_NAMES: [&str; 6] = ["left", "right", "bottom", "top", "front", "back"];
@@ -47,6 +49,8 @@ pub enum Side {
     Wall { velocity: Vec<f64> },
     /// Both opposite sides: the domain repeats along this axis.
     Periodic,
+    /// Contract v2: no boundary particles at the side (walls come from wall bodies).
+    Open,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -118,7 +122,7 @@ pub struct CaseSource {
 }
 
 /// A validated case. Every field has passed the rules of CASE_FORMAT.md.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct Case {
     pub name: String,
     pub physics: Physics,
@@ -134,10 +138,18 @@ pub struct Case {
     /// Fluid: material particles stored in cell order at every neighbour-list rebuild.
     pub reorder: bool,
     pub boundary_layers: usize,
+    /// Walls of any shape: what their no-slip viscous velocity mirrors.
+    pub wall_velocity: WallVelocity,
     /// One per side, in `SIDE_NAMES` order (4 in 2D, 6 in 3D).
     pub sides: Vec<Side>,
     pub material: Material,
     pub body_force: Vec<f64>,
+    /// `forces.gravity` (zero when not given): acts beside `body_force`.
+    pub gravity: Vec<f64>,
+    /// Contract v2: the bodies, in the order given (empty for a v1 case).
+    pub bodies: Vec<Body>,
+    pub initial: Initial,
+    pub observers: Vec<Observer>,
     pub time: TimeControl,
     pub output: OutputControl,
     pub analytic: Option<Analytic>,
@@ -173,7 +185,9 @@ impl Case {
                 ))
             })?
         };
-        let case = Case::from_raw(raw).map_err(|e| match e {
+        // STL files of a case are found beside it.
+        let base_dir = Path::new(origin).parent().unwrap_or(Path::new(""));
+        let case = Case::from_raw_in(raw, base_dir).map_err(|e| match e {
             Error::Input(m) => Error::input(format!("{origin}: {m}")),
             other => other,
         })?;
@@ -185,8 +199,14 @@ impl Case {
         Ok(Case { source, ..case })
     }
 
-    /// Applies every value rule of CASE_FORMAT.md and builds the typed case.
+    /// Applies every value rule of CASE_FORMAT.md and builds the typed case; STL paths are
+    /// taken relative to the working directory.
     pub fn from_raw(raw: RawCase) -> Result<Case> {
+        Case::from_raw_in(raw, Path::new(""))
+    }
+
+    /// `from_raw`, with STL paths relative to `base_dir` (the case file's folder).
+    pub fn from_raw_in(raw: RawCase, base_dir: &Path) -> Result<Case> {
         let name = raw.name.trim().to_string();
         if name.is_empty()
             || !name
@@ -198,13 +218,23 @@ impl Case {
                 raw.name
             )));
         }
-        let dim = raw.domain.min.len();
+        // Contract v2: a case with [[body]] tables.
+        let with_bodies = !raw.body.is_empty();
+        let dim = match (&raw.domain, raw.body.first()) {
+            (Some(d), _) => d.min.len(),
+            (None, Some(b)) => bodies::shape_dim(&b.shape).unwrap_or(0),
+            (None, None) => {
+                return Err(Error::input(
+                    "[domain] is required (or describe the geometry with [[body]] tables)",
+                ));
+            }
+        };
         if dim != 2 && dim != 3 {
             return Err(Error::input(format!(
                 "domain.min has {dim} components: expected 2 (2D) or 3 (3D)"
             )));
         }
-        let domain = check_box(&raw.domain, dim, "domain")?;
+        let physics = case_physics(&raw)?;
 
         let p = &raw.particles;
         positive("particles.dx", p.dx)?;
@@ -218,18 +248,82 @@ impl Case {
                 p.jitter
             )));
         }
+        let h = h_ratio * p.dx;
+        let support = p.kernel.support_factor() * h;
+
+        let material = check_material(&raw.material, physics, "material")?;
+        let bodies = if with_bodies {
+            if !raw.region.is_empty() {
+                return Err(Error::input(
+                    "[[region]] and [[body]] cannot be combined: give the material's shape as a body",
+                ));
+            }
+            let resolve = |name: Option<&str>, kind: BodyKind, label: &str| -> Result<Material> {
+                let body_physics = match kind {
+                    BodyKind::Fluid => Physics::Fluid,
+                    BodyKind::Solid | BodyKind::Wall => Physics::Heat,
+                };
+                match name {
+                    None => check_material(&raw.material, body_physics, &format!("{label}: material")),
+                    Some(n) => match raw.materials.get(n) {
+                        Some(m) => check_material(m, body_physics, &format!("materials.{n}")),
+                        None => {
+                            let known: Vec<&str> = raw.materials.keys().map(|k| k.as_str()).collect();
+                            Err(Error::input(format!(
+                                "{label}: material = \"{n}\" is not a [materials.<name>] table of this case (materials: {})",
+                                if known.is_empty() { "none".to_string() } else { known.join(", ") }
+                            )))
+                        }
+                    },
+                }
+            };
+            bodies::check_bodies(&raw.body, dim, &resolve, base_dir)?
+        } else {
+            Vec::new()
+        };
+        // The material that sets the time step and the equation of state: the first
+        // material body's (v1: `[material]`).
+        let material = match bodies.iter().find(|b| b.kind.is_material()) {
+            Some(first) => {
+                if let Some(other) = bodies
+                    .iter()
+                    .find(|b| b.kind.is_material() && b.material != first.material)
+                {
+                    return Err(Error::input(format!(
+                        "body `{}` and body `{}` have different materials: bodies of several materials in one run are not built yet",
+                        first.name, other.name
+                    )));
+                }
+                first.material.clone()
+            }
+            None if with_bodies => {
+                return Err(Error::input(
+                    "the case has no fluid or solid body: nothing to simulate",
+                ));
+            }
+            None => material,
+        };
+
+        let domain = match (&raw.domain, with_bodies) {
+            (Some(d), _) => check_box(d, dim, "domain")?,
+            (None, true) => bodies_bounds(&bodies, dim),
+            (None, false) => unreachable!("checked above"),
+        };
+        let sides = check_sides(&raw, dim, physics, with_bodies)?;
         for axis in 0..dim {
+            if with_bodies && sides[2 * axis] != Side::Periodic {
+                continue;
+            }
             let cells = domain.extent(axis) / p.dx;
             if (cells - cells.round()).abs() > 1e-6 * cells.max(1.0) || cells.round() < 1.0 {
                 return Err(Error::input(format!(
-                    "particles.dx = {}: the domain's extent along axis {axis} ({}) must be a whole multiple of dx",
+                    "particles.dx = {}: the domain's extent along axis {axis} ({}) must be a whole multiple of dx{}",
                     p.dx,
-                    domain.extent(axis)
+                    domain.extent(axis),
+                    if with_bodies { " (a periodic axis)" } else { "" }
                 )));
             }
         }
-        let h = h_ratio * p.dx;
-        let support = p.kernel.support_factor() * h;
         let needed_layers = (support / p.dx - 1e-9).ceil() as usize;
         let boundary_layers = p.boundary_layers.unwrap_or(needed_layers);
         if boundary_layers < needed_layers {
@@ -238,8 +332,6 @@ impl Case {
                 support / p.dx
             )));
         }
-
-        let sides = check_sides(&raw, dim)?;
         for axis in 0..dim {
             if sides[2 * axis] == Side::Periodic && domain.extent(axis) < 3.0 * support {
                 return Err(Error::input(format!(
@@ -251,52 +343,41 @@ impl Case {
             }
         }
 
-        let m = &raw.material;
-        positive("material.density", m.density)?;
-        let sound_speed = match raw.physics {
-            Physics::Fluid => {
-                let c0 = m.sound_speed.ok_or_else(|| {
-                    Error::input(
-                        "material.sound_speed is required for physics = \"fluid\" (about 10x the largest expected speed)",
-                    )
-                })?;
-                positive("material.sound_speed", c0)?;
-                positive("material.kinematic_viscosity", m.kinematic_viscosity)?;
-                c0
-            }
-            Physics::Heat => {
-                positive("material.conductivity", m.conductivity)?;
-                positive("material.specific_heat", m.specific_heat)?;
-                finite("material.heat_source", m.heat_source)?;
-                finite("material.initial_temperature", m.initial_temperature)?;
-                0.0
-            }
-        };
-        let material = Material {
-            density: m.density,
-            kinematic_viscosity: m.kinematic_viscosity,
-            sound_speed,
-            equation_of_state: m.equation_of_state,
-            conductivity: m.conductivity,
-            specific_heat: m.specific_heat,
-            heat_source: m.heat_source,
-            initial_temperature: m.initial_temperature,
-        };
-
         let body_force = match &raw.forces.body {
             Some(b) => check_vector(b, dim, "forces.body")?,
             None => vec![0.0; dim],
         };
+        let gravity = match &raw.forces.gravity {
+            Some(g) => check_vector(g, dim, "forces.gravity")?,
+            None => vec![0.0; dim],
+        };
+        let initial = bodies::check_initial(&raw.initial, dim)?;
+        if !with_bodies && (initial.velocity.is_some() || initial.pressure.is_some() || initial.temperature.is_some()) {
+            return Err(Error::input("[initial] needs the geometry as [[body]] tables (contract v2)"));
+        }
+        let mut observers = bodies::check_observers(&raw.observer, dim, &bodies, &domain.min, &domain.max)?;
+        for o in &mut observers {
+            if matches!(o.kind, ObserverKind::Point { .. } | ObserverKind::Line { .. }) && o.quantities.is_empty() {
+                o.quantities = match physics {
+                    Physics::Heat => vec!["T".to_string()],
+                    Physics::Fluid => ["p", "rho", "vx", "vy", "vz", "speed"]
+                        .iter()
+                        .filter(|q| dim == 3 || **q != "vz")
+                        .map(|q| q.to_string())
+                        .collect(),
+                };
+            }
+        }
 
         let t = &raw.time;
         positive("time.end", t.end)?;
         positive("time.cfl", t.cfl)?;
         non_negative("time.dt", t.dt)?;
         non_negative("time.steady_tolerance", t.steady_tolerance)?;
-        if t.method == TimeMethod::Steady && raw.physics != Physics::Heat {
+        if t.method == TimeMethod::Steady && physics != Physics::Heat {
             return Err(Error::input(format!(
                 "time.method = \"steady\": the steady solve is for physics = \"heat\" only; physics = \"{}\" needs time.method = \"explicit\"",
-                raw.physics.name()
+                physics.name()
             )));
         }
         if !(t.solver_tolerance > 0.0 && t.solver_tolerance < 1.0) {
@@ -347,7 +428,7 @@ impl Case {
 
         let case = Case {
             name,
-            physics: raw.physics,
+            physics,
             dim,
             domain,
             regions,
@@ -359,9 +440,14 @@ impl Case {
             seed: p.seed,
             reorder: p.reorder,
             boundary_layers,
+            wall_velocity: p.wall_velocity,
             sides,
             material,
             body_force,
+            gravity,
+            bodies,
+            initial,
+            observers,
             time,
             output,
             analytic: None,
@@ -538,6 +624,89 @@ fn edit_distance(a: &str, b: &str) -> usize {
     prev[b.len()]
 }
 
+/// `physics`, or (contract v2) what the bodies' kinds say; the two must agree.
+fn case_physics(raw: &RawCase) -> Result<Physics> {
+    use bodies::RawBodyKind as K;
+    let kinds: Vec<K> = raw.body.iter().map(|b| b.kind).collect();
+    let from_bodies = if kinds.contains(&K::Fluid) {
+        if kinds.contains(&K::Solid) {
+            return Err(Error::input(
+                "a fluid body and a solid body in one case: heat coupled with flow is not built yet",
+            ));
+        }
+        Some(Physics::Fluid)
+    } else if kinds.contains(&K::Solid) {
+        Some(Physics::Heat)
+    } else {
+        None
+    };
+    match (raw.physics, from_bodies) {
+        (Some(p), Some(b)) if p != b => Err(Error::input(format!(
+            "physics = \"{}\" does not agree with the bodies, whose kinds need physics = \"{}\"",
+            p.name(),
+            b.name()
+        ))),
+        (Some(p), _) => Ok(p),
+        (None, Some(b)) => Ok(b),
+        (None, None) if raw.body.is_empty() => Err(Error::input(
+            "physics is required: \"heat\" or \"fluid\" (or describe the case with [[body]] tables)",
+        )),
+        (None, None) => Err(Error::input(
+            "the case has no fluid or solid body: nothing to simulate",
+        )),
+    }
+}
+
+/// The material rules for a body of `physics`; `key` names the table in messages.
+fn check_material(m: &RawMaterial, physics: Physics, key: &str) -> Result<Material> {
+    positive(&format!("{key}.density"), m.density)?;
+    let sound_speed = match physics {
+        Physics::Fluid => {
+            let c0 = m.sound_speed.ok_or_else(|| {
+                Error::input(format!(
+                    "{key}.sound_speed is required for a fluid (about 10x the largest expected speed)"
+                ))
+            })?;
+            positive(&format!("{key}.sound_speed"), c0)?;
+            positive(&format!("{key}.kinematic_viscosity"), m.kinematic_viscosity)?;
+            c0
+        }
+        Physics::Heat => {
+            positive(&format!("{key}.conductivity"), m.conductivity)?;
+            positive(&format!("{key}.specific_heat"), m.specific_heat)?;
+            finite(&format!("{key}.heat_source"), m.heat_source)?;
+            finite(&format!("{key}.initial_temperature"), m.initial_temperature)?;
+            0.0
+        }
+    };
+    Ok(Material {
+        density: m.density,
+        kinematic_viscosity: m.kinematic_viscosity,
+        sound_speed,
+        equation_of_state: m.equation_of_state,
+        conductivity: m.conductivity,
+        specific_heat: m.specific_heat,
+        heat_source: m.heat_source,
+        initial_temperature: m.initial_temperature,
+    })
+}
+
+/// The bounding box of every body's shape: the domain of a case without `[domain]`.
+fn bodies_bounds(bodies: &[Body], dim: usize) -> Aabb {
+    let mut b = Aabb {
+        min: vec![f64::INFINITY; dim],
+        max: vec![f64::NEG_INFINITY; dim],
+    };
+    for body in bodies {
+        let (lo, hi) = body.shape.bounds();
+        for k in 0..dim {
+            b.min[k] = b.min[k].min(lo[k]);
+            b.max[k] = b.max[k].max(hi[k]);
+        }
+    }
+    b
+}
+
 fn finite(key: &str, v: f64) -> Result<()> {
     if v.is_finite() {
         Ok(())
@@ -591,7 +760,12 @@ fn check_box(b: &RawBox, dim: usize, key: &str) -> Result<Aabb> {
     Ok(Aabb { min, max })
 }
 
-fn check_sides(raw: &RawCase, dim: usize) -> Result<Vec<Side>> {
+fn check_sides(
+    raw: &RawCase,
+    dim: usize,
+    physics: Physics,
+    with_bodies: bool,
+) -> Result<Vec<Side>> {
     let b = &raw.boundary;
     let given: [&Option<RawSide>; 6] = [&b.left, &b.right, &b.bottom, &b.top, &b.front, &b.back];
     let mut sides = Vec::with_capacity(2 * dim);
@@ -606,13 +780,19 @@ fn check_sides(raw: &RawCase, dim: usize) -> Result<Vec<Side>> {
             continue;
         }
         let side = match side {
-            None => match raw.physics {
+            None if with_bodies => Side::Open,
+            Some(rs) if with_bodies && rs.kind != SideType::Periodic => {
+                return Err(Error::input(format!(
+                    "boundary.{name}.type: with [[body]] tables a side may only be \"periodic\"; walls and Dirichlet surfaces come from wall bodies"
+                )));
+            }
+            None => match physics {
                 Physics::Heat => Side::Insulated,
                 Physics::Fluid => Side::Wall {
                     velocity: vec![0.0; dim],
                 },
             },
-            Some(rs) => check_side(rs, name, s / 2, dim, raw.physics)?,
+            Some(rs) => check_side(rs, name, s / 2, dim, physics)?,
         };
         sides.push(side);
     }
@@ -692,7 +872,21 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         _ => None,
     };
     let resting_wall = |s: usize| matches!(&case.sides[s], Side::Wall { velocity } if velocity.iter().all(|v| *v == 0.0));
+    if matches!(
+        a.solution,
+        Solution::Disc | Solution::Annulus | Solution::TaylorCouette | Solution::Pipe
+    ) {
+        if case.bodies.is_empty() {
+            return fail("is a solution of bodies: describe the geometry with [[body]] tables");
+        }
+        if let Err(why) = crate::analytic::ExactSolution::from_bodies(case, a.solution) {
+            return fail(&why);
+        }
+    } else if !case.bodies.is_empty() && a.solution != Solution::None {
+        return fail("is a solution of the box sides (contract v1), not of [[body]] tables");
+    }
     let needs = match a.solution {
+        Solution::Disc | Solution::Annulus | Solution::TaylorCouette | Solution::Pipe => None,
         Solution::None => None,
         Solution::Plate | Solution::HeatSource => Some(Physics::Heat),
         Solution::Poiseuille | Solution::Couette => Some(Physics::Fluid),
@@ -706,7 +900,11 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         return fail("the exact solution is for the whole box; remove the [[region]] tables");
     }
     match a.solution {
-        Solution::None => {}
+        Solution::None
+        | Solution::Disc
+        | Solution::Annulus
+        | Solution::TaylorCouette
+        | Solution::Pipe => {}
         Solution::Plate => {
             if case.dim != 2 {
                 return fail("is a 2D solution");

@@ -98,6 +98,14 @@ pub enum Solution {
     HeatSource,
     Poiseuille,
     Couette,
+    /// Contract v2: heat in a disc (2D) or ball (3D) with a source, wall at T_w.
+    Disc,
+    /// Contract v2: heat in an annulus between two walls at T1 (inner) and T2 (outer).
+    Annulus,
+    /// Contract v2: flow between a rotating inner cylinder and a resting outer one.
+    TaylorCouette,
+    /// Contract v2: Hagen-Poiseuille flow in a pipe, periodic along its axis.
+    Pipe,
     None,
 }
 
@@ -108,6 +116,10 @@ impl Solution {
             Solution::HeatSource => "heat-source",
             Solution::Poiseuille => "poiseuille",
             Solution::Couette => "couette",
+            Solution::Disc => "disc",
+            Solution::Annulus => "annulus",
+            Solution::TaylorCouette => "taylor-couette",
+            Solution::Pipe => "pipe",
             Solution::None => "none",
         }
     }
@@ -117,8 +129,11 @@ impl Solution {
 #[serde(deny_unknown_fields)]
 pub struct RawCase {
     pub name: String,
-    pub physics: Physics,
-    pub domain: RawBox,
+    /// Required without `[[body]]`; with bodies it may be left out (their kinds say which
+    /// models run) and must agree with them where given.
+    pub physics: Option<Physics>,
+    /// Required without `[[body]]`; with bodies, the simulation box (default: their bounds).
+    pub domain: Option<RawBox>,
     pub particles: RawParticles,
     #[serde(default)]
     pub boundary: RawBoundary,
@@ -132,6 +147,18 @@ pub struct RawCase {
     #[serde(default)]
     pub region: Vec<RawBox>,
     pub analytic: Option<RawAnalytic>,
+    /// Contract v2: the bodies of the case (src/case/bodies.rs).
+    #[serde(default)]
+    pub body: Vec<super::bodies::RawBody>,
+    /// Contract v2: named materials, `[materials.<name>]`, every key of `[material]`.
+    #[serde(default)]
+    pub materials: std::collections::BTreeMap<String, RawMaterial>,
+    /// Contract v2: initial fields as expressions in x, y, z.
+    #[serde(default)]
+    pub initial: super::bodies::RawInitial,
+    /// Contract v2: time series sampled during the run.
+    #[serde(default)]
+    pub observer: Vec<super::bodies::RawObserver>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -161,6 +188,25 @@ pub struct RawParticles {
     /// Layers of boundary particles outside each non-periodic side; default: as many as the
     /// support radius needs, ceil(kappa h / dx).
     pub boundary_layers: Option<usize>,
+    /// Walls of any shape: what their no-slip viscous velocity is built from.
+    #[serde(default = "default_wall_velocity")]
+    pub wall_velocity: WallVelocity,
+}
+
+/// `particles.wall_velocity`: the fluid velocity a no-slip wall of any shape mirrors
+/// (src/body/wall.rs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WallVelocity {
+    /// The velocity interpolated at the wall particle's mirror point (exact for linear fields).
+    #[default]
+    Mirror,
+    /// Adami, Hu & Adams 2012: the Shepard average of the fluid around the wall particle.
+    Adami,
+}
+
+fn default_wall_velocity() -> WallVelocity {
+    WallVelocity::default()
 }
 
 fn default_kernel() -> KernelKind {
@@ -237,6 +283,8 @@ impl Default for RawMaterial {
 #[serde(deny_unknown_fields)]
 pub struct RawForces {
     pub body: Option<Vec<f64>>,
+    /// m/s^2; acts on every fluid particle beside `body` and enters the wall pressure.
+    pub gravity: Option<Vec<f64>>,
 }
 
 #[derive(Debug, Clone, Deserialize)]

@@ -353,3 +353,62 @@ mod tests {
         assert_eq!(tick(-1.36e-20, 1e-3), "0");
     }
 }
+
+/// One line of a panel.
+pub struct Line {
+    pub label: String,
+    pub points: Vec<(f64, f64)>,
+}
+
+/// A titled chart of lines against t.
+pub struct Panel {
+    pub title: String,
+    pub lines: Vec<Line>,
+}
+
+/// Panels stacked in one picture (observers.png): each its own axes, lines coloured in
+/// order, with a legend; a panel with no finite point is left blank but titled.
+pub fn panels(path: &Path, panels: &[Panel]) -> Result<()> {
+    let height = 320 * panels.len().max(1) as u32;
+    save_png(path, (900, height), |root| {
+        let areas = root.split_evenly((panels.len().max(1), 1));
+        for (panel, area) in panels.iter().zip(&areas) {
+            let finite = || {
+                panel
+                    .lines
+                    .iter()
+                    .flat_map(|l| l.points.iter())
+                    .filter(|p| p.0.is_finite() && p.1.is_finite())
+            };
+            let (xs, ys) = (padded(finite().map(|p| p.0)), padded(finite().map(|p| p.1)));
+            let labels = Labels {
+                title: &panel.title,
+                x: "t",
+                y: "",
+            };
+            let mut chart = framed_axes(area, &labels, (xs, ys), &|v| tick(*v, xs.1 - xs.0), &|v| {
+                tick(*v, ys.1 - ys.0)
+            })?;
+            for (i, line) in panel.lines.iter().enumerate() {
+                let c = colour(i);
+                let points = line
+                    .points
+                    .iter()
+                    .copied()
+                    .filter(|p| p.0.is_finite() && p.1.is_finite());
+                chart
+                    .draw_series(LineSeries::new(points, c.stroke_width(2)))?
+                    .label(&line.label)
+                    .legend(move |(x, y)| PathElement::new(vec![(x - 8, y), (x + 8, y)], c.stroke_width(2)));
+            }
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperRight)
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .label_font((FONT, 15))
+                .draw()?;
+        }
+        Ok(())
+    })
+}

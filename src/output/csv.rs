@@ -5,8 +5,9 @@ use std::fmt::Write;
 
 use crate::particles::Particles;
 
-/// The CSV text of a particle state. f64 values print in Rust's shortest round-trip form.
-pub fn particles_csv<const D: usize>(p: &Particles<D>) -> String {
+/// The CSV text of a particle state, `body` naming each particle's body from `bodies`. f64
+/// values print in Rust's shortest round-trip form.
+pub fn particles_csv<const D: usize>(p: &Particles<D>, bodies: &[String]) -> String {
     let axes = ["x", "y", "z"];
     let vel = ["vx", "vy", "vz"];
     let mut s = String::with_capacity(p.len() * (40 + 50 * D));
@@ -17,7 +18,7 @@ pub fn particles_csv<const D: usize>(p: &Particles<D>) -> String {
     for k in 0..D {
         let _ = write!(s, ",{}", vel[k]);
     }
-    s.push_str(",rho,p,T\n");
+    s.push_str(",rho,p,T,body\n");
     for i in p.index_of_id() {
         let _ = write!(s, "{},{}", p.id[i], p.kind[i].name());
         for k in 0..D {
@@ -26,7 +27,11 @@ pub fn particles_csv<const D: usize>(p: &Particles<D>) -> String {
         for k in 0..D {
             let _ = write!(s, ",{:?}", p.v[i][k]);
         }
-        let _ = writeln!(s, ",{:?},{:?},{:?}", p.rho[i], p.p[i], p.temperature[i]);
+        let _ = writeln!(
+            s,
+            ",{:?},{:?},{:?},{}",
+            p.rho[i], p.p[i], p.temperature[i], bodies[p.body[i] as usize]
+        );
     }
     s
 }
@@ -59,12 +64,15 @@ mod tests {
         let mut p = Particles::<2>::default();
         p.push(Kind::Solid, [0.1, 1.0 / 3.0], 1.0, 1.0, 0.7);
         p.push(Kind::Boundary, [-0.1, 0.2], 1.0, 1.0, 2.0);
-        let s = particles_csv(&p);
+        let names = ["material".to_string(), "boundary".to_string()];
+        let s = particles_csv(&p, &names);
         let mut lines = s.lines();
-        assert_eq!(lines.next(), Some("id,kind,x,y,vx,vy,rho,p,T"));
+        assert_eq!(lines.next(), Some("id,kind,x,y,vx,vy,rho,p,T,body"));
         let row: Vec<&str> = lines.next().unwrap().split(',').collect();
         assert_eq!(row[1], "solid");
         assert_eq!(row[3].parse::<f64>().unwrap(), 1.0 / 3.0);
-        assert!(lines.next().unwrap().starts_with("1,boundary"));
+        assert_eq!(row[9], "material");
+        let last = lines.next().unwrap();
+        assert!(last.starts_with("1,boundary") && last.ends_with(",boundary"), "{last}");
     }
 }

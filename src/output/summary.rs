@@ -7,6 +7,10 @@ pub struct ParticleCounts {
     pub total: usize,
     pub material: usize,
     pub boundary: usize,
+    /// Fluid particles that left the domain (contract v2).
+    pub lost: usize,
+    /// Fluid particles removed through an outflow (contract v2).
+    pub removed: usize,
 }
 
 /// Errors against the case's exact solution at the final time (CASE_FORMAT.md norms).
@@ -59,4 +63,6 @@ pub struct Summary {
     pub max_density_deviation: Option<f64>,
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub profiles: Vec<ProfileError>,
+    /// Each observer's number of samples and last values (contract v2).
+    pub observers: std::collections::BTreeMap<String, crate::observe::ObserverSummary>,
 }

@@ -10,6 +10,7 @@ use rayon::prelude::*;
 
 use super::eos::Eos;
 use crate::approx::{Correction, Moments};
+use crate::body::wall::SurfaceWalls;
 use crate::boundary::WallParticle;
 use crate::case::Scheme;
 use crate::kernel::{CubicSpline, Kernel, KernelKind, QuinticSpline, SmoothingKernel, WendlandC2};
@@ -83,6 +84,9 @@ pub struct FluidRecord<const D: usize> {
     pub wall_depth: f64,
     /// The wall plane of a wall particle, as its index in `WallDistances` (0 for fluid).
     pub wall_plane: u32,
+    /// What the viscous term adds to v_i - v_j for a wall particle of any shape (Adami, Hu &
+    /// Adams 2012; src/body/wall.rs): 0 for fluid and for the box walls of v1 cases.
+    pub viscous_shift: Vector<D>,
 }
 
 /// Index of the wall plane on side `high` of `axis` in `WallDistances`.
@@ -120,16 +124,23 @@ impl<const D: usize> FluidRecord<D> {
             p_over_rho2: p / (rho * rho),
             wall_depth: 0.0,
             wall_plane: 0,
+            viscous_shift: [0.0; D],
         }
     }
 }
 
-/// Packs every particle's record (fluid and walls) into `records`, reusing its storage.
+/// Packs every particle's record (fluid and v1 walls) into `records`, reusing its storage.
 pub fn pack<const D: usize>(
     particles: &Particles<D>,
     walls: &[WallParticle<D>],
     records: &mut Vec<FluidRecord<D>>,
 ) {
+    pack_fluid(particles, records);
+    pack_walls(particles, walls, records);
+}
+
+/// Sizes `records` for every particle and packs the fluid particles' records.
+pub fn pack_fluid<const D: usize>(particles: &Particles<D>, records: &mut Vec<FluidRecord<D>>) {
     let p = particles;
     let n = p.n_material;
     records.resize(
@@ -139,7 +150,24 @@ pub fn pack<const D: usize>(
     records[..n].par_iter_mut().enumerate().for_each(|(i, r)| {
         *r = FluidRecord::fluid(p.x[i], p.v[i], p.mass[i], p.rho[i], p.p[i]);
     });
-    pack_walls(particles, walls, records);
+}
+
+/// Packs the records of the wall particles of any shape (`records[n_material..]`), with
+/// their extrapolated pressure and density and their viscous shift.
+pub fn pack_surface_walls<const D: usize>(
+    particles: &Particles<D>,
+    walls: &SurfaceWalls<D>,
+    records: &mut [FluidRecord<D>],
+) {
+    let p = particles;
+    let n = p.n_material;
+    records[n..].par_iter_mut().enumerate().for_each(|(w, r)| {
+        let j = n + w;
+        *r = FluidRecord {
+            viscous_shift: walls.viscous_shift(w, &p.v[j]),
+            ..FluidRecord::fluid(p.x[j], p.v[j], p.mass[j], p.rho[j], p.p[j])
+        };
+    });
 }
 
 /// Packs the wall particles' records (`records[n_material..]`, with their current pressure and
@@ -278,6 +306,9 @@ impl<const D: usize> FluidPairs<'_, D> {
             let vj = lanes(|o| o.volume);
             let vij: [F64x4; D] =
                 std::array::from_fn(|k| vi[k] - F64x4::from_fn(|l| other[l].v[k]));
+            // The velocity difference the viscous term sees (walls of any shape shift it).
+            let vij_viscous: [F64x4; D] =
+                std::array::from_fn(|k| vij[k] + F64x4::from_fn(|l| other[l].viscous_shift[k]));
             // Eq. 4: rho_i sum_j V_j v_ij . grad_i W_ij (walls at their own velocity)
             divergence = vj.mul_add(lanes_dot(&vij, &grad_w), divergence);
             // Eq. 5, pressure: - m_j (p_i/rho_i^2 + p_j/rho_j^2) grad_i W_ij
@@ -295,7 +326,7 @@ impl<const D: usize> FluidPairs<'_, D> {
             let laplacian_weight = viscous_volume * f_ij;
             for k in 0..D {
                 pressure[k] = pressure_factor.mul_add(grad_w[k], pressure[k]);
-                laplacian[k] = laplacian_weight.mul_add(vij[k], laplacian[k]);
+                laplacian[k] = laplacian_weight.mul_add(vij_viscous[k], laplacian[k]);
             }
             if corrected {
                 let w = if needs_w {
@@ -305,7 +336,7 @@ impl<const D: usize> FluidPairs<'_, D> {
                 };
                 moments.add_needed(scheme, vj, &rij, r2, &grad_w, w, f_ij);
                 for k in 0..D {
-                    let weighted = viscous_volume * vij[k];
+                    let weighted = viscous_volume * vij_viscous[k];
                     if needs_w {
                         value_sum[k] = weighted.mul_add(w, value_sum[k]);
                     }

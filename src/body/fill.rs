@@ -1,0 +1,237 @@
+//! Bodies filled with particles (contract v2): every point of the `particles.dx` lattice,
+//! centres at domain.min + (i + 1/2) dx for any integer i, is given to at most one body.
+//!
+//! - A point in a wall's solid part (inside an obstacle; outside a container, but not beyond
+//!   its open faces) belongs to the first such wall listed, and becomes a wall particle when
+//!   it lies within `boundary_layers * dx` of the surface; deeper points are dropped.
+//! - Otherwise a point inside a material body (signed distance < 0), and inside the domain,
+//!   belongs to it; inside two material bodies is an error naming both.
+//!
+//! A shape that spans a periodic axis is extruded along it: its distance is taken at the
+//! middle of the period, so the faces it has on the periodic sides are not surfaces.
+
+use rayon::prelude::*;
+
+use crate::case::{Body, BodyKind, Case};
+use crate::error::{Error, Result};
+use crate::geometry::Shape;
+use crate::vector::Vector;
+
+/// A wall particle's place relative to its wall's surface.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Surface<const D: usize> {
+    /// The wall body (index into `Case::bodies`).
+    pub body: u16,
+    /// d_b: distance behind the surface (>= 0).
+    pub depth: f64,
+    /// Unit normal pointing from the material into the wall.
+    pub normal: Vector<D>,
+}
+
+/// The particles of a case's bodies, in lattice order: material points with their body, wall
+/// points with their surface.
+#[derive(Debug, Clone, Default)]
+pub struct Filled<const D: usize> {
+    pub material: Vec<(Vector<D>, u16)>,
+    pub walls: Vec<(Vector<D>, Surface<D>)>,
+}
+
+/// What one lattice point becomes.
+enum Point<const D: usize> {
+    Nothing,
+    Material(u16),
+    Wall(Surface<D>),
+}
+
+/// A shape's signed distance as the case sees it (extruded along the periodic axes it spans).
+pub struct CaseShape<'a, const D: usize> {
+    shape: &'a Shape,
+    /// Per axis: the coordinate the distance is taken at, for an axis the shape is extruded along.
+    extruded: [Option<f64>; D],
+}
+
+impl<'a, const D: usize> CaseShape<'a, D> {
+    pub fn new(shape: &'a Shape, case: &Case) -> Self {
+        let (lo, hi) = shape.bounds();
+        let d = &case.domain;
+        let extruded = std::array::from_fn(|k| {
+            let spans = lo[k] <= d.min[k] + 1e-9 * case.dx && hi[k] >= d.max[k] - 1e-9 * case.dx;
+            (case.is_periodic(k) && spans).then(|| 0.5 * (d.min[k] + d.max[k]))
+        });
+        CaseShape { shape, extruded }
+    }
+
+    fn at(&self, x: &Vector<D>) -> Vector<D> {
+        std::array::from_fn(|k| self.extruded[k].unwrap_or(x[k]))
+    }
+
+    pub fn distance(&self, x: &Vector<D>) -> f64 {
+        self.shape.signed_distance(&self.at(x))
+    }
+
+    /// The unit outward normal of the shape near x.
+    pub fn normal(&self, x: &Vector<D>) -> Vector<D> {
+        let n = self.shape.normal(&self.at(x));
+        let mut n: Vector<D> = std::array::from_fn(|k| {
+            if self.extruded[k].is_some() {
+                0.0
+            } else {
+                n[k]
+            }
+        });
+        let length = crate::vector::norm(&n);
+        if length > 0.0 {
+            n.iter_mut().for_each(|c| *c /= length);
+        }
+        n
+    }
+}
+
+/// Fills the bodies of a v2 case. Errors name the body: overlapping material bodies, a
+/// material body with no lattice point inside the domain, a fluid poking through a container.
+pub fn fill<const D: usize>(case: &Case) -> Result<Filled<D>> {
+    let bodies = &case.bodies;
+    let shapes: Vec<CaseShape<D>> = bodies.iter().map(|b| CaseShape::new(&b.shape, case)).collect();
+    let reach = case.boundary_layers as f64 * case.dx;
+    let (start, counts) = lattice_span::<D>(case, reach);
+    let total: usize = counts.iter().product();
+    let points: Vec<(Vector<D>, Point<D>)> = (0..total)
+        .into_par_iter()
+        .map(|flat| {
+            let mut rest = flat;
+            let x: Vector<D> = std::array::from_fn(|k| {
+                let i = (rest % counts[k]) as i64;
+                rest /= counts[k];
+                case.domain.min[k] + ((start[k] + i) as f64 + 0.5) * case.dx
+            });
+            classify(case, bodies, &shapes, &x, reach).map(|p| (x, p))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let mut filled = Filled::default();
+    for (x, p) in points {
+        match p {
+            Point::Nothing => {}
+            Point::Material(b) => filled.material.push((x, b)),
+            Point::Wall(s) => filled.walls.push((x, s)),
+        }
+    }
+    for (b, body) in bodies.iter().enumerate() {
+        if body.kind.is_material() && !filled.material.iter().any(|(_, m)| *m as usize == b) {
+            return Err(Error::input(format!(
+                "body `{}`: its shape holds no lattice point inside the domain (particles.dx = {}); enlarge it, move it into the domain or refine dx",
+                body.name, case.dx
+            )));
+        }
+    }
+    Ok(filled)
+}
+
+/// The lattice indices to visit: the domain and every body's bounds, widened by `reach` on the
+/// non-periodic axes; exactly one period on a periodic axis.
+fn lattice_span<const D: usize>(case: &Case, reach: f64) -> ([i64; D], [usize; D]) {
+    let mut lo: Vector<D> = std::array::from_fn(|k| case.domain.min[k]);
+    let mut hi: Vector<D> = std::array::from_fn(|k| case.domain.max[k]);
+    for b in &case.bodies {
+        let (blo, bhi) = b.shape.bounds();
+        for k in 0..D {
+            lo[k] = lo[k].min(blo[k]);
+            hi[k] = hi[k].max(bhi[k]);
+        }
+    }
+    let dx = case.dx;
+    let mut start = [0i64; D];
+    let mut counts = [0usize; D];
+    for k in 0..D {
+        if case.is_periodic(k) {
+            start[k] = 0;
+            counts[k] = (case.domain.extent(k) / dx).round() as usize;
+        } else {
+            let first = ((lo[k] - reach - case.domain.min[k]) / dx).floor() as i64 - 1;
+            let last = ((hi[k] + reach - case.domain.min[k]) / dx).ceil() as i64 + 1;
+            start[k] = first;
+            counts[k] = (last - first) as usize;
+        }
+    }
+    (start, counts)
+}
+
+/// Where lattice point x belongs (module doc).
+fn classify<const D: usize>(
+    case: &Case,
+    bodies: &[Body],
+    shapes: &[CaseShape<D>],
+    x: &Vector<D>,
+    reach: f64,
+) -> Result<Point<D>> {
+    for (b, body) in bodies.iter().enumerate() {
+        let Some(wall) = &body.wall else { continue };
+        let s = shapes[b].distance(x);
+        let in_solid = if wall.container {
+            s > 0.0 && !beyond_open_face(&body.shape, &wall.open, x)
+        } else {
+            s < 0.0
+        };
+        if !in_solid {
+            continue;
+        }
+        let depth = s.abs();
+        if depth <= reach {
+            let outward = shapes[b].normal(x);
+            // Into the wall: outward of a container's shape, inward of an obstacle.
+            let sign = if wall.container { 1.0 } else { -1.0 };
+            return Ok(Point::Wall(Surface {
+                body: b as u16,
+                depth,
+                normal: outward.map(|n| sign * n),
+            }));
+        }
+        if wall.container
+            && let Some(m) = material_at(case, bodies, shapes, x)?
+        {
+            return Err(Error::input(format!(
+                "body `{}` pokes through container `{}` at {x:?}: a material body must lie inside its container",
+                bodies[m as usize].name, body.name
+            )));
+        }
+        return Ok(Point::Nothing);
+    }
+    Ok(match material_at(case, bodies, shapes, x)? {
+        Some(b) => Point::Material(b),
+        None => Point::Nothing,
+    })
+}
+
+/// The material body holding x inside the domain, if any; an error if two do.
+fn material_at<const D: usize>(
+    case: &Case,
+    bodies: &[Body],
+    shapes: &[CaseShape<D>],
+    x: &Vector<D>,
+) -> Result<Option<u16>> {
+    let in_domain = (0..D).all(|k| x[k] >= case.domain.min[k] && x[k] <= case.domain.max[k]);
+    if !in_domain {
+        return Ok(None);
+    }
+    let mut found: Option<u16> = None;
+    for (b, body) in bodies.iter().enumerate() {
+        if body.kind == BodyKind::Wall || shapes[b].distance(x) >= 0.0 {
+            continue;
+        }
+        if let Some(first) = found {
+            return Err(Error::input(format!(
+                "body `{}` and body `{}` overlap at {x:?}: a point may belong to one material body only",
+                bodies[first as usize].name, body.name
+            )));
+        }
+        found = Some(b as u16);
+    }
+    Ok(found)
+}
+
+/// Whether x lies beyond one of a container box's open faces (then it is not wall).
+fn beyond_open_face<const D: usize>(shape: &Shape, open: &[bool; 6], x: &Vector<D>) -> bool {
+    let Shape::Box { min, max } = shape else {
+        return false;
+    };
+    (0..D).any(|k| (open[2 * k] && x[k] < min[k]) || (open[2 * k + 1] && x[k] > max[k]))
+}

@@ -1,0 +1,226 @@
+//! Walls of any shape (DESIGN.md, docs/walls.md), from each wall particle's distance d_b behind
+//! its surface and the normal n into the wall.
+//!
+//! - Heat: wall particle b takes the temperature of its mirror point x_m = x_b - 2 d_b n,
+//!   interpolated from the material exactly for linear fields (src/approx/mls.rs):
+//!   Dirichlet T_b = 2 T_w - T(x_m), Neumann T_b = T(x_m) + 2 d_b q / k, insulated T_b = T(x_m).
+//!   The rule is linear in the material temperatures, so it is a `GhostRules` entry: the
+//!   explicit march refreshes it after every step and the steady solve eliminates it.
+//! - Flow (Adami, Hu & Adams 2012): each wall particle takes, by Shepard sums over its fluid
+//!   neighbours f, the smoothed velocity u~_b = sum_f v_f W_bf / sum_f W_bf and the pressure
+//!   p_b = (sum_f p_f W_bf + (g - a_b) . sum_f rho_f r_bf W_bf) / sum_f W_bf, r_bf = x_b - x_f,
+//!   with rho_b from the equation of state; the continuity equation sees the wall at its own
+//!   velocity v_w, the viscous term at 2 v_w - u~_b (no-slip) or u~_b (free-slip).
+//!   `particles.wall_velocity = "mirror"` (the default) takes instead of u~_b the fluid's
+//!   velocity at the mirror point x_m = x_b - 2 d_b n, interpolated exactly for linear fields:
+//!   the no-slip rule 2 v_w - v(x_m) is then the plane-mirror rule of Morris, Fox & Zhu 1997
+//!   (v_b = v_w - (d_b / d_f) (v_f - v_w)) in general form, exact for a linear shear, where the
+//!   Shepard average u~_b lags the wall by O(dx) (measured on Taylor-Couette: docs/walls.md).
+
+use rayon::prelude::*;
+
+use super::fill::Surface;
+use crate::approx::mls::{self, Fit};
+use crate::boundary::GhostRules;
+use crate::case::{Case, Thermal, WallVelocity};
+use crate::kernel::SmoothingKernel;
+use crate::neighbors::NeighborList;
+use crate::particles::Particles;
+use crate::physics::eos::Eos;
+use crate::vector::{Vector, dot};
+
+/// Heat: the rule of every wall particle (`particles[n_material..]`), from the material
+/// particles found through `lists` (built over every particle). Returns the rules and the
+/// number of mirror points that had too few material neighbours for the linear fit.
+pub fn mirror_rules<const D: usize>(
+    case: &Case,
+    particles: &Particles<D>,
+    surfaces: &[Surface<D>],
+    lists: &NeighborList<D>,
+    kernel: &SmoothingKernel,
+) -> (GhostRules, usize) {
+    let n = particles.n_material;
+    let support = kernel.support_radius();
+    let (x, m, rho) = (&particles.x, &particles.mass, &particles.rho);
+    let fits: Vec<(f64, Vec<(usize, f64)>, Fit)> = surfaces
+        .par_iter()
+        .enumerate()
+        .map(|(w, s)| {
+            let xb = x[n + w];
+            let mirror: Vector<D> = std::array::from_fn(|k| xb[k] - 2.0 * s.depth * s.normal[k]);
+            let mut samples = Vec::new();
+            lists.for_each_near(x, &mirror, support, |j, r, r2| {
+                if j < n {
+                    samples.push((j, r, m[j] / rho[j] * kernel.w(r2.sqrt())));
+                }
+            });
+            let mut weights = Vec::new();
+            let fit = mls::linear_weights(&samples, &mut weights);
+            let wall = case.bodies[s.body as usize]
+                .wall
+                .as_ref()
+                .expect("surfaces belong to walls");
+            let (offset, sign) = match wall.thermal {
+                Thermal::Temperature(t_w) => (2.0 * t_w, -1.0),
+                Thermal::HeatFlux(q) => (
+                    2.0 * s.depth * q / case.bodies[s.body as usize].material.conductivity,
+                    1.0,
+                ),
+                Thermal::Insulated => (0.0, 1.0),
+            };
+            let terms = weights.into_iter().map(|(j, c)| (j, sign * c)).collect();
+            (offset, terms, fit)
+        })
+        .collect();
+    let mut rules = GhostRules::default();
+    let mut short = 0;
+    for (offset, terms, fit) in fits {
+        short += (fit != Fit::Linear) as usize;
+        rules.push(offset, terms);
+    }
+    (rules, short)
+}
+
+/// Flow: what the fluid needs of the wall particles of any shape.
+#[derive(Debug, Clone, Default)]
+pub struct SurfaceWalls<const D: usize> {
+    pub surface: Vec<Surface<D>>,
+    /// Free-slip per wall particle.
+    pub slip: Vec<bool>,
+    /// a_b, the surface's own acceleration at each wall particle.
+    pub acceleration: Vec<Vector<D>>,
+    /// v_s, the wall's velocity at each wall particle's surface point x_b - d_b n (the velocity
+    /// the no-slip condition holds the fluid to; a turning wall's particles move slower than
+    /// its surface).
+    pub surface_velocity: Vec<Vector<D>>,
+    /// u~_b, the fluid's smoothed velocity at each wall particle (`extrapolate`).
+    pub smoothed_velocity: Vec<Vector<D>>,
+    /// Whether some wall's velocity depends on t (then `set_motion` runs every step).
+    pub time_dependent: bool,
+    /// What the no-slip viscous velocity is built from.
+    pub model: WallVelocity,
+}
+
+impl<const D: usize> SurfaceWalls<D> {
+    pub fn new(case: &Case, surface: Vec<Surface<D>>) -> Self {
+        let slip = surface
+            .iter()
+            .map(|s| case.bodies[s.body as usize].wall.as_ref().is_some_and(|w| w.slip))
+            .collect();
+        let time_dependent = case
+            .bodies
+            .iter()
+            .filter_map(|b| b.wall.as_ref())
+            .any(|w| w.velocity.iter().any(|e| !e.is_constant()));
+        let count = surface.len();
+        SurfaceWalls {
+            surface,
+            slip,
+            acceleration: vec![[0.0; D]; count],
+            surface_velocity: vec![[0.0; D]; count],
+            smoothed_velocity: vec![[0.0; D]; count],
+            time_dependent,
+            model: case.wall_velocity,
+        }
+    }
+
+    /// Sets every wall particle's velocity (in `particles.v`) and acceleration at time t.
+    pub fn set_motion(&mut self, case: &Case, particles: &mut Particles<D>, t: f64) {
+        let n = particles.n_material;
+        let (x, v) = (&particles.x[n..], &mut particles.v[n..]);
+        for (w, s) in self.surface.iter().enumerate() {
+            let wall = case.bodies[s.body as usize]
+                .wall
+                .as_ref()
+                .expect("surfaces belong to walls");
+            v[w] = wall.velocity_at(&x[w], t);
+            self.acceleration[w] = wall.acceleration_at(&x[w], t);
+            let at_surface: Vector<D> = std::array::from_fn(|k| x[w][k] - s.depth * s.normal[k]);
+            self.surface_velocity[w] = wall.velocity_at(&at_surface, t);
+        }
+    }
+
+    /// Adami, Hu & Adams 2012 (module doc): pressure, density and smoothed velocity of every
+    /// wall particle from its fluid neighbours, `g` the fluid's body force per unit mass. A wall
+    /// particle with no fluid neighbour takes p = 0 and u~ = its own velocity.
+    pub fn extrapolate(
+        &mut self,
+        particles: &mut Particles<D>,
+        neighbors: &NeighborList<D>,
+        kernel: &SmoothingKernel,
+        eos: &Eos,
+        g: &Vector<D>,
+    ) {
+        let n = particles.n_material;
+        let x = &particles.x;
+        let (v_fluid, v_wall) = particles.v.split_at(n);
+        let (p_fluid, p_wall) = particles.p.split_at_mut(n);
+        let (rho_fluid, rho_wall) = particles.rho.split_at_mut(n);
+        let (p_fluid, rho_fluid) = (&*p_fluid, &*rho_fluid);
+        let acceleration = &self.acceleration;
+        let (surface, slip, model) = (&self.surface, &self.slip, self.model);
+        let (mass, support) = (&particles.mass, kernel.support_radius());
+        p_wall
+            .par_iter_mut()
+            .zip(rho_wall.par_iter_mut())
+            .zip(self.smoothed_velocity.par_iter_mut())
+            .enumerate()
+            .for_each(|(w, ((p_w, rho_w), u_w))| {
+                let b = n + w;
+                let (mut sum_w, mut sum_p, mut sum_hydro) = (0.0, 0.0, 0.0);
+                let mut sum_v = [0.0; D];
+                let g_rel: Vector<D> = std::array::from_fn(|k| g[k] - acceleration[w][k]);
+                neighbors.for_each_neighbor(x, b, |f, r_bf, r2| {
+                    if f >= n {
+                        return;
+                    }
+                    let w_bf = kernel.w(r2.sqrt());
+                    sum_w += w_bf;
+                    sum_p += p_fluid[f] * w_bf;
+                    sum_hydro += rho_fluid[f] * dot(&g_rel, &r_bf) * w_bf;
+                    for k in 0..D {
+                        sum_v[k] += v_fluid[f][k] * w_bf;
+                    }
+                });
+                if sum_w > 0.0 {
+                    *p_w = (sum_p + sum_hydro) / sum_w;
+                    *u_w = sum_v.map(|s| s / sum_w);
+                    if model == WallVelocity::Mirror && !slip[w] {
+                        let s = &surface[w];
+                        let mirror: Vector<D> =
+                            std::array::from_fn(|k| x[b][k] - 2.0 * s.depth * s.normal[k]);
+                        let mut samples = Vec::new();
+                        neighbors.for_each_near(x, &mirror, support, |f, r, r2| {
+                            if f < n {
+                                samples.push((f, r, mass[f] / rho_fluid[f] * kernel.w(r2.sqrt())));
+                            }
+                        });
+                        let mut weights = Vec::new();
+                        if mls::linear_weights(&samples, &mut weights) != Fit::Empty {
+                            *u_w = std::array::from_fn(|k| {
+                                weights.iter().map(|&(f, c)| c * v_fluid[f][k]).sum()
+                            });
+                        }
+                    }
+                } else {
+                    *p_w = 0.0;
+                    *u_w = v_wall[w];
+                }
+                *rho_w = eos.density(*p_w);
+            });
+    }
+
+    /// The shift s_b the viscous term adds to v_i - v_b for wall particle w, v_b its own
+    /// velocity: the viscous velocity is 2 v_s - u~ (no-slip, v_s the surface's velocity), so
+    /// v_i - (2 v_s - u~) = (v_i - v_b) + (v_b - 2 v_s + u~); or u~ (free-slip):
+    /// (v_i - v_b) + (v_b - u~).
+    #[inline]
+    pub fn viscous_shift(&self, w: usize, particle_velocity: &Vector<D>) -> Vector<D> {
+        let (u, v_s) = (&self.smoothed_velocity[w], &self.surface_velocity[w]);
+        if self.slip[w] {
+            std::array::from_fn(|k| particle_velocity[k] - u[k])
+        } else {
+            std::array::from_fn(|k| particle_velocity[k] - 2.0 * v_s[k] + u[k])
+        }
+    }
+}

@@ -1,0 +1,599 @@
+//! Contract v2 (CASE_FORMAT.md, docs/case-format.md): bodies, their walls, initial fields and
+//! observers, as written (`Raw*`) and as validated. Parsed once here; the core sees only the
+//! typed forms.
+
+use std::path::Path;
+
+use serde::Deserialize;
+
+use crate::error::{Error, Result};
+use crate::expr::{Expr, NumberOrExpr};
+use crate::geometry::{RawShape, Shape};
+
+use super::{Material, SIDE_NAMES};
+
+/// `body.kind`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RawBodyKind {
+    Fluid,
+    Solid,
+    Wall,
+    Inflow,
+    Outflow,
+    Elastic,
+    Rigid,
+}
+
+/// What a body is: the kinds built so far.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BodyKind {
+    /// Weakly compressible fluid (seed Eqs. 4-5).
+    Fluid,
+    /// Heat-conducting material (seed Eq. 3).
+    Solid,
+    /// Boundary particles of any shape: a no-slip or free-slip wall for the fluid, a
+    /// Dirichlet, Neumann or insulated surface for heat.
+    Wall,
+}
+
+impl BodyKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            BodyKind::Fluid => "fluid",
+            BodyKind::Solid => "solid",
+            BodyKind::Wall => "wall",
+        }
+    }
+
+    /// Fluid and solid bodies are material: filled inside the domain, evolved.
+    pub fn is_material(self) -> bool {
+        self != BodyKind::Wall
+    }
+}
+
+/// A scalar (2D angular velocity) or a vector (3D).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+pub enum ScalarOrVector {
+    Scalar(f64),
+    Vector(Vec<f64>),
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawBody {
+    pub name: String,
+    pub kind: RawBodyKind,
+    pub material: Option<String>,
+    pub shape: RawShape,
+    #[serde(default)]
+    pub container: bool,
+    #[serde(default)]
+    pub open: Vec<String>,
+    #[serde(default)]
+    pub slip: bool,
+    pub velocity: Option<Vec<NumberOrExpr>>,
+    pub angular_velocity: Option<ScalarOrVector>,
+    pub center: Option<Vec<f64>>,
+    #[serde(default)]
+    pub moves: bool,
+    pub temperature: Option<f64>,
+    pub heat_flux: Option<f64>,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawInitial {
+    pub velocity: Option<Vec<NumberOrExpr>>,
+    pub pressure: Option<NumberOrExpr>,
+    pub temperature: Option<NumberOrExpr>,
+    #[serde(default)]
+    pub hydrostatic: bool,
+}
+
+/// `observer.kind`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RawObserverKind {
+    Point,
+    Line,
+    Force,
+    Energy,
+    Front,
+    Height,
+    Nusselt,
+    Displacement,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawObserver {
+    pub name: String,
+    pub kind: RawObserverKind,
+    pub at: Option<Vec<f64>>,
+    pub quantities: Option<Vec<String>>,
+    #[serde(default)]
+    pub interval: f64,
+    pub from: Option<Vec<f64>>,
+    pub to: Option<Vec<f64>>,
+    pub points: Option<usize>,
+    pub body: Option<String>,
+    pub center: Option<Vec<f64>>,
+    pub axis: Option<usize>,
+    pub length: Option<f64>,
+    pub delta_t: Option<f64>,
+}
+
+/// How a wall treats heat.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Thermal {
+    /// Dirichlet: the surface is held at this temperature.
+    Temperature(f64),
+    /// Neumann: W/m^2 into the material through the surface.
+    HeatFlux(f64),
+    /// No heat crosses.
+    Insulated,
+}
+
+/// What a wall body does at its surface.
+#[derive(Debug, Clone)]
+pub struct Wall {
+    /// The shell just outside the shape (a tank), rather than the shape itself (an obstacle).
+    pub container: bool,
+    /// Container box faces left open, in `SIDE_NAMES` order.
+    pub open: [bool; 6],
+    /// Free-slip instead of no-slip.
+    pub slip: bool,
+    /// The translational surface velocity, one expression in t per component.
+    pub velocity: Vec<Expr>,
+    /// rad/s about `center`; 2D: the z component only.
+    pub angular_velocity: [f64; 3],
+    pub center: Vec<f64>,
+    pub thermal: Thermal,
+}
+
+impl Wall {
+    /// The surface velocity at x and time t: v(t) + omega x (x - c).
+    pub fn velocity_at<const D: usize>(&self, x: &[f64; D], t: f64) -> [f64; D] {
+        let spin = self.spin(x);
+        std::array::from_fn(|k| self.velocity[k].eval(&[t]) + spin[k])
+    }
+
+    /// The surface acceleration at x and time t: dv/dt + omega x (omega x (x - c)) (Adami, Hu &
+    /// Adams 2012 need it in the wall pressure). dv/dt by a central difference of the
+    /// expressions (exact for the constant and linear ones).
+    pub fn acceleration_at<const D: usize>(&self, x: &[f64; D], t: f64) -> [f64; D] {
+        let step = 1e-6 * (1.0 + t.abs());
+        let w = &self.angular_velocity;
+        let spin = self.spin(x);
+        let spin3 = [spin[0], spin[1], if D == 3 { spin[2] } else { 0.0 }];
+        let centripetal = cross(w, &spin3);
+        std::array::from_fn(|k| {
+            let e = &self.velocity[k];
+            let rate = if e.is_constant() {
+                0.0
+            } else {
+                (e.eval(&[t + step]) - e.eval(&[t - step])) / (2.0 * step)
+            };
+            rate + centripetal[k]
+        })
+    }
+
+    /// omega x (x - c).
+    fn spin<const D: usize>(&self, x: &[f64; D]) -> [f64; D] {
+        let r = [
+            x[0] - self.center[0],
+            x[1] - self.center[1],
+            if D == 3 { x[2] - self.center[2] } else { 0.0 },
+        ];
+        let s = cross(&self.angular_velocity, &r);
+        std::array::from_fn(|k| s[k])
+    }
+
+    /// Whether the wall moves at all (any velocity or spin).
+    pub fn is_moving(&self) -> bool {
+        self.angular_velocity.iter().any(|w| *w != 0.0)
+            || self
+                .velocity
+                .iter()
+                .any(|e| !e.is_constant() || e.eval(&[0.0]) != 0.0)
+    }
+}
+
+fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// A validated body.
+#[derive(Debug, Clone)]
+pub struct Body {
+    pub name: String,
+    pub kind: BodyKind,
+    pub material: Material,
+    pub shape: Shape,
+    /// Wall bodies only.
+    pub wall: Option<Wall>,
+}
+
+/// Initial fields; `None` keeps the defaults (rest, rho0, the material's temperature).
+#[derive(Debug, Clone, Default)]
+pub struct Initial {
+    pub velocity: Option<Vec<Expr>>,
+    pub pressure: Option<Expr>,
+    pub temperature: Option<Expr>,
+}
+
+/// What an observer measures.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ObserverKind {
+    /// Values interpolated at a fixed point.
+    Point { at: Vec<f64> },
+    /// Values at `points` evenly spaced points from `from` to `to`.
+    Line {
+        from: Vec<f64>,
+        to: Vec<f64>,
+        points: usize,
+    },
+    /// Force and torque of the fluid on body `body` (its index), torque about `center`.
+    Force { body: usize, center: Vec<f64> },
+    /// Kinetic and potential energy of the fluid.
+    Energy,
+}
+
+/// The quantities a point or line observer can sample.
+pub const QUANTITIES: [&str; 7] = ["p", "rho", "vx", "vy", "vz", "speed", "T"];
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Observer {
+    pub name: String,
+    pub kind: ObserverKind,
+    /// Point and line observers: the sampled quantities, names from `QUANTITIES`.
+    pub quantities: Vec<String>,
+    /// Seconds between samples; 0 = every step.
+    pub interval: f64,
+}
+
+/// The variables of initial-field expressions.
+pub const SPACE_VARIABLES: [&str; 4] = ["x", "y", "z", "t"];
+/// The variable of wall velocity expressions.
+pub const TIME_VARIABLE: [&str; 1] = ["t"];
+
+/// The dimension a shape is written in (a case without `[domain]` takes it from its first
+/// body), None where it cannot tell.
+pub fn shape_dim(raw: &RawShape) -> Option<usize> {
+    match raw {
+        RawShape::Box { min, .. } => Some(min.len()),
+        RawShape::Circle { .. } | RawShape::Polygon { .. } => Some(2),
+        RawShape::Sphere { .. } | RawShape::Cylinder { .. } | RawShape::Mesh { .. } => Some(3),
+        RawShape::Union { of } | RawShape::Intersection { of } | RawShape::Difference { of } => {
+            of.first().and_then(shape_dim)
+        }
+    }
+}
+
+/// Validates the raw bodies: names, kinds, materials, shapes, wall keys. `materials` resolves
+/// `body.material`; `default_material` is `[material]`; `base_dir` is where STL paths start.
+pub fn check_bodies(
+    raw: &[RawBody],
+    dim: usize,
+    materials: &dyn Fn(Option<&str>, BodyKind, &str) -> Result<Material>,
+    base_dir: &Path,
+) -> Result<Vec<Body>> {
+    let mut bodies: Vec<Body> = Vec::with_capacity(raw.len());
+    for (i, b) in raw.iter().enumerate() {
+        let name = b.name.trim().to_string();
+        if name.is_empty() || name.contains(',') || name.contains('"') {
+            return Err(Error::input(format!(
+                "body[{i}].name = {:?}: expected a non-empty name without commas or quotes (it is the `body` column of final.csv)",
+                b.name
+            )));
+        }
+        if let Some(other) = bodies.iter().find(|o| o.name == name) {
+            return Err(Error::input(format!(
+                "body[{i}].name = \"{}\": two bodies have this name; names must be unique",
+                other.name
+            )));
+        }
+        let label = format!("body `{name}`");
+        let kind = match b.kind {
+            RawBodyKind::Fluid => BodyKind::Fluid,
+            RawBodyKind::Solid => BodyKind::Solid,
+            RawBodyKind::Wall => BodyKind::Wall,
+            RawBodyKind::Inflow | RawBodyKind::Outflow => {
+                return Err(not_built(&label, "open boundaries (inflow, outflow)"));
+            }
+            RawBodyKind::Elastic | RawBodyKind::Rigid => {
+                return Err(not_built(&label, "elastic and rigid bodies"));
+            }
+        };
+        let shape = b.shape.build(dim, base_dir, &label)?;
+        let material = materials(b.material.as_deref(), kind, &label)?;
+        let wall = if kind == BodyKind::Wall {
+            Some(check_wall(b, dim, &shape, &label)?)
+        } else {
+            let wall_only = [
+                ("container", b.container),
+                ("open", !b.open.is_empty()),
+                ("slip", b.slip),
+                ("velocity", b.velocity.is_some()),
+                ("angular_velocity", b.angular_velocity.is_some()),
+                ("center", b.center.is_some()),
+                ("moves", b.moves),
+                ("temperature", b.temperature.is_some()),
+                ("heat_flux", b.heat_flux.is_some()),
+            ];
+            if let Some((key, _)) = wall_only.iter().find(|(_, given)| *given) {
+                return Err(Error::input(format!(
+                    "{label}: `{key}` is a wall key; kind = \"{}\" does not take it",
+                    kind.name()
+                )));
+            }
+            None
+        };
+        bodies.push(Body {
+            name,
+            kind,
+            material,
+            shape,
+            wall,
+        });
+    }
+    Ok(bodies)
+}
+
+fn not_built(label: &str, what: &str) -> Error {
+    Error::input(format!(
+        "{label}: {what} are part of contract v2 but not built yet in this version of sph"
+    ))
+}
+
+fn check_wall(b: &RawBody, dim: usize, shape: &Shape, label: &str) -> Result<Wall> {
+    if b.moves {
+        return Err(Error::input(format!(
+            "{label}: moves = true (wall particles that move) is not built yet; a wall that keeps its place may still have a surface velocity (velocity, angular_velocity)"
+        )));
+    }
+    let mut open = [false; 6];
+    for face in &b.open {
+        let Some(s) = SIDE_NAMES[..2 * dim].iter().position(|n| n == face) else {
+            return Err(Error::input(format!(
+                "{label}: open = [.. \"{face}\" ..]: expected faces among {}",
+                SIDE_NAMES[..2 * dim].join(", ")
+            )));
+        };
+        open[s] = true;
+    }
+    if open.iter().any(|o| *o) && !(b.container && matches!(shape, Shape::Box { .. })) {
+        return Err(Error::input(format!(
+            "{label}: `open` faces are for a container box only (container = true, shape type \"box\")"
+        )));
+    }
+    let velocity = match &b.velocity {
+        None => vec![Expr::parse("0", "velocity", &TIME_VARIABLE)?; dim],
+        Some(v) => {
+            if v.len() != dim {
+                return Err(Error::input(format!(
+                    "{label}: velocity has {} components: expected {dim}",
+                    v.len()
+                )));
+            }
+            v.iter()
+                .enumerate()
+                .map(|(k, e)| e.compile(&format!("{label}: velocity[{k}]"), &TIME_VARIABLE))
+                .collect::<Result<Vec<_>>>()?
+        }
+    };
+    let angular_velocity = match (&b.angular_velocity, dim) {
+        (None, _) => [0.0; 3],
+        (Some(ScalarOrVector::Scalar(w)), 2) => [0.0, 0.0, *w],
+        (Some(ScalarOrVector::Vector(w)), 3) if w.len() == 3 => [w[0], w[1], w[2]],
+        (Some(_), 2) => {
+            return Err(Error::input(format!(
+                "{label}: angular_velocity in 2D is one number (rad/s, counter-clockwise positive)"
+            )));
+        }
+        (Some(_), _) => {
+            return Err(Error::input(format!(
+                "{label}: angular_velocity in 3D is a vector of 3 components (rad/s)"
+            )));
+        }
+    };
+    if angular_velocity.iter().any(|w| !w.is_finite()) {
+        return Err(Error::input(format!(
+            "{label}: angular_velocity must be finite"
+        )));
+    }
+    let center = match &b.center {
+        Some(c) => super::check_vector(c, dim, &format!("{label}: center"))?,
+        None => {
+            let (lo, hi) = shape.bounds();
+            (0..dim).map(|k| 0.5 * (lo[k] + hi[k])).collect()
+        }
+    };
+    let thermal = match (b.temperature, b.heat_flux) {
+        (Some(_), Some(_)) => {
+            return Err(Error::input(format!(
+                "{label}: give `temperature` (Dirichlet) or `heat_flux` (Neumann), not both"
+            )));
+        }
+        (Some(t), None) => {
+            super::finite(&format!("{label}: temperature"), t)?;
+            Thermal::Temperature(t)
+        }
+        (None, Some(q)) => {
+            super::finite(&format!("{label}: heat_flux"), q)?;
+            Thermal::HeatFlux(q)
+        }
+        (None, None) => Thermal::Insulated,
+    };
+    Ok(Wall {
+        container: b.container,
+        open,
+        slip: b.slip,
+        velocity,
+        angular_velocity,
+        center,
+        thermal,
+    })
+}
+
+/// Validates `[initial]`.
+pub fn check_initial(raw: &RawInitial, dim: usize) -> Result<Initial> {
+    if raw.hydrostatic {
+        return Err(Error::input(
+            "initial.hydrostatic: the hydrostatic start comes with free-surface flow and is not built yet",
+        ));
+    }
+    let variables = &SPACE_VARIABLES[..];
+    let velocity = match &raw.velocity {
+        None => None,
+        Some(v) if v.len() != dim => {
+            return Err(Error::input(format!(
+                "initial.velocity has {} components: expected {dim}",
+                v.len()
+            )));
+        }
+        Some(v) => Some(
+            v.iter()
+                .enumerate()
+                .map(|(k, e)| e.compile(&format!("initial.velocity[{k}]"), variables))
+                .collect::<Result<Vec<_>>>()?,
+        ),
+    };
+    let compile = |e: &Option<NumberOrExpr>, key: &str| -> Result<Option<Expr>> {
+        e.as_ref().map(|e| e.compile(key, variables)).transpose()
+    };
+    Ok(Initial {
+        velocity,
+        pressure: compile(&raw.pressure, "initial.pressure")?,
+        temperature: compile(&raw.temperature, "initial.temperature")?,
+    })
+}
+
+/// Validates the observers against the bodies and the domain box `[lo, hi]`.
+pub fn check_observers(
+    raw: &[RawObserver],
+    dim: usize,
+    bodies: &[Body],
+    lo: &[f64],
+    hi: &[f64],
+) -> Result<Vec<Observer>> {
+    let mut observers: Vec<Observer> = Vec::with_capacity(raw.len());
+    for (i, o) in raw.iter().enumerate() {
+        let name = o.name.trim().to_string();
+        let valid_name = !name.is_empty()
+            && name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c));
+        if !valid_name {
+            return Err(Error::input(format!(
+                "observer[{i}].name = {:?}: expected a non-empty name of letters, digits, '-', '_' or '.' (it names observers/<name>.csv)",
+                o.name
+            )));
+        }
+        if observers.iter().any(|p| p.name == name) {
+            return Err(Error::input(format!(
+                "observer[{i}].name = \"{name}\": two observers have this name"
+            )));
+        }
+        let label = format!("observer `{name}`");
+        super::non_negative(&format!("{label}: interval"), o.interval)?;
+        let inside = |key: &str, x: &Option<Vec<f64>>| -> Result<Vec<f64>> {
+            let Some(x) = x else {
+                return Err(Error::input(format!("{label}: `{key}` is required")));
+            };
+            let x = super::check_vector(x, dim, &format!("{label}: {key}"))?;
+            if (0..dim).any(|k| x[k] < lo[k] || x[k] > hi[k]) {
+                return Err(Error::input(format!(
+                    "{label}: {key} = {x:?} is outside the domain [{lo:?}, {hi:?}]"
+                )));
+            }
+            Ok(x)
+        };
+        let kind = match o.kind {
+            RawObserverKind::Point => ObserverKind::Point {
+                at: inside("at", &o.at)?,
+            },
+            RawObserverKind::Line => {
+                let points = o.points.unwrap_or(0);
+                if points < 2 {
+                    return Err(Error::input(format!(
+                        "{label}: points = {points}: a line needs at least 2 points"
+                    )));
+                }
+                ObserverKind::Line {
+                    from: inside("from", &o.from)?,
+                    to: inside("to", &o.to)?,
+                    points,
+                }
+            }
+            RawObserverKind::Force => {
+                let Some(body_name) = &o.body else {
+                    return Err(Error::input(format!(
+                        "{label}: `body` is required (the wall the force acts on)"
+                    )));
+                };
+                let Some(body) = bodies.iter().position(|b| &b.name == body_name) else {
+                    let names: Vec<&str> = bodies.iter().map(|b| b.name.as_str()).collect();
+                    return Err(Error::input(format!(
+                        "{label}: body = \"{body_name}\" is not a body of this case (bodies: {})",
+                        names.join(", ")
+                    )));
+                };
+                if bodies[body].kind != BodyKind::Wall {
+                    return Err(Error::input(format!(
+                        "{label}: body = \"{body_name}\" is a {} body; the force observer measures the fluid's force on a wall",
+                        bodies[body].kind.name()
+                    )));
+                }
+                let center = match &o.center {
+                    Some(c) => super::check_vector(c, dim, &format!("{label}: center"))?,
+                    None => bodies[body].wall.as_ref().expect("a wall").center.clone(),
+                };
+                ObserverKind::Force { body, center }
+            }
+            RawObserverKind::Energy => ObserverKind::Energy,
+            RawObserverKind::Front
+            | RawObserverKind::Height
+            | RawObserverKind::Nusselt
+            | RawObserverKind::Displacement => {
+                return Err(Error::input(format!(
+                    "{label}: kind = \"{}\" is part of contract v2 but not built yet (kinds built: point, line, force, energy)",
+                    format!("{:?}", o.kind).to_lowercase()
+                )));
+            }
+        };
+        let quantities = match (&kind, &o.quantities) {
+            (ObserverKind::Point { .. } | ObserverKind::Line { .. }, Some(q)) => {
+                for name in q {
+                    if !QUANTITIES[..].contains(&name.as_str()) || (dim == 2 && name == "vz") {
+                        return Err(Error::input(format!(
+                            "{label}: quantities = [.. \"{name}\" ..]: expected any of p, rho, vx, vy{}, speed, T",
+                            if dim == 3 { ", vz" } else { "" }
+                        )));
+                    }
+                }
+                q.clone()
+            }
+            (ObserverKind::Point { .. } | ObserverKind::Line { .. }, None) => Vec::new(),
+            (_, Some(_)) => {
+                return Err(Error::input(format!(
+                    "{label}: `quantities` is for point and line observers"
+                )));
+            }
+            (_, None) => Vec::new(),
+        };
+        observers.push(Observer {
+            name,
+            kind,
+            quantities,
+            interval: o.interval,
+        });
+    }
+    Ok(observers)
+}
