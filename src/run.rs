@@ -32,7 +32,7 @@ pub struct RunOptions {
 
 /// What a run has produced so far besides the particle state: the VTK series and the
 /// analytic profiles. A checkpoint stores it.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct RunRecord {
     /// (time, file name) of every .vtu written, in order.
     pub snapshots: Vec<(f64, String)>,

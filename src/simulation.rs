@@ -61,7 +61,7 @@ impl<const D: usize> Fields<D> {
 /// `dim` components each), for every particle in id order, boundary included: what a
 /// checkpoint stores.
 /// The rest of a `Simulation` (masses, kinds, boundary rules, grid) is rebuilt from the case.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct EvolvingState {
     pub dim: usize,
     pub x: Vec<f64>,

@@ -233,9 +233,16 @@ fn broken_checkpoints_exit_2_without_a_panic() {
     let good = std::fs::read(&path).unwrap();
     let mut flipped = good.clone();
     flipped[good.len() / 2] ^= 1;
+    // A checkpoint of format 2 (fixed-width fields, before postcard) under its own header.
+    let mut older = good.clone();
+    older[8..12].copy_from_slice(&2u32.to_le_bytes());
     for (bytes, needle) in [
         (good[..good.len() - 3].to_vec(), "truncated"),
         (flipped, "checksum"),
+        (
+            older,
+            "written by an older sph (format 2); this build reads format 3: rerun the case",
+        ),
         (b"garbage".to_vec(), "not an sph checkpoint"),
     ] {
         std::fs::write(&path, bytes).unwrap();

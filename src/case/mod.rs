@@ -110,7 +110,7 @@ pub const DEFAULT_MAX_PARTICLES: usize = 20_000_000;
 /// Where a case came from: its text, the name it was read under (a file path or a bundled
 /// case name) and the `--set` overrides applied on top, in order. A checkpoint stores it, so
 /// that a resumed run re-validates exactly the case it belongs to.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct CaseSource {
     pub origin: String,
     pub text: String,

@@ -64,6 +64,27 @@ impl Override {
     }
 }
 
+/// Serialised as its `KEY=VALUE` argument (`to_arg`) and read back through `parse`, the
+/// round trip `sph run --set` makes: a `toml::Value` needs a self-describing format to
+/// deserialise, and the compact binary one of checkpoints is not.
+impl serde::Serialize for Override {
+    fn serialize<S: serde::Serializer>(
+        &self,
+        serializer: S,
+    ) -> std::result::Result<S::Ok, S::Error> {
+        serializer.serialize_str(&self.to_arg())
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for Override {
+    fn deserialize<D: serde::Deserializer<'de>>(
+        deserializer: D,
+    ) -> std::result::Result<Self, D::Error> {
+        let arg = String::deserialize(deserializer)?;
+        Override::parse(&arg).map_err(serde::de::Error::custom)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

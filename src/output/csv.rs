@@ -32,7 +32,7 @@ pub fn particles_csv<const D: usize>(p: &Particles<D>) -> String {
 }
 
 /// One material particle's x-velocity at one comparison time, with the exact value.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ProfilePoint {
     pub time: f64,
     pub y: f64,

@@ -1,6 +1,6 @@
 //! summary.json: what ran, how long it took, and how close it came to the exact solution.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 #[derive(Debug, Clone, Serialize)]
 pub struct ParticleCounts {
@@ -24,7 +24,7 @@ pub struct ErrorReport {
 }
 
 /// The error at one of `analytic.times` (flows), also written to profile.csv.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ProfileError {
     pub time: f64,
     pub l2_relative: f64,
