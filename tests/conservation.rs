@@ -71,17 +71,69 @@ fn total_momentum(sim: &Sim<2>) -> ([f64; 2], f64) {
     (total, scale)
 }
 
+/// What "mass never changes" guards in a weakly compressible solver: each particle carries
+/// its mass rho0 dx^2 for ever (continuity changes rho, never m), no particle is lost or
+/// copied when the solver stores them in a new order, and the densities stay consistent with
+/// the particle count: sum_i m_i / rho_i is the box's area to second order in the
+/// compression.
 #[test]
-fn fluid_mass_never_changes() {
-    let mut sim = Sim::<2>::new(&case(PERIODIC_FLUID, &[])).unwrap();
-    let mass = |s: &Sim<2>| {
-        s.particles.mass[..s.particles.n_material]
-            .iter()
-            .sum::<f64>()
-    };
-    let before = mass(&sim);
-    march(&mut sim, 50);
-    assert_eq!(mass(&sim), before);
+fn fluid_mass_stays_with_its_particles_and_fills_the_box() {
+    // Cell order at every list rebuild (the reordering a lost or doubled particle would come
+    // from); the first build, at t = 0, already stores the jittered lattice in cell order.
+    let c = case(PERIODIC_FLUID, &["particles.reorder=true"]);
+    let mut sim = Sim::<2>::new(&c).unwrap();
+    let n = sim.particles.n_material;
+    let area = 1.0e-3 * 1.0e-3;
+    let rho0 = c.material.density;
+    let m0 = rho0 * c.dx * c.dx;
+    assert_eq!(n, 100);
+    // A compressing velocity field of about c0 / 10, so that the densities move.
+    let mut rng = SplitMix64::new(11);
+    for v in &mut sim.particles.v[..n] {
+        *v = [1e-4 * rng.symmetric(), 1e-4 * rng.symmetric()];
+    }
+    let mut largest_compression = 0.0f64;
+    let mut largest_volume_error = 0.0f64;
+    for step in 0..=200 {
+        if step > 0 {
+            march(&mut sim, 1);
+        }
+        let p = &sim.particles;
+        let mut ids: Vec<usize> = p.id[..n].to_vec();
+        ids.sort_unstable();
+        assert!(
+            ids.iter().copied().eq(0..n),
+            "step {step}: the fluid ids are no longer 0..{n} once each"
+        );
+        for (i, &m) in p.mass[..n].iter().enumerate() {
+            assert_eq!(m, m0, "step {step}: particle {} has mass {m}", p.id[i]);
+        }
+        // n equal masses: the sum is n m0 to a few roundings, and n m0 = rho0 * area.
+        let total: f64 = p.mass[..n].iter().sum();
+        assert!(
+            (total - rho0 * area).abs() <= 1e-14 * rho0 * area,
+            "step {step}: total mass {total} vs rho0 * area {}",
+            rho0 * area
+        );
+        let volume: f64 = (0..n).map(|i| p.mass[i] / p.rho[i]).sum();
+        largest_volume_error = largest_volume_error.max((volume / area - 1.0).abs());
+        for &rho in &p.rho[..n] {
+            largest_compression = largest_compression.max((rho / rho0 - 1.0).abs());
+        }
+    }
+    // The densities did move (measured about 1e-2)...
+    assert!(
+        largest_compression > 1e-3,
+        "largest |rho/rho0 - 1| {largest_compression:e}"
+    );
+    // ...yet their volumes still tile the box: d/dt sum m_i/rho_i is the discrete integral
+    // of div v over a periodic box, zero to first order, so the error is second order in the
+    // compression: measured 1.9e-5 = 1.0 x (4.4e-3)^2. A particle lost or doubled moves it by
+    // 1/n = 1e-2, a mass or density error of first order by about the compression.
+    assert!(
+        largest_volume_error < 4.0 * largest_compression.powi(2),
+        "sum m/rho is off the area by {largest_volume_error:e} (largest compression {largest_compression:e})"
+    );
 }
 
 #[test]

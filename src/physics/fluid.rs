@@ -358,28 +358,36 @@ mod tests {
     use crate::case::{Case, Override};
     use crate::particles::Kind;
 
-    /// Eqs. 4-5 at fluid particle i, one neighbour at a time, as written in the module header:
-    /// the reference the lane loop is checked against.
+    /// Eqs. 4-5 at fluid particle i, one neighbour at a time, as written in the module header,
+    /// with the scheme's viscous correction (src/approx) built from moments summed here from
+    /// their definitions in `Moments`: the reference the lane loop is checked against.
+    /// Returns (dv_i/dt, d rho_i/dt, whether FPM fell back).
     #[allow(clippy::too_many_arguments)]
-    fn reference_rates(
+    fn reference_rates<const D: usize>(
         i: usize,
-        p: &Particles<2>,
-        walls: &[WallParticle<2>],
-        neighbors: &NeighborList<2>,
+        p: &Particles<D>,
+        walls: &[WallParticle<D>],
+        neighbors: &NeighborList<D>,
         kernel: &SmoothingKernel,
         mu: f64,
+        body_force: &Vector<D>,
         scheme: Scheme,
-    ) -> (Vector<2>, f64) {
+    ) -> (Vector<D>, f64, bool) {
         let n = p.n_material;
         let (xi, vi, rhoi) = (p.x[i], p.v[i], p.rho[i]);
         let eta2 = super::super::eta2(kernel.h);
-        let (mut divergence, mut pressure, mut laplacian) = (0.0, [0.0; 2], [0.0; 2]);
-        let mut moments = Moments::<2>::zero();
-        let mut s1 = [[0.0; 2]; 2];
+        let (mut divergence, mut pressure, mut laplacian) = (0.0, [0.0; D], [0.0; D]);
+        let mut m = Moments::<D>::zero();
+        // FPM's m0 = sum_j V_j W_ij runs over i itself too (r_ii = 0 adds nothing elsewhere).
+        m.shepard = p.mass[i] / rhoi * kernel.w(0.0);
+        // s0 = sum_j V_j (v_j - v_i) W_ij and s1 = sum_j V_j (v_j - v_i) grad_i W_ij, per
+        // velocity component, v_j the fictitious velocity for a wall particle.
+        let mut s0 = [0.0; D];
+        let mut s1 = [[0.0; D]; D];
         neighbors.for_each_neighbor(&p.x, i, |j, rij, r2| {
             let r = r2.sqrt();
-            let dw = kernel.dw_dr(r);
-            let grad: Vector<2> = std::array::from_fn(|k| rij[k] * dw / r);
+            let (w, dw) = (kernel.w(r), kernel.dw_dr(r));
+            let grad: Vector<D> = std::array::from_fn(|k| rij[k] * dw / r);
             let vj = p.mass[j] / p.rho[j];
             let v_viscous = if j < n {
                 p.v[j]
@@ -389,92 +397,144 @@ mod tests {
             divergence += vj * dot(&std::array::from_fn(|k| vi[k] - p.v[j][k]), &grad);
             let pj = p.p[j] / (p.rho[j] * p.rho[j]);
             let f = r * dw / (r2 + eta2);
-            for k in 0..2 {
+            // The moments, r_ji = -r_ij.
+            m.shepard += vj * w;
+            m.laplacian_norm -= vj * r2 * f / D as f64;
+            for a in 0..D {
+                m.first[a] -= vj * rij[a] * w;
+                m.grad_sum[a] += vj * grad[a];
+                m.laplacian_first[a] -= vj * f * rij[a];
+                for b in 0..D {
+                    m.grad_moment[a][b] -= vj * rij[b] * grad[a];
+                }
+            }
+            for k in 0..D {
                 pressure[k] -= p.mass[j] * (p.p[i] / (rhoi * rhoi) + pj) * grad[k];
                 laplacian[k] += 2.0 * vj * f * (vi[k] - v_viscous[k]);
-                for a in 0..2 {
+                s0[k] += vj * (v_viscous[k] - vi[k]) * w;
+                for a in 0..D {
                     s1[k][a] += vj * (v_viscous[k] - vi[k]) * grad[a];
                 }
             }
-            moments.add_needed(scheme, vj, &rij, r2, &grad, 0.0, f);
         });
-        let correction = Correction::new(scheme, &moments);
-        let viscous: Vector<2> = std::array::from_fn(|k| {
+        let correction = Correction::new(scheme, &m);
+        let viscous: Vector<D> = std::array::from_fn(|k| {
             if scheme == Scheme::Sph {
                 laplacian[k]
             } else {
-                correction.laplacian(laplacian[k], &correction.gradient.apply(0.0, &s1[k]))
+                let gradient = correction.gradient.apply(s0[k], &s1[k]);
+                correction.laplacian(laplacian[k], &gradient)
             }
         });
         (
-            std::array::from_fn(|k| pressure[k] + mu / rhoi * viscous[k]),
+            std::array::from_fn(|k| pressure[k] + mu / rhoi * viscous[k] + body_force[k]),
             rhoi * divergence,
+            correction.fell_back,
         )
     }
 
-    /// The lane loop against the reference on the Couette channel (a moving wall, periodic
-    /// sides) with disturbed velocities and densities, for plain SPH and for cspm.
-    #[test]
-    fn lane_pair_loop_matches_the_pairwise_formulas() {
-        let bundled = Bundled::find("couette").unwrap();
-        for scheme in [Scheme::Sph, Scheme::Cspm] {
-            let set = [Override::parse(&format!("particles.scheme={}", scheme.name())).unwrap()];
-            let case = Case::parse(bundled.text, "couette", &set).unwrap();
-            let kernel = SmoothingKernel::new(case.kernel, case.h, 2);
-            let mass = case.dx * case.dx;
-            let mut p = Particles::<2>::default();
-            let mut rng = SplitMix64::new(5);
-            for x in geometry::material_lattice::<2>(&case) {
-                p.push(Kind::Fluid, x, mass, 1.0, 0.0);
-                let last = p.len() - 1;
-                p.v[last] = [1e-5 * rng.symmetric(), 1e-5 * rng.symmetric()];
-                p.rho[last] = 1.0 + 1e-3 * rng.symmetric();
-            }
-            let walls = crate::boundary::push_walls(&case, &mut p, mass, 1.0);
-            for rho in &mut p.rho[p.n_material..] {
-                *rho = 1.0 + 1e-3 * rng.symmetric();
-            }
-            p.p = p.rho.iter().map(|rho| 0.01 * (rho - 1.0)).collect();
-            let mut neighbors =
-                NeighborList::for_case(&case, kernel.support_radius(), 0.1 * case.h, p.len());
-            neighbors.build(&p.x, &p.id);
-            let mut records = Vec::new();
-            pack(&p, &walls, &mut records);
-            let n = p.n_material;
-            let (mut dvdt, mut drhodt, mut fell_back) =
-                (vec![[0.0; 2]; n], vec![0.0; n], vec![false; n]);
-            let mu = 1e-6;
-            FluidPairs {
-                records: &records,
-                neighbors: &neighbors,
-                kernel: &kernel,
-                dynamic_viscosity: mu,
-                body_force: [0.0; 2],
-                scheme,
-                wall_planes: [[0.0, case.domain.max[0]], [0.0, case.domain.max[1]]],
-            }
-            .rates(&mut dvdt, &mut drhodt, &mut fell_back);
-            let scale_a = dvdt
-                .iter()
-                .map(|a| a[0].abs().max(a[1].abs()))
-                .fold(0.0, f64::max);
-            let scale_rho = drhodt.iter().map(|d| d.abs()).fold(0.0, f64::max);
-            assert!(scale_a > 0.0 && scale_rho > 0.0);
-            for i in 0..n {
-                let (a, drho) = reference_rates(i, &p, &walls, &neighbors, &kernel, mu, scheme);
-                for k in 0..2 {
-                    assert!(
-                        (dvdt[i][k] - a[k]).abs() <= 1e-11 * scale_a,
-                        "{scheme:?} particle {i} dv/dt[{k}]: lanes {} reference {}",
-                        dvdt[i][k],
-                        a[k]
-                    );
+    /// The lane loop against `reference_rates` on bundled case `name` (with `sets`), for
+    /// every scheme and kernel, with a body force and disturbed positions (jitter 0.1 dx, so
+    /// that the off-diagonal moments dfpm and fpm use are not zero), velocities and
+    /// densities. The lanes and the reference must also agree on each particle's FPM fallback.
+    fn lanes_match_the_reference<const D: usize>(name: &str, sets: &[&str]) {
+        let bundled = Bundled::find(name).unwrap();
+        // Small against the pressure term (about 0.1-1 here) so that it does not set the
+        // tolerance's scale, yet 1e7 times the tolerance: a force missed or counted twice fails.
+        let body_force: Vector<D> = std::array::from_fn(|k| [1e-4, -2e-4, 3e-5][k]);
+        for kernel_kind in KernelKind::ALL {
+            for scheme in [Scheme::Sph, Scheme::Cspm, Scheme::Dfpm, Scheme::Fpm] {
+                let mut text: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+                text.push(format!("particles.scheme={}", scheme.name()));
+                text.push(format!("particles.kernel={}", kernel_kind.name()));
+                text.push("particles.jitter=0.1".into());
+                let set: Vec<Override> = text.iter().map(|s| Override::parse(s).unwrap()).collect();
+                let case = Case::parse(bundled.text, name, &set).unwrap();
+                let kernel = SmoothingKernel::new(case.kernel, case.h, D);
+                let mass = case.dx.powi(D as i32);
+                let mut p = Particles::<D>::default();
+                let mut rng = SplitMix64::new(5);
+                for x in geometry::material_lattice::<D>(&case) {
+                    p.push(Kind::Fluid, x, mass, 1.0, 0.0);
+                    let last = p.len() - 1;
+                    p.v[last] = std::array::from_fn(|_| 1e-5 * rng.symmetric());
+                    p.rho[last] = 1.0 + 1e-3 * rng.symmetric();
                 }
-                assert!(
-                    (drhodt[i] - drho).abs() <= 1e-11 * scale_rho,
-                    "{scheme:?} particle {i}"
-                );
+                let walls = crate::boundary::push_walls(&case, &mut p, mass, 1.0);
+                for rho in &mut p.rho[p.n_material..] {
+                    *rho = 1.0 + 1e-3 * rng.symmetric();
+                }
+                p.p = p.rho.iter().map(|rho| 0.01 * (rho - 1.0)).collect();
+                let mut neighbors =
+                    NeighborList::for_case(&case, kernel.support_radius(), 0.1 * case.h, p.len());
+                neighbors.build(&p.x, &p.id);
+                let mut records = Vec::new();
+                pack(&p, &walls, &mut records);
+                let n = p.n_material;
+                let (mut dvdt, mut drhodt, mut fell_back) =
+                    (vec![[0.0; D]; n], vec![0.0; n], vec![false; n]);
+                let mu = 1e-6;
+                FluidPairs {
+                    records: &records,
+                    neighbors: &neighbors,
+                    kernel: &kernel,
+                    dynamic_viscosity: mu,
+                    body_force,
+                    scheme,
+                    wall_planes: std::array::from_fn(|k| [case.domain.min[k], case.domain.max[k]]),
+                }
+                .rates(&mut dvdt, &mut drhodt, &mut fell_back);
+                let scale_a = dvdt
+                    .iter()
+                    .flat_map(|a| a.iter().map(|ak| ak.abs()))
+                    .fold(0.0, f64::max);
+                let scale_rho = drhodt.iter().map(|d| d.abs()).fold(0.0, f64::max);
+                assert!(scale_a > 0.0 && scale_rho > 0.0);
+                let what = format!("{name} {D}D {scheme:?} {}", kernel_kind.name());
+                for i in 0..n {
+                    let (a, drho, fell) = reference_rates(
+                        i,
+                        &p,
+                        &walls,
+                        &neighbors,
+                        &kernel,
+                        mu,
+                        &body_force,
+                        scheme,
+                    );
+                    for k in 0..D {
+                        assert!(
+                            (dvdt[i][k] - a[k]).abs() <= 1e-11 * scale_a,
+                            "{what}: particle {i} dv/dt[{k}]: lanes {} reference {}",
+                            dvdt[i][k],
+                            a[k]
+                        );
+                    }
+                    assert!(
+                        (drhodt[i] - drho).abs() <= 1e-11 * scale_rho,
+                        "{what}: particle {i} d rho/dt: lanes {} reference {drho}",
+                        drhodt[i]
+                    );
+                    assert_eq!(fell_back[i], fell, "{what}: particle {i} FPM fallback");
+                }
             }
         }
+    }
+
+    /// The 2D Couette channel: a moving wall (fictitious velocities), periodic sides.
+    #[test]
+    fn lane_pair_loop_matches_the_pairwise_formulas_in_2d() {
+        // 10 x 20 fluid particles: the periodic x axis must be 3 support radii (9 dx quintic).
+        lanes_match_the_reference::<2>("couette", &["particles.dx=5e-5"]);
+    }
+
+    /// The 3D Poiseuille channel, periodic along x and z, resting walls at y = 0 and y = L.
+    #[test]
+    fn lane_pair_loop_matches_the_pairwise_formulas_in_3d() {
+        // 10 x 10 x 10 fluid particles (a cube, 10 dx per periodic axis).
+        lanes_match_the_reference::<3>(
+            "poiseuille-3d",
+            &["particles.dx=1e-4", "domain.max=[1.0e-3, 1.0e-3, 1.0e-3]"],
+        );
     }
 }
