@@ -105,17 +105,75 @@ fn poiseuille_in_3d_matches_2d_and_the_series() {
     assert!(s2.error.unwrap().l2_relative < 0.015);
 }
 
+/// Gravity g along -y in the Poiseuille channel (walls at y = 0 and y = L, periodic x),
+/// started from the hydrostatic density: every term of Eq. 5 is non-zero (the pressure
+/// gradient balances g, the wall pressures carry the hydrostatic term of Adami et al. Eq. 27)
+/// and must cancel, so the fluid stays at rest. Returns (largest |v| over the run, g t_end,
+/// largest |rho/rho_hydrostatic - 1|).
+fn hydrostatic_channel() -> (f64, f64, f64) {
+    use sph::integrate::chosen_dt;
+    // c0 ten times the bundled one, so that the 0.1 s run spans 2.5 acoustic times of the
+    // wall layers (3 dx / c0) at the viscous step; g L / c0^2 = 1e-3 keeps the fluid
+    // nearly incompressible.
+    let (c0, length, g) = (1.25e-3, 1.0e-3, 1.5625e-6);
+    let bundled = sph::bundled::Bundled::find("poiseuille").unwrap();
+    let sets = [
+        "particles.dx=5e-5".to_string(),
+        format!("material.sound_speed={c0}"),
+        format!("forces.body=[0.0, -{g}]"),
+        "time.end=0.1".to_string(),
+        "analytic.solution=none".to_string(),
+        "analytic.times=[]".to_string(),
+    ];
+    let sets: Vec<sph::Override> = sets
+        .iter()
+        .map(|s| sph::Override::parse(s).unwrap())
+        .collect();
+    let case = sph::Case::parse(bundled.text, "poiseuille", &sets).unwrap();
+    let rho0 = case.material.density;
+    let mut sim = sph::Simulation::<2>::new(&case).unwrap();
+    // The linear equation of state p = c0^2 (rho - rho0) with dp/dy = -rho g: rho grows
+    // exponentially with depth below the top wall, where p = 0.
+    let hydrostatic = |y: f64| rho0 * (g * (length - y) / (c0 * c0)).exp();
+    let mut state = sim.state();
+    for k in 0..state.rho.len() {
+        state.rho[k] = hydrostatic(state.x[2 * k + 1]);
+        state.p[k] = c0 * c0 * (state.rho[k] - rho0);
+    }
+    // The equilibrium's rates, which the first kick uses.
+    state.acceleration.iter_mut().for_each(|a| *a = 0.0);
+    state.density_rate.iter_mut().for_each(|r| *r = 0.0);
+    sim.restore(state).unwrap();
+    let (dt, _) = chosen_dt(&case);
+    let steps = (case.time.end / dt).round() as usize;
+    let n = sim.particles.n_material;
+    let (mut speed, mut deviation) = (0.0f64, 0.0f64);
+    for _ in 0..steps {
+        sim.advance(dt).unwrap();
+        let p = &sim.particles;
+        for i in 0..n {
+            speed = speed.max(p.v[i][0].hypot(p.v[i][1]));
+            deviation = deviation.max((p.rho[i] / hydrostatic(p.x[i][1]) - 1.0).abs());
+        }
+    }
+    (speed, g * steps as f64 * dt, deviation)
+}
+
 #[test]
-fn a_resting_channel_stays_at_rest() {
-    // No force, resting walls: the state is an exact equilibrium of Eqs. 4-5.
-    let s = run_bundled(
-        "poiseuille",
-        &[
-            "forces.body=[0.0, 0.0]",
-            "time.end=0.05",
-            "analytic.solution=none",
-            "analytic.times=[]",
-        ],
+fn a_hydrostatic_channel_stays_at_rest() {
+    let (speed, free_fall, deviation) = hydrostatic_channel();
+    // Measured: largest |v| 6.5e-4 g t_end (the lattice's residual of the discrete balance,
+    // at 10 x 20 particles). A pressure term of the wrong sign doubles the pull (|v| near
+    // 2 g t); wall pressures without their hydrostatic term, or with it of the wrong sign,
+    // leave the wall layer unbalanced by rho g per particle depth.
+    assert!(
+        speed < 2e-3 * free_fall,
+        "largest |v| {speed:e} = {:e} g t_end",
+        speed / free_fall
     );
-    assert_eq!(s.max_density_deviation, Some(0.0));
+    // Measured 3.4e-8, against the hydrostatic variation g L / c0^2 = 1e-3 across the channel.
+    assert!(
+        deviation < 1e-6,
+        "largest |rho / rho_hydrostatic - 1| {deviation:e}"
+    );
 }

@@ -102,10 +102,76 @@ fn pysph_poiseuille_example_within_0_3_percent() {
     assert!(e.l2_relative <= 0.003, "L2 {}", e.l2_relative);
 }
 
+/// A heat case of two regions, dx = 0.1, quintic kernel (support 0.3): a 10 x 5 block on the
+/// bottom (Dirichlet) side, whose supports the side's ghosts complete, and a lone row of 10
+/// particles at y = 1.05, 0.6 from the block and 0.45 from the top side: all the row's
+/// neighbours (its left and right ghosts too) lie on its line, so the y-moments of FPM's
+/// Taylor matrix vanish and the matrix is singular at each of its particles.
+const BLOCK_AND_ROW: &str = r#"name = "block-and-row"
+physics = "heat"
+[domain]
+min = [0.0, 0.0]
+max = [1.0, 1.5]
+[particles]
+dx = 0.1
+kernel = "quintic"
+h_ratio = 1.0
+scheme = "fpm"
+[[region]]
+min = [0.0, 0.0]
+max = [1.0, 0.5]
+[[region]]
+min = [0.0, 1.0]
+max = [1.0, 1.1]
+[boundary.bottom]
+type = "dirichlet"
+temperature = 0.0
+[material]
+density = 1.0
+heat_source = 1.0
+[time]
+end = 0.01
+"#;
+
+/// `scheme_fallbacks` of summary.json, as the run wrote it.
+fn reported_fallbacks(dir: &std::path::Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    let summary: serde_json::Value = serde_json::from_str(&text).unwrap();
+    summary["scheme_fallbacks"].clone()
+}
+
 #[test]
-fn fpm_reports_its_fallbacks() {
-    let s = run_bundled("heat-source", &["particles.scheme=fpm", "particles.dx=0.1"]);
-    assert_eq!(s.scheme_fallbacks, Some(0));
-    let s = run_bundled("heat-source", &["particles.dx=0.1"]);
+fn fpm_counts_exactly_the_particles_whose_matrix_is_singular() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = sph::Case::parse(BLOCK_AND_ROW, "block-and-row", &[]).unwrap();
+    let s = common::run_in_dir(&case, dir.path()).unwrap();
+    assert_eq!(s.particles.material, 60);
+    // The row's 10 particles; the block's, even along its free top edge, are well conditioned.
+    assert_eq!(s.scheme_fallbacks, Some(10));
+    assert_eq!(reported_fallbacks(dir.path()), serde_json::json!(10));
+}
+
+#[test]
+fn fpm_reports_no_fallback_on_well_conditioned_lattices() {
+    // The bundled heat source at 10 x 10, regular and jittered (0.3 dx, more than the 0.2
+    // the schemes are measured at): every support is complete (ghosts at the sides).
+    for jitter in ["0.0", "0.3"] {
+        let dir = tempfile::tempdir().unwrap();
+        let s = run_bundled_in(
+            "heat-source",
+            &[
+                "particles.scheme=fpm",
+                "particles.dx=0.1",
+                &format!("particles.jitter={jitter}"),
+            ],
+            dir.path(),
+        );
+        assert_eq!(s.scheme_fallbacks, Some(0), "jitter {jitter}");
+        assert_eq!(reported_fallbacks(dir.path()), serde_json::json!(0));
+    }
+    // Other schemes do not report the field.
+    let dir = tempfile::tempdir().unwrap();
+    let s = run_bundled_in("heat-source", &["particles.dx=0.1"], dir.path());
     assert_eq!(s.scheme_fallbacks, None);
+    assert_eq!(reported_fallbacks(dir.path()), serde_json::Value::Null);
 }
