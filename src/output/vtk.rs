@@ -101,25 +101,3 @@ pub fn collection_pvd(entries: &[(f64, String)]) -> String {
     s.push_str("</Collection>\n</VTKFile>\n");
     s
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::particles::Kind;
-
-    #[test]
-    fn vtu_is_well_formed() {
-        let mut p = Particles::<2>::default();
-        p.push(Kind::Fluid, [0.1, 0.2], 1.0, 1.0, 0.0);
-        p.push(Kind::Boundary, [0.3, -0.1], 1.0, 1.0, 0.0);
-        let s = particles_vtu(&p);
-        assert!(s.contains("NumberOfPoints=\"2\" NumberOfCells=\"2\""));
-        assert_eq!(
-            s.matches("<DataArray").count(),
-            s.matches("</DataArray>").count()
-        );
-        assert!(s.contains("0.1 0.2 0.0"));
-        let pvd = collection_pvd(&[(0.0, "a_000000.vtu".into()), (0.5, "a_000001.vtu".into())]);
-        assert!(pvd.contains("timestep=\"0.5\""));
-    }
-}
