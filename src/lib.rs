@@ -24,6 +24,7 @@ pub mod case;
 pub mod checkpoint;
 pub mod convergence;
 pub mod error;
+pub mod geometry;
 pub mod integrate;
 pub mod kernel;
 pub mod lanes;
