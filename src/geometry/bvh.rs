@@ -31,7 +31,7 @@ pub struct Bvh {
 
 /// Squared distance from `x` to the box [min, max] (0 inside).
 #[inline]
-fn box_distance2(min: &V, max: &V, x: &V) -> f64 {
+pub fn box_distance2(min: &V, max: &V, x: &V) -> f64 {
     let mut d2 = 0.0;
     for k in 0..3 {
         let e = (min[k] - x[k]).max(x[k] - max[k]).max(0.0);
@@ -47,7 +47,13 @@ impl Bvh {
         let mut order: Vec<usize> = (0..boxes.len()).collect();
         let centres: Vec<V> = boxes
             .iter()
-            .map(|(a, b)| [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2])])
+            .map(|(a, b)| {
+                [
+                    0.5 * (a[0] + b[0]),
+                    0.5 * (a[1] + b[1]),
+                    0.5 * (a[2] + b[2]),
+                ]
+            })
             .collect();
         let mut nodes = Vec::with_capacity(2 * boxes.len() / LEAF + 1);
         if !boxes.is_empty() {
@@ -56,47 +62,52 @@ impl Bvh {
         (Bvh { nodes }, order)
     }
 
-    /// The item nearest to `x`: `distance2(i)` is the squared distance from `x` to item `i`.
+    /// The item nearest to `x`: `distance2(i, best)` is the squared distance from `x` to item
+    /// `i`, or anything >= `best` (the best so far) when it is not nearer.
     /// Returns (squared distance, item), or (infinity, usize::MAX) for an empty tree.
-    pub fn nearest(&self, x: &V, mut distance2: impl FnMut(usize) -> f64) -> (f64, usize) {
+    pub fn nearest(&self, x: &V, mut distance2: impl FnMut(usize, f64) -> f64) -> (f64, usize) {
         let mut best = (f64::INFINITY, usize::MAX);
         if self.nodes.is_empty() {
             return best;
         }
-        // Depth-first, nearer child first, pruning boxes farther than the best so far. The
-        // stack holds at most one pending sibling per level of a balanced tree.
-        let mut stack = [0u32; 128];
+        // Depth-first, nearer child first, pruning boxes farther than the best so far. Each
+        // stack entry carries its box's squared distance. The stack holds at most one pending
+        // sibling per level of a balanced tree.
+        let mut stack = [(0u32, 0.0f64); 128];
         let mut top = 1;
         while top > 0 {
             top -= 1;
-            let node = &self.nodes[stack[top] as usize];
-            if box_distance2(&node.min, &node.max, x) >= best.0 {
+            let (index, box_d2) = stack[top];
+            if box_d2 >= best.0 {
                 continue;
             }
+            let node = &self.nodes[index as usize];
             if node.count > 0 {
                 for i in node.first..node.first + node.count {
-                    let d2 = distance2(i as usize);
+                    let d2 = distance2(i as usize, best.0);
                     if d2 < best.0 {
                         best = (d2, i as usize);
                     }
                 }
                 continue;
             }
-            let left = stack[top] + 1;
+            let left = index + 1;
             let right = node.first;
             let dl = self.box_distance2_of(left, x);
             let dr = self.box_distance2_of(right, x);
-            let (near, far, dfar) = if dl <= dr {
-                (left, right, dr)
+            let (near, far) = if dl <= dr {
+                ((left, dl), (right, dr))
             } else {
-                (right, left, dl)
+                ((right, dr), (left, dl))
             };
-            if dfar < best.0 {
+            if far.1 < best.0 {
                 stack[top] = far;
                 top += 1;
             }
-            stack[top] = near;
-            top += 1;
+            if near.1 < best.0 {
+                stack[top] = near;
+                top += 1;
+            }
         }
         best
     }
@@ -204,9 +215,13 @@ mod tests {
         let (bvh, order) = Bvh::build(&boxes);
         let stored: Vec<V> = order.iter().map(|&i| points[i]).collect();
         for j in 0..200 {
-            let x = [(j as f64 * 0.11).cos() * 4.0, (j as f64 * 0.07).sin() * 3.0, 0.5];
+            let x = [
+                (j as f64 * 0.11).cos() * 4.0,
+                (j as f64 * 0.07).sin() * 3.0,
+                0.5,
+            ];
             let d2 = |p: &V| (0..3).map(|k| (p[k] - x[k]).powi(2)).sum::<f64>();
-            let (best, i) = bvh.nearest(&x, |i| d2(&stored[i]));
+            let (best, i) = bvh.nearest(&x, |i, _| d2(&stored[i]));
             let brute = points.iter().map(d2).fold(f64::INFINITY, f64::min);
             assert_eq!(best, brute);
             assert_eq!(d2(&stored[i]), brute);

@@ -10,9 +10,7 @@ use std::path::Path;
 
 /// The 12 triangles of the box [min, max].
 pub fn cuboid(min: V, max: V) -> Vec<Triangle> {
-    let corner = |i: usize| {
-        [0, 1, 2].map(|k| if i >> k & 1 == 1 { max[k] } else { min[k] })
-    };
+    let corner = |i: usize| [0, 1, 2].map(|k| if i >> k & 1 == 1 { max[k] } else { min[k] });
     // Each face as four corners in counter-clockwise order seen from outside.
     const FACES: [[usize; 4]; 6] = [
         [0, 4, 6, 2], // x = min
@@ -87,7 +85,9 @@ pub fn icosphere(center: V, radius: f64, levels: u32) -> Vec<Triangle> {
         let mut mid = |a: V, b: V| {
             let (p, q) = if a < b { (a, b) } else { (b, a) };
             let key = [p[0], p[1], p[2], q[0], q[1], q[2]].map(f64::to_bits);
-            *cache.entry(key).or_insert_with(|| unit(scale(add(p, q), 0.5)))
+            *cache
+                .entry(key)
+                .or_insert_with(|| unit(scale(add(p, q), 0.5)))
         };
         tris = tris
             .iter()
@@ -107,7 +107,10 @@ pub fn icosphere(center: V, radius: f64, levels: u32) -> Vec<Triangle> {
 pub fn torus(big_r: f64, r: f64, nu: usize, nv: usize) -> Vec<Triangle> {
     let tau = std::f64::consts::TAU;
     let point = |i: usize, j: usize| {
-        let (u, v) = (tau * (i % nu) as f64 / nu as f64, tau * (j % nv) as f64 / nv as f64);
+        let (u, v) = (
+            tau * (i % nu) as f64 / nu as f64,
+            tau * (j % nv) as f64 / nv as f64,
+        );
         let rho = big_r + r * v.cos();
         [rho * u.cos(), rho * u.sin(), r * v.sin()]
     };
@@ -115,7 +118,12 @@ pub fn torus(big_r: f64, r: f64, nu: usize, nv: usize) -> Vec<Triangle> {
     for i in 0..nu {
         for j in 0..nv {
             // (i, j) -> (i+1, j) -> (i+1, j+1) runs counter-clockwise seen from outside.
-            let (a, b, c, d) = (point(i, j), point(i + 1, j), point(i + 1, j + 1), point(i, j + 1));
+            let (a, b, c, d) = (
+                point(i, j),
+                point(i + 1, j),
+                point(i + 1, j + 1),
+                point(i, j + 1),
+            );
             tris.push([a, b, c]);
             tris.push([a, c, d]);
         }
@@ -133,7 +141,10 @@ pub fn rotate(tris: &[Triangle], origin: V, axis: V, angle: f64) -> Vec<Triangle
         let kv = super::v3::dot(k, v);
         add(
             origin,
-            add(add(scale(v, c), scale(cross(k, v), s)), scale(k, kv * (1.0 - c))),
+            add(
+                add(scale(v, c), scale(cross(k, v), s)),
+                scale(k, kv * (1.0 - c)),
+            ),
         )
     };
     tris.iter().map(|t| t.map(rot)).collect()

@@ -9,7 +9,7 @@
 //! crossings and the parity of the majority decides; a ray grazing an edge or a vertex can
 //! miscount, and three of them agree but for a point on the surface itself.
 
-use super::bvh::Bvh;
+use super::bvh::{Bvh, box_distance2};
 use super::v3::{V, add, cross, dot, norm, scale, sub};
 use std::collections::HashMap;
 use std::path::Path;
@@ -24,6 +24,8 @@ pub struct TriangleMesh {
     triangles: Vec<Triangle>,
     /// Unit outward normals.
     normals: Vec<V>,
+    /// Each triangle's bounding box, a cheap test before the exact distance.
+    boxes: Vec<(V, V)>,
     bvh: Bvh,
     min: V,
     max: V,
@@ -49,9 +51,10 @@ impl TriangleMesh {
     /// Reads an STL file, ASCII or binary. The message of an error says what is wrong, with
     /// the path.
     pub fn load(path: &Path) -> Result<TriangleMesh, String> {
-        let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-        let triangles =
-            parse_stl(bytes).map_err(|e| format!("{} is not a valid STL file: {e}", path.display()))?;
+        let bytes =
+            std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        let triangles = parse_stl(bytes)
+            .map_err(|e| format!("{} is not a valid STL file: {e}", path.display()))?;
         TriangleMesh::from_triangles(triangles).map_err(|e| format!("mesh {}: {e}", path.display()))
     }
 
@@ -69,7 +72,10 @@ impl TriangleMesh {
         check_closed(&triangles)?;
         // Divergence theorem: V = sum over triangles of a . (b x c) / 6 (the signed volumes of
         // the tetrahedra the triangles span with the origin).
-        let mut volume: f64 = triangles.iter().map(|[a, b, c]| dot(*a, cross(*b, *c)) / 6.0).sum();
+        let mut volume: f64 = triangles
+            .iter()
+            .map(|[a, b, c]| dot(*a, cross(*b, *c)) / 6.0)
+            .sum();
         if volume < 0.0 {
             for t in &mut triangles {
                 t.swap(1, 2);
@@ -99,12 +105,15 @@ impl TriangleMesh {
             .collect();
         let (bvh, order) = Bvh::build(&boxes);
         let triangles: Vec<Triangle> = order.iter().map(|&i| triangles[i]).collect();
+        let boxes: Vec<(V, V)> = order.iter().map(|&i| boxes[i]).collect();
         let mut normals = Vec::with_capacity(triangles.len());
         for (i, [a, b, c]) in triangles.iter().enumerate() {
             let n = cross(sub(*b, *a), sub(*c, *a));
             let len = norm(n);
-            let longest = norm(sub(*b, *a)).max(norm(sub(*c, *a))).max(norm(sub(*c, *b)));
-            if !(len > 1e-12 * longest * longest) {
+            let longest = norm(sub(*b, *a))
+                .max(norm(sub(*c, *a)))
+                .max(norm(sub(*c, *b)));
+            if len <= 1e-12 * longest * longest {
                 return Err(format!(
                     "triangle {} has zero area (vertices {a:?}, {b:?}, {c:?})",
                     order[i] + 1
@@ -115,6 +124,7 @@ impl TriangleMesh {
         Ok(TriangleMesh {
             triangles,
             normals,
+            boxes,
             bvh,
             min,
             max,
@@ -163,13 +173,21 @@ impl TriangleMesh {
 
     /// Whether `x` is inside, by the majority of three rays' crossing parities.
     pub fn contains_by_rays(&self, x: V) -> bool {
-        let odd = RAYS.iter().filter(|d| self.crossings(x, **d) % 2 == 1).count();
+        let odd = RAYS
+            .iter()
+            .filter(|d| self.crossings(x, **d) % 2 == 1)
+            .count();
         odd >= 2
     }
 
     /// (squared distance, triangle) of the nearest triangle.
     fn nearest(&self, x: V) -> (f64, usize) {
-        self.bvh.nearest(&x, |i| {
+        self.bvh.nearest(&x, |i, best| {
+            let (lo, hi) = &self.boxes[i];
+            let bound = box_distance2(lo, hi, &x);
+            if bound >= best {
+                return bound;
+            }
             let (p, _) = closest_on_triangle(x, &self.triangles[i]);
             let r = sub(x, p);
             dot(r, r)
@@ -332,9 +350,11 @@ fn parse_stl(mut bytes: Vec<u8>) -> Result<Vec<Triangle>, String> {
         bytes[..80].fill(0);
     } else {
         if !bytes.starts_with(b"solid") {
-            return Err("neither ASCII (no leading \"solid\") nor binary (its size is not \
+            return Err(
+                "neither ASCII (no leading \"solid\") nor binary (its size is not \
                  84 + 50 x the triangle count in its header)"
-                .into());
+                    .into(),
+            );
         }
         // stl_io wants "solid <name>"; allow an unnamed solid.
         if bytes.get(5).is_some_and(|b| *b == b'\n' || *b == b'\r') {
@@ -349,4 +369,236 @@ fn parse_stl(mut bytes: Vec<u8>) -> Result<Vec<Triangle>, String> {
         triangles.push(t.vertices.map(|v| v.0.map(f64::from)));
     }
     Ok(triangles)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Shape;
+    use crate::geometry::generate::{
+        bundled_torus, cuboid, icosphere, rotate, write_ascii_stl, write_binary_stl,
+    };
+    use rayon::prelude::*;
+
+    /// Lattice points at min + (i + 1/2) dx over the bounds (padded by one spacing) with
+    /// negative signed distance, times dx^3.
+    fn lattice_volume(m: &TriangleMesh, dx: f64) -> f64 {
+        let (lo, hi) = m.bounds();
+        let lo = lo.map(|c| c - dx);
+        let n = [0, 1, 2].map(|k| ((hi[k] + dx - lo[k]) / dx).ceil() as usize);
+        let inside: usize = (0..n[2])
+            .into_par_iter()
+            .map(|k| {
+                let mut count = 0;
+                for j in 0..n[1] {
+                    for i in 0..n[0] {
+                        let x = [i, j, k].map(|c| c as f64 + 0.5);
+                        let x = [0, 1, 2].map(|a| lo[a] + x[a] * dx);
+                        count += (m.signed_distance(x) < 0.0) as usize;
+                    }
+                }
+                count
+            })
+            .sum();
+        inside as f64 * dx.powi(3)
+    }
+
+    fn points(n: usize, lo: f64, hi: f64) -> impl Iterator<Item = V> {
+        // A deterministic scatter (additive recurrence with the plastic number's inverses).
+        let a = [0.754_877_666_2, 0.569_840_290_9, 0.430_159_709_1];
+        (0..n).map(move |i| a.map(|ak| lo + (hi - lo) * ((0.5 + ak * i as f64) % 1.0)))
+    }
+
+    #[test]
+    fn a_cube_mesh_has_the_box_distance_volume_and_normals() {
+        let m = TriangleMesh::from_triangles(cuboid([0.0, 0.0, 0.0], [1.0, 2.0, 3.0])).unwrap();
+        let b = Shape::Box {
+            min: vec![0.0; 3],
+            max: vec![1.0, 2.0, 3.0],
+        };
+        assert_eq!(m.volume(), 6.0);
+        assert_eq!(m.bounds(), ([0.0; 3], [1.0, 2.0, 3.0]));
+        for x in
+            points(5000, -1.5, 4.5).chain([[2.0, 3.0, 4.0], [-1.0, -1.0, 1.5], [0.5, 1.0, 1.5]])
+        {
+            let (dm, db) = (m.signed_distance(x), b.signed_distance(&x));
+            assert!((dm - db).abs() < 1e-12, "{x:?}: {dm} vs {db}");
+            if db.abs() > 1e-3 {
+                let (nm, nb) = (m.normal(x), b.normal(&x));
+                assert!(
+                    (0..3).all(|k| (nm[k] - nb[k]).abs() < 1e-9) || db < 0.0,
+                    "{x:?}"
+                );
+            }
+        }
+        // On a face: the face's normal.
+        assert_eq!(m.normal([0.5, 1.0, 3.0]), [0.0, 0.0, 1.0]);
+    }
+
+    #[test]
+    fn a_rotated_cube_mesh_matches_the_rotated_box() {
+        let (axis, angle, origin) = ([0.3, -0.5, 0.8], 0.7, [0.5, 0.5, 0.5]);
+        let m =
+            TriangleMesh::from_triangles(rotate(&cuboid([0.0; 3], [1.0; 3]), origin, axis, angle))
+                .unwrap();
+        let b = Shape::Box {
+            min: vec![0.0; 3],
+            max: vec![1.0; 3],
+        };
+        assert!((m.volume() - 1.0).abs() < 1e-12);
+        for x in points(3000, -1.0, 2.0) {
+            // The point in the box's own frame: rotated back.
+            let back = rotate(&[[x, x, x]], origin, axis, -angle)[0][0];
+            let (dm, db) = (m.signed_distance(x), b.signed_distance(&back));
+            assert!((dm - db).abs() < 1e-12, "{x:?}: {dm} vs {db}");
+        }
+    }
+
+    #[test]
+    fn stl_files_binary_and_ascii_load_to_the_same_mesh() {
+        let dir = tempfile::tempdir().unwrap();
+        let cube = cuboid([-1.0, 0.0, 0.5], [1.5, 2.0, 4.0]);
+        let sphere = icosphere([0.3, -0.2, 0.1], 10.0, 3);
+        for (name, tris, exact) in [
+            ("cube", &cube, Some(2.5 * 2.0 * 3.5)),
+            ("sphere", &sphere, None),
+        ] {
+            let bin = dir.path().join(format!("{name}.stl"));
+            let ascii = dir.path().join(format!("{name}-ascii.stl"));
+            write_binary_stl(&bin, tris).unwrap();
+            write_ascii_stl(&ascii, tris).unwrap();
+            let a = TriangleMesh::load(&bin).unwrap();
+            let b = TriangleMesh::load(&ascii).unwrap();
+            assert_eq!(a.triangles().len(), tris.len());
+            assert_eq!(a.volume(), b.volume());
+            if let Some(v) = exact {
+                assert!((a.volume() - v).abs() < 1e-12 * v, "{} vs {v}", a.volume());
+            }
+            for x in points(200, -12.0, 12.0) {
+                assert_eq!(a.signed_distance(x), b.signed_distance(x));
+            }
+        }
+    }
+
+    #[test]
+    fn a_lattice_fills_an_icosphere_to_its_volume() {
+        // Radius 10 dx; the lattice count matches the mesh's own volume within 2%.
+        let dx = 0.1;
+        let m = TriangleMesh::from_triangles(icosphere([0.013, -0.021, 0.007], 1.0, 4)).unwrap();
+        let exact = 4.0 / 3.0 * std::f64::consts::PI;
+        assert!(m.volume() < exact && m.volume() > 0.99 * exact);
+        let filled = lattice_volume(&m, dx);
+        assert!(
+            (filled / m.volume() - 1.0).abs() < 0.02,
+            "{filled} vs {}",
+            m.volume()
+        );
+        // Sign by the shortcut and by the rays agree away from the surface.
+        for x in points(2000, -1.3, 1.3) {
+            let d = m.signed_distance(x);
+            if d.abs() > 1e-6 {
+                assert_eq!(d < 0.0, m.contains_by_rays(x), "{x:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_bundled_torus_is_closed_and_fills_to_its_volume() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/torus.stl");
+        let m = TriangleMesh::load(&path).unwrap();
+        // The file is what the generator makes (up to the f32 rounding of STL).
+        let made = TriangleMesh::from_triangles(bundled_torus()).unwrap();
+        assert_eq!(m.triangles().len(), 1920);
+        assert!((m.volume() / made.volume() - 1.0).abs() < 1e-6);
+        // 20 points across the tube radius 0.5.
+        let filled = lattice_volume(&m, 0.5 / 20.0);
+        assert!(
+            (filled / m.volume() - 1.0).abs() < 0.02,
+            "{filled} vs {}",
+            m.volume()
+        );
+        assert!(std::fs::metadata(&path).unwrap().len() < 200_000);
+    }
+
+    #[test]
+    fn mesh_queries_are_fast() {
+        let m = TriangleMesh::from_triangles(icosphere([0.0; 3], 1.0, 4)).unwrap();
+        assert_eq!(m.triangles().len(), 5120);
+        let start = std::time::Instant::now();
+        let mut sum = 0.0;
+        for x in points(100_000, -1.5, 1.5) {
+            sum += m.signed_distance(x);
+        }
+        let seconds = start.elapsed().as_secs_f64();
+        eprintln!(
+            "1e5 signed distances, icosphere of 5120 triangles: {seconds:.3} s (sum {sum:.3})"
+        );
+        let torus = TriangleMesh::from_triangles(bundled_torus()).unwrap();
+        let start = std::time::Instant::now();
+        let mut sum = 0.0;
+        for x in points(100_000, -1.6, 1.6) {
+            sum += torus.signed_distance(x);
+        }
+        let torus_seconds = start.elapsed().as_secs_f64();
+        eprintln!(
+            "1e5 signed distances, torus of 1920 triangles: {torus_seconds:.3} s (sum {sum:.3})"
+        );
+        // Generous: a shared machine, and a debug build is ~20x slower.
+        assert!(seconds < 30.0 && torus_seconds < 30.0);
+    }
+
+    #[test]
+    fn bad_meshes_are_rejected_with_a_reason() {
+        let dir = tempfile::tempdir().unwrap();
+        let missing = dir.path().join("nowhere.stl");
+        let e = TriangleMesh::load(&missing).unwrap_err();
+        assert!(
+            e.contains("cannot read") && e.contains("nowhere.stl"),
+            "{e}"
+        );
+
+        let garbage = dir.path().join("garbage.stl");
+        std::fs::write(&garbage, b"this is not an STL file").unwrap();
+        let e = TriangleMesh::load(&garbage).unwrap_err();
+        assert!(e.contains("garbage.stl is not a valid STL file"), "{e}");
+        let bad_ascii = dir.path().join("bad-ascii.stl");
+        std::fs::write(
+            &bad_ascii,
+            b"solid x\n facet normal 0 0 1\n outer loop\n vertex 0 0\n",
+        )
+        .unwrap();
+        let e = TriangleMesh::load(&bad_ascii).unwrap_err();
+        assert!(e.contains("is not a valid STL file"), "{e}");
+
+        let empty = dir.path().join("empty.stl");
+        write_binary_stl(&empty, &[]).unwrap();
+        assert!(
+            TriangleMesh::load(&empty)
+                .unwrap_err()
+                .contains("has no triangles")
+        );
+
+        // An open box: the top face's two triangles missing.
+        let mut open = cuboid([0.0; 3], [1.0; 3]);
+        open.truncate(10);
+        let path = dir.path().join("open.stl");
+        write_binary_stl(&path, &open).unwrap();
+        let e = TriangleMesh::load(&path).unwrap_err();
+        assert!(
+            e.contains("open.stl") && e.contains("is not closed: 4 edge(s)"),
+            "{e}"
+        );
+
+        let mut flipped = cuboid([0.0; 3], [1.0; 3]);
+        flipped[3].swap(1, 2);
+        let e = TriangleMesh::from_triangles(flipped).unwrap_err();
+        assert!(e.contains("not consistently oriented"), "{e}");
+
+        // Inside out is fine: the orientation is fixed.
+        let mut inverted = cuboid([0.0; 3], [1.0; 3]);
+        inverted.iter_mut().for_each(|t| t.swap(0, 1));
+        let m = TriangleMesh::from_triangles(inverted).unwrap();
+        assert!((m.volume() - 1.0).abs() < 1e-12);
+        assert!(m.signed_distance([0.5; 3]) < 0.0 && m.normal([0.5, 0.5, 1.5]) == [0.0, 0.0, 1.0]);
+    }
 }

@@ -31,7 +31,10 @@ fn orient(a: P, b: P, c: P) -> f64 {
 
 /// Whether c, collinear with segment ab, lies within it.
 fn on_segment(a: P, b: P, c: P) -> bool {
-    c[0] >= a[0].min(b[0]) && c[0] <= a[0].max(b[0]) && c[1] >= a[1].min(b[1]) && c[1] <= a[1].max(b[1])
+    c[0] >= a[0].min(b[0])
+        && c[0] <= a[0].max(b[0])
+        && c[1] >= a[1].min(b[1])
+        && c[1] <= a[1].max(b[1])
 }
 
 /// Whether closed segments ab and cd share a point (orientation tests; the collinear cases
@@ -87,10 +90,6 @@ impl Polygon {
                 max[k] = max[k].max(p[k]);
             }
         }
-        let diag2 = dot(sub(max, min), sub(max, min));
-        if twice.abs() <= 1e-12 * diag2 {
-            return Err("has zero area".into());
-        }
         for i in 0..n {
             let (a, b) = (pts[i], pts[(i + 1) % n]);
             // The next edge shares b: it must not fold back along this one.
@@ -108,9 +107,17 @@ impl Polygon {
                     continue;
                 }
                 if segments_meet(a, b, pts[j], pts[(j + 1) % n]) {
-                    return Err(format!("is self-intersecting: edges {} and {} cross", i + 1, j + 1));
+                    return Err(format!(
+                        "is self-intersecting: edges {} and {} cross",
+                        i + 1,
+                        j + 1
+                    ));
                 }
             }
+        }
+        let diag2 = dot(sub(max, min), sub(max, min));
+        if twice.abs() <= 1e-12 * diag2 {
+            return Err("has zero area".into());
         }
         if twice < 0.0 {
             pts.reverse();
@@ -153,9 +160,7 @@ impl Polygon {
                 best = (d2, i, p);
             }
             // Crossing number: does the edge straddle the horizontal line through x, to its right?
-            if (a[1] > x[1]) != (b[1] > x[1])
-                && x[0] < a[0] + (x[1] - a[1]) * e[0] / e[1]
-            {
+            if (a[1] > x[1]) != (b[1] > x[1]) && x[0] < a[0] + (x[1] - a[1]) * e[0] / e[1] {
                 inside = !inside;
             }
         }
@@ -188,5 +193,97 @@ impl Polygon {
         }
         let s = if inside { -1.0 } else { 1.0 } / d;
         [(x[0] - p[0]) * s, (x[1] - p[1]) * s]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Shape;
+
+    #[test]
+    fn a_square_polygon_is_the_box_in_either_orientation() {
+        let ccw = [[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]];
+        let mut cw = ccw;
+        cw.reverse();
+        let b = Shape::Box {
+            min: vec![0.0, 0.0],
+            max: vec![2.0, 1.0],
+        };
+        for pts in [&ccw[..], &cw[..]] {
+            let p = Shape::Polygon(Polygon::new(pts).unwrap());
+            assert_eq!(p.volume(), Some(2.0));
+            assert_eq!(p.bounds(), b.bounds());
+            for i in -7..=23 {
+                for j in -7..=15 {
+                    // Off the medial lines, where the two pick different (valid) normals.
+                    let x = [i as f64 / 8.0 + 0.01, j as f64 / 8.0 + 0.003];
+                    let (dp, db) = (p.signed_distance(&x), b.signed_distance(&x));
+                    assert!((dp - db).abs() < 1e-12, "{x:?}: {dp} vs {db}");
+                    let (np, nb) = (p.normal(&x), b.normal(&x));
+                    assert!(
+                        (np[0] - nb[0]).abs() + (np[1] - nb[1]).abs() < 1e-9,
+                        "{x:?}"
+                    );
+                }
+            }
+        }
+        // A point on an edge takes the edge's outward normal.
+        let p = Polygon::new(&cw).unwrap();
+        assert_eq!(p.normal([1.0, 1.0]), [0.0, 1.0]);
+        assert_eq!(p.signed_distance([1.0, 1.0]), 0.0);
+    }
+
+    #[test]
+    fn a_polygon_of_a_circle_is_close_to_the_circle() {
+        let n = 256;
+        let r = 1.5;
+        let pts: Vec<P> = (0..n)
+            .map(|i| {
+                let a = std::f64::consts::TAU * i as f64 / n as f64;
+                [0.5 + r * a.cos(), -0.25 + r * a.sin()]
+            })
+            .collect();
+        let p = Polygon::new(&pts).unwrap();
+        let c = Shape::Ball {
+            center: vec![0.5, -0.25],
+            radius: r,
+        };
+        // The inscribed polygon lies within r (1 - cos(pi / n)) of the circle.
+        let gap = r * (1.0 - (std::f64::consts::PI / n as f64).cos()) + 1e-12;
+        for i in -20..=20 {
+            for j in -20..=20 {
+                let x = [0.5 + i as f64 * 0.1, -0.25 + j as f64 * 0.1 + 0.013];
+                let (dp, dc) = (p.signed_distance(x), c.signed_distance(&x));
+                assert!(dp >= dc - 1e-12 && dp <= dc + gap, "{x:?}: {dp} vs {dc}");
+            }
+        }
+        assert!((p.area() - std::f64::consts::PI * r * r).abs() < 2e-4 * p.area());
+    }
+
+    #[test]
+    fn bad_outlines_are_rejected_with_a_reason() {
+        let err = |pts: &[P]| Polygon::new(pts).unwrap_err();
+        assert!(err(&[[0.0, 0.0], [1.0, 0.0]]).contains("at least 3 points, got 2"));
+        assert!(err(&[[0.0, 0.0], [1.0, 0.0], [0.0, 0.0]]).contains("at least 3 points, got 2"));
+        assert!(err(&[[0.0, 0.0], [1.0, 0.0], [0.5, 1e-14]]).contains("zero area"));
+        assert!(err(&[[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]]).contains("self-intersecting"));
+        assert!(err(&[[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [0.0, 1.0]]).contains("repeats point 2"));
+        assert!(err(&[[0.0, 0.0], [f64::NAN, 0.0], [0.0, 1.0]]).contains("non-finite"));
+        // Bow-tie: edges 1 and 3 cross.
+        let bow = err(&[[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]]);
+        assert!(
+            bow.contains("self-intersecting: edges 1 and 3 cross"),
+            "{bow}"
+        );
+        // A spike folding back along itself.
+        let spike = err(&[[0.0, 0.0], [2.0, 0.0], [1.0, 0.0], [1.0, 1.0]]);
+        assert!(spike.contains("self-intersecting"), "{spike}");
+        // A vertex touching another edge.
+        let touch = err(&[[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [1.0, 0.0], [0.0, 2.0]]);
+        assert!(touch.contains("self-intersecting"), "{touch}");
+        // An explicitly closed outline is fine; its area by the shoelace formula.
+        let tri = Polygon::new(&[[0.0, 0.0], [4.0, 0.0], [0.0, 3.0], [0.0, 0.0]]).unwrap();
+        assert_eq!((tri.points().len(), tri.area()), (3, 6.0));
     }
 }

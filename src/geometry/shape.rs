@@ -16,9 +16,15 @@ use std::sync::Arc;
 #[derive(Debug, Clone)]
 pub enum Shape {
     /// Axis-aligned box, 2D or 3D.
-    Box { min: Vec<f64>, max: Vec<f64> },
+    Box {
+        min: Vec<f64>,
+        max: Vec<f64>,
+    },
     /// Circle in 2D, sphere in 3D.
-    Ball { center: Vec<f64>, radius: f64 },
+    Ball {
+        center: Vec<f64>,
+        radius: f64,
+    },
     /// Capped cylinder: `center` is the mid-point of its axis, `axis` a unit vector, `length`
     /// the full length between the caps.
     Cylinder {
@@ -290,7 +296,8 @@ impl Shape {
                 // projected, r sqrt(1 - a_k^2).
                 let e: Vec<f64> = (0..3)
                     .map(|k| {
-                        0.5 * length * axis[k].abs() + radius * (1.0 - axis[k] * axis[k]).max(0.0).sqrt()
+                        0.5 * length * axis[k].abs()
+                            + radius * (1.0 - axis[k] * axis[k]).max(0.0).sqrt()
                     })
                     .collect();
                 (
@@ -368,7 +375,13 @@ impl Shape {
             let c = 0.5 * (min[k] + max[k]);
             let q = (x[k] - c).abs() - 0.5 * (max[k] - min[k]);
             if best.is_none_or(|(b, _)| q > b) {
-                best = Some((q, BoxFace { axis: k, upper: x[k] > c }));
+                best = Some((
+                    q,
+                    BoxFace {
+                        axis: k,
+                        upper: x[k] > c,
+                    },
+                ));
             }
         }
         best.map(|(_, f)| f)
@@ -400,4 +413,240 @@ fn axis0(dim: usize) -> Vec<f64> {
     let mut n = vec![0.0; dim.max(1)];
     n[0] = 1.0;
     n
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() < 1e-12
+    }
+
+    fn assert_vec(a: &[f64], b: &[f64]) {
+        assert!(
+            a.iter().zip(b).all(|(x, y)| close(*x, *y)),
+            "{a:?} != {b:?}"
+        );
+    }
+
+    fn unit_box2() -> Shape {
+        Shape::Box {
+            min: vec![0.0, 0.0],
+            max: vec![2.0, 1.0],
+        }
+    }
+
+    #[test]
+    fn box_distance_is_exact_inside_outside_and_at_corners() {
+        let b = unit_box2();
+        for (x, d) in [
+            ([1.0, 0.5], -0.5),
+            ([1.0, 0.9], -0.1),
+            ([0.2, 0.5], -0.2),
+            ([3.0, 0.5], 1.0),
+            ([1.0, -2.0], 2.0),
+            ([3.0, 2.0], 2f64.sqrt()),
+            ([-3.0, -4.0], 5.0),
+            ([2.0, 1.0], 0.0),
+        ] {
+            assert!(close(b.signed_distance(&x), d), "{x:?}");
+        }
+        let b3 = Shape::Box {
+            min: vec![0.0; 3],
+            max: vec![1.0, 2.0, 3.0],
+        };
+        assert!(close(b3.signed_distance(&[2.0, 3.0, 5.0]), 6f64.sqrt()));
+        assert!(close(b3.signed_distance(&[0.5, 1.0, 1.5]), -0.5));
+        assert_eq!(b3.volume(), Some(6.0));
+        assert_eq!(b3.bounds(), (vec![0.0; 3], vec![1.0, 2.0, 3.0]));
+    }
+
+    #[test]
+    fn box_normals_point_out_with_fixed_choices_at_medial_points() {
+        let b = unit_box2();
+        assert_vec(&b.normal(&[3.0, 2.0]), &[0.5f64.sqrt(), 0.5f64.sqrt()]);
+        assert_vec(&b.normal(&[1.0, 0.9]), &[0.0, 1.0]);
+        assert_vec(&b.normal(&[1.0, -0.5]), &[0.0, -1.0]);
+        assert_vec(&b.normal(&[0.1, 0.5]), &[-1.0, 0.0]);
+        // The centre of a square: every face is nearest; the first axis, positive side.
+        let sq = Shape::Box {
+            min: vec![0.0, 0.0],
+            max: vec![2.0, 2.0],
+        };
+        assert_vec(&sq.normal(&[1.0, 1.0]), &[1.0, 0.0]);
+    }
+
+    #[test]
+    fn box_faces_are_named_like_the_domain_sides() {
+        let b = Shape::Box {
+            min: vec![0.0; 3],
+            max: vec![1.0; 3],
+        };
+        let names: Vec<_> = b.box_faces().unwrap().iter().map(|f| f.name()).collect();
+        assert_eq!(names, ["left", "right", "bottom", "top", "front", "back"]);
+        assert_eq!(
+            BoxFace::from_name("top", 2),
+            Some(BoxFace {
+                axis: 1,
+                upper: true
+            })
+        );
+        assert_eq!(BoxFace::from_name("back", 2), None);
+        assert_eq!(b.box_face_at(&[0.5, 0.95, 0.5]).unwrap().name(), "top");
+        assert_eq!(b.box_face_at(&[-1.0, 0.5, 0.4]).unwrap().name(), "left");
+        assert_eq!(
+            BoxFace::from_name("front", 3).unwrap().normal(3),
+            vec![0.0, 0.0, -1.0]
+        );
+        let ball = Shape::Ball {
+            center: vec![0.0; 2],
+            radius: 1.0,
+        };
+        assert!(ball.box_faces().is_none() && ball.box_face_at(&[0.0, 0.0]).is_none());
+    }
+
+    #[test]
+    fn ball_distance_normal_and_volume() {
+        let c = Shape::Ball {
+            center: vec![1.0, 1.0],
+            radius: 2.0,
+        };
+        assert!(close(c.signed_distance(&[1.0, 1.0]), -2.0));
+        assert!(close(c.signed_distance(&[4.0, 5.0]), 3.0));
+        assert_vec(&c.normal(&[4.0, 5.0]), &[0.6, 0.8]);
+        assert_vec(&c.normal(&[1.0, 1.0]), &[1.0, 0.0]);
+        assert!(close(c.volume().unwrap(), 4.0 * std::f64::consts::PI));
+        let s = Shape::Ball {
+            center: vec![0.0; 3],
+            radius: 1.0,
+        };
+        assert!(close(s.signed_distance(&[0.0, 0.0, -3.0]), 2.0));
+        assert!(close(s.volume().unwrap(), 4.0 / 3.0 * std::f64::consts::PI));
+        assert_eq!(s.bounds(), (vec![-1.0; 3], vec![1.0; 3]));
+    }
+
+    fn z_cylinder() -> Shape {
+        Shape::Cylinder {
+            center: [0.0; 3],
+            axis: [0.0, 0.0, 1.0],
+            radius: 1.0,
+            length: 2.0,
+        }
+    }
+
+    #[test]
+    fn capped_cylinder_distance_is_exact() {
+        let c = z_cylinder();
+        for (x, d) in [
+            ([0.0, 0.0, 0.0], -1.0),
+            ([0.5, 0.0, 0.0], -0.5),
+            ([0.0, 0.6, 0.9], -0.1),
+            ([2.0, 0.0, 0.0], 1.0),
+            ([0.0, 0.0, -3.0], 2.0),
+            ([0.0, 2.0, 3.0], 5f64.sqrt()),
+            ([0.6, 0.8, 1.0], 0.0),
+        ] {
+            assert!(close(c.signed_distance(&x), d), "{x:?}");
+        }
+        assert_vec(
+            &c.normal(&[0.0, 2.0, 3.0]),
+            &[0.0, 1.0 / 5f64.sqrt(), 2.0 / 5f64.sqrt()],
+        );
+        assert_vec(&c.normal(&[0.0, 0.0, -3.0]), &[0.0, 0.0, -1.0]);
+        assert_vec(&c.normal(&[0.0, 0.0, 0.5]), &[0.0, 0.0, 1.0]);
+        assert!(close(c.volume().unwrap(), 2.0 * std::f64::consts::PI));
+        // Tilted: along the axis and across it.
+        let a = [0.5f64.sqrt(), 0.5f64.sqrt(), 0.0];
+        let t = Shape::Cylinder {
+            center: [1.0, 2.0, 3.0],
+            axis: a,
+            radius: 1.0,
+            length: 2.0,
+        };
+        let along = [1.0 + 3.0 * a[0], 2.0 + 3.0 * a[1], 3.0];
+        assert!(close(t.signed_distance(&along), 2.0));
+        assert_vec(&t.normal(&along), &a);
+        assert!(close(t.signed_distance(&[1.0, 2.0, 5.0]), 1.0));
+        let (lo, hi) = Shape::Cylinder {
+            center: [0.0; 3],
+            axis: [1.0, 0.0, 0.0],
+            radius: 1.0,
+            length: 4.0,
+        }
+        .bounds();
+        assert_vec(&lo, &[-2.0, -1.0, -1.0]);
+        assert_vec(&hi, &[2.0, 1.0, 1.0]);
+    }
+
+    #[test]
+    fn csg_combines_with_min_max_and_subtraction() {
+        let a = Shape::Ball {
+            center: vec![0.0, 0.0],
+            radius: 1.0,
+        };
+        let b = Shape::Ball {
+            center: vec![1.5, 0.0],
+            radius: 1.0,
+        };
+        let u = Shape::Union(vec![a.clone(), b.clone()]);
+        let i = Shape::Intersection(vec![a.clone(), b.clone()]);
+        let d = Shape::Difference(vec![a.clone(), b.clone()]);
+        assert!(close(u.signed_distance(&[-2.0, 0.0]), 1.0));
+        assert!(close(u.signed_distance(&[3.0, 0.0]), 0.5));
+        assert!(close(i.signed_distance(&[0.75, 0.0]), -0.25));
+        assert!(close(i.signed_distance(&[-0.5, 0.0]), 1.0));
+        assert!(close(d.signed_distance(&[-0.5, 0.0]), -0.5));
+        assert!(close(d.signed_distance(&[1.0, 0.0]), 0.5));
+        // Normals: the active part's; in the subtracted part, away from the solid (into the hole).
+        assert_vec(&u.normal(&[3.0, 0.0]), &[1.0, 0.0]);
+        assert_vec(&i.normal(&[-0.5, 0.0]), &[-1.0, 0.0]);
+        assert_vec(&d.normal(&[0.9, 0.0]), &[1.0, 0.0]);
+        assert_eq!(u.volume(), None);
+        assert_eq!(u.bounds(), (vec![-1.0, -1.0], vec![2.5, 1.0]));
+        assert_eq!(i.bounds(), (vec![0.5, -1.0], vec![1.0, 1.0]));
+        assert_eq!(d.bounds(), a.bounds());
+        assert_eq!(d.dim(), 2);
+    }
+
+    #[test]
+    fn normals_are_unit_and_never_nan_even_at_medial_points() {
+        let shapes = [
+            unit_box2(),
+            Shape::Ball {
+                center: vec![0.0, 0.0],
+                radius: 1.0,
+            },
+            Shape::Difference(vec![
+                unit_box2(),
+                Shape::Ball {
+                    center: vec![1.0, 0.5],
+                    radius: 0.25,
+                },
+            ]),
+        ];
+        for s in &shapes {
+            for i in -8..=24 {
+                for j in -8..=16 {
+                    let n = s.normal(&[i as f64 / 8.0, j as f64 / 8.0]);
+                    let len = n.iter().map(|v| v * v).sum::<f64>().sqrt();
+                    assert!((len - 1.0).abs() < 1e-12, "{n:?}");
+                }
+            }
+        }
+        let c = z_cylinder();
+        for p in [
+            [0.0; 3],
+            [0.0, 0.0, 1.0],
+            [0.0, 0.0, 5.0],
+            [1.0, 0.0, 1.0],
+            [0.0, 0.0, -1.0],
+        ] {
+            let n = c.normal(&p);
+            assert!(
+                (n.iter().map(|v| v * v).sum::<f64>() - 1.0).abs() < 1e-12,
+                "{p:?} {n:?}"
+            );
+        }
+    }
 }
