@@ -92,7 +92,10 @@ fn dirichlet(wall: &Wall) -> Result<f64, String> {
 }
 
 fn same_centre(a: &[f64], b: &[f64]) -> Result<(), String> {
-    if a.iter().zip(b).all(|(p, q)| (p - q).abs() <= 1e-12 * (1.0 + p.abs())) {
+    if a.iter()
+        .zip(b)
+        .all(|(p, q)| (p - q).abs() <= 1e-12 * (1.0 + p.abs()))
+    {
         Ok(())
     } else {
         Err("needs the two circular walls to share a centre".to_string())
@@ -153,10 +156,22 @@ impl ExactSolution {
                 same_centre(c1, c2)?;
                 same_centre(&inner.center, c1)
                     .map_err(|_| "needs the inner wall to turn about its own centre")?;
-                if outer.is_moving() || inner.velocity.iter().any(|e| !e.is_constant() || e.eval(&[0.0]) != 0.0) {
-                    return Err("needs the outer wall at rest and the inner one turning only".into());
+                if outer.is_moving()
+                    || inner
+                        .velocity
+                        .iter()
+                        .any(|e| !e.is_constant() || e.eval(&[0.0]) != 0.0)
+                {
+                    return Err(
+                        "needs the outer wall at rest and the inner one turning only".into(),
+                    );
                 }
-                if case.body_force.iter().chain(&case.gravity).any(|f| *f != 0.0) {
+                if case
+                    .body_force
+                    .iter()
+                    .chain(&case.gravity)
+                    .any(|f| *f != 0.0)
+                {
                     return Err("has no body force or gravity".into());
                 }
                 Ok(ExactSolution::TaylorCouette {
@@ -171,20 +186,30 @@ impl ExactSolution {
                     return Err("is a 3D flow: the case needs a fluid body".into());
                 }
                 let found = case.bodies.iter().find_map(|b| match (&b.shape, &b.wall) {
-                    (Shape::Cylinder { center, axis, radius, .. }, Some(w)) if w.container => {
-                        Some((center, axis, *radius, w))
-                    }
+                    (
+                        Shape::Cylinder {
+                            center,
+                            axis,
+                            radius,
+                            ..
+                        },
+                        Some(w),
+                    ) if w.container => Some((center, axis, *radius, w)),
                     _ => None,
                 });
                 let (center, axis, r, wall) = found.ok_or("needs a cylinder container wall")?;
                 if wall.is_moving() {
                     return Err("needs the pipe wall at rest".into());
                 }
-                let along = (0..3).find(|&k| axis[k].abs() == 1.0).ok_or("needs the pipe's axis along x, y or z")?;
+                let along = (0..3)
+                    .find(|&k| axis[k].abs() == 1.0)
+                    .ok_or("needs the pipe's axis along x, y or z")?;
                 if !case.is_periodic(along) {
                     return Err("needs the domain periodic along the pipe's axis".into());
                 }
-                let force: Vec<f64> = (0..3).map(|k| case.body_force[k] + case.gravity[k]).collect();
+                let force: Vec<f64> = (0..3)
+                    .map(|k| case.body_force[k] + case.gravity[k])
+                    .collect();
                 if (0..3).any(|k| k != along && force[k] != 0.0) {
                     return Err("takes a body force along the pipe's axis only".into());
                 }
@@ -232,7 +257,6 @@ impl ExactSolution {
             _ => 0.0,
         }
     }
-
 
     /// The solution a case names in `[analytic]`, if any (the case has been checked to match it).
     pub fn for_case(case: &Case) -> Option<ExactSolution> {
@@ -347,21 +371,44 @@ impl ExactSolution {
                     .sum();
                 v0 * y / l + transient
             }
-            ExactSolution::Disc { ref center, r, t_w, q, k } => {
+            ExactSolution::Disc {
+                ref center,
+                r,
+                t_w,
+                q,
+                k,
+            } => {
                 let d = center.len() as f64;
                 let r2: f64 = x.iter().zip(center).map(|(x, c)| (x - c).powi(2)).sum();
                 t_w + q * (r * r - r2) / (2.0 * d * k)
             }
-            ExactSolution::Annulus { ref center, r1, r2, t1, t2 } => {
+            ExactSolution::Annulus {
+                ref center,
+                r1,
+                r2,
+                t1,
+                t2,
+            } => {
                 let r = ((x[0] - center[0]).powi(2) + (x[1] - center[1]).powi(2)).sqrt();
                 t1 + (t2 - t1) * (r / r1).ln() / (r2 / r1).ln()
             }
-            ExactSolution::TaylorCouette { ref center, r1, r2, w1 } => {
+            ExactSolution::TaylorCouette {
+                ref center,
+                r1,
+                r2,
+                w1,
+            } => {
                 let r = ((x[0] - center[0]).powi(2) + (x[1] - center[1]).powi(2)).sqrt();
                 let (a, b) = taylor_couette_coefficients(r1, r2, w1);
                 a * r + b / r
             }
-            ExactSolution::Pipe { ref center, ref axis, r, f, nu } => {
+            ExactSolution::Pipe {
+                ref center,
+                ref axis,
+                r,
+                f,
+                nu,
+            } => {
                 let d: Vec<f64> = (0..3).map(|k| x[k] - center[k]).collect();
                 let along: f64 = (0..3).map(|k| d[k] * axis[k]).sum();
                 let r2: f64 = (0..3).map(|k| (d[k] - along * axis[k]).powi(2)).sum();

@@ -53,7 +53,10 @@ impl GhostRules {
 
     /// Rule g: its offset and its (material particle, weight) terms.
     pub fn rule(&self, g: usize) -> (f64, &[(u32, f64)]) {
-        (self.offset[g], &self.terms[self.start[g]..self.start[g + 1]])
+        (
+            self.offset[g],
+            &self.terms[self.start[g]..self.start[g + 1]],
+        )
     }
 
     /// T_g from the material temperatures, summed in the rule's order from the offset.

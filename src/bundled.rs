@@ -21,6 +21,10 @@ pub const CASES: &[Bundled] = bundled![
     "couette",
     "poiseuille-pysph",
     "poiseuille-3d",
+    "heat-disc",
+    "heat-annulus",
+    "taylor-couette",
+    "pipe",
 ];
 
 impl Bundled {

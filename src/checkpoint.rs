@@ -173,7 +173,9 @@ mod tests {
                 scheme_fallbacks: 2,
             },
             record: RunRecord {
-                observers: vec![crate::observe::Series { rows: vec![vec![0.5, -0.0, f64::NAN]] }],
+                observers: vec![crate::observe::Series {
+                    rows: vec![vec![0.5, -0.0, f64::NAN]],
+                }],
                 snapshots: vec![(0.0, "t_000000.vtu".into())],
                 profile_points: vec![ProfilePoint {
                     time: 0.5,

@@ -10,13 +10,13 @@ use crate::case::{Case, Override, Physics, Scheme, Solution, TimeMethod};
 use crate::checkpoint::Checkpoint;
 use crate::error::{Error, Result};
 use crate::integrate::{Schedule, chosen_dt};
+use crate::observe;
 use crate::output::csv::ProfilePoint;
 use crate::output::summary::{ErrorReport, ParticleCounts, ProfileError, Summary};
 use crate::output::{create_dir, csv, plot, vtk, write_atomic};
 use crate::particles::Particles;
 use crate::progress::{Progress, StepState};
 use crate::simulation::{Simulation, unstable_error};
-use crate::observe;
 use crate::steady;
 
 /// How a run reports and where it writes.
@@ -154,7 +154,10 @@ fn run_in<const D: usize>(
                     // What the observers saw up to the last good state is kept too.
                     observe::write_csv(&dir, case, &record.observers)?;
                     let saved = dir.join("failed.csv");
-                    write_atomic(&saved, csv::particles_csv(&sim.particles, &sim.body_names()).as_bytes())?;
+                    write_atomic(
+                        &saved,
+                        csv::particles_csv(&sim.particles, &sim.body_names()).as_bytes(),
+                    )?;
                     return Err(unstable_error(&bad, sim.steps + 1, sim.time + step, saved));
                 }
                 if lands {

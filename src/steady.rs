@@ -38,7 +38,11 @@ pub struct SteadySystem {
 impl SteadySystem {
     /// The steady equations of every material row of `operator`; particle j >= the number of
     /// rows follows rule j - rows of `ghosts`.
-    pub fn assemble(operator: &ConductionOperator, ghosts: &GhostRules, material: &Material) -> Self {
+    pub fn assemble(
+        operator: &ConductionOperator,
+        ghosts: &GhostRules,
+        material: &Material,
+    ) -> Self {
         let n = operator.rows();
         let source = material.heat_source / material.conductivity;
         let (rows, rhs): (Vec<Vec<(u32, f64)>>, Vec<f64>) = (0..n)

@@ -91,7 +91,10 @@ impl<'a, const D: usize> CaseShape<'a, D> {
 /// material body with no lattice point inside the domain, a fluid poking through a container.
 pub fn fill<const D: usize>(case: &Case) -> Result<Filled<D>> {
     let bodies = &case.bodies;
-    let shapes: Vec<CaseShape<D>> = bodies.iter().map(|b| CaseShape::new(&b.shape, case)).collect();
+    let shapes: Vec<CaseShape<D>> = bodies
+        .iter()
+        .map(|b| CaseShape::new(&b.shape, case))
+        .collect();
     let reach = case.boundary_layers as f64 * case.dx;
     let (start, counts) = lattice_span::<D>(case, reach);
     let total: usize = counts.iter().product();

@@ -105,7 +105,12 @@ impl<const D: usize> SurfaceWalls<D> {
     pub fn new(case: &Case, surface: Vec<Surface<D>>) -> Self {
         let slip = surface
             .iter()
-            .map(|s| case.bodies[s.body as usize].wall.as_ref().is_some_and(|w| w.slip))
+            .map(|s| {
+                case.bodies[s.body as usize]
+                    .wall
+                    .as_ref()
+                    .is_some_and(|w| w.slip)
+            })
             .collect();
         let time_dependent = case
             .bodies

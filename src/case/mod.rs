@@ -264,14 +264,21 @@ impl Case {
                     BodyKind::Solid | BodyKind::Wall => Physics::Heat,
                 };
                 match name {
-                    None => check_material(&raw.material, body_physics, &format!("{label}: material")),
+                    None => {
+                        check_material(&raw.material, body_physics, &format!("{label}: material"))
+                    }
                     Some(n) => match raw.materials.get(n) {
                         Some(m) => check_material(m, body_physics, &format!("materials.{n}")),
                         None => {
-                            let known: Vec<&str> = raw.materials.keys().map(|k| k.as_str()).collect();
+                            let known: Vec<&str> =
+                                raw.materials.keys().map(|k| k.as_str()).collect();
                             Err(Error::input(format!(
                                 "{label}: material = \"{n}\" is not a [materials.<name>] table of this case (materials: {})",
-                                if known.is_empty() { "none".to_string() } else { known.join(", ") }
+                                if known.is_empty() {
+                                    "none".to_string()
+                                } else {
+                                    known.join(", ")
+                                }
                             )))
                         }
                     },
@@ -320,7 +327,11 @@ impl Case {
                     "particles.dx = {}: the domain's extent along axis {axis} ({}) must be a whole multiple of dx{}",
                     p.dx,
                     domain.extent(axis),
-                    if with_bodies { " (a periodic axis)" } else { "" }
+                    if with_bodies {
+                        " (a periodic axis)"
+                    } else {
+                        ""
+                    }
                 )));
             }
         }
@@ -352,12 +363,23 @@ impl Case {
             None => vec![0.0; dim],
         };
         let initial = bodies::check_initial(&raw.initial, dim)?;
-        if !with_bodies && (initial.velocity.is_some() || initial.pressure.is_some() || initial.temperature.is_some()) {
-            return Err(Error::input("[initial] needs the geometry as [[body]] tables (contract v2)"));
+        if !with_bodies
+            && (initial.velocity.is_some()
+                || initial.pressure.is_some()
+                || initial.temperature.is_some())
+        {
+            return Err(Error::input(
+                "[initial] needs the geometry as [[body]] tables (contract v2)",
+            ));
         }
-        let mut observers = bodies::check_observers(&raw.observer, dim, &bodies, &domain.min, &domain.max)?;
+        let mut observers =
+            bodies::check_observers(&raw.observer, dim, &bodies, &domain.min, &domain.max)?;
         for o in &mut observers {
-            if matches!(o.kind, ObserverKind::Point { .. } | ObserverKind::Line { .. }) && o.quantities.is_empty() {
+            if matches!(
+                o.kind,
+                ObserverKind::Point { .. } | ObserverKind::Line { .. }
+            ) && o.quantities.is_empty()
+            {
                 o.quantities = match physics {
                     Physics::Heat => vec!["T".to_string()],
                     Physics::Fluid => ["p", "rho", "vx", "vy", "vz", "speed"]

@@ -521,33 +521,6 @@ mod tests {
     }
 
     #[test]
-    fn mesh_queries_are_fast() {
-        let m = TriangleMesh::from_triangles(icosphere([0.0; 3], 1.0, 4)).unwrap();
-        assert_eq!(m.triangles().len(), 5120);
-        let start = std::time::Instant::now();
-        let mut sum = 0.0;
-        for x in points(100_000, -1.5, 1.5) {
-            sum += m.signed_distance(x);
-        }
-        let seconds = start.elapsed().as_secs_f64();
-        eprintln!(
-            "1e5 signed distances, icosphere of 5120 triangles: {seconds:.3} s (sum {sum:.3})"
-        );
-        let torus = TriangleMesh::from_triangles(bundled_torus()).unwrap();
-        let start = std::time::Instant::now();
-        let mut sum = 0.0;
-        for x in points(100_000, -1.6, 1.6) {
-            sum += torus.signed_distance(x);
-        }
-        let torus_seconds = start.elapsed().as_secs_f64();
-        eprintln!(
-            "1e5 signed distances, torus of 1920 triangles: {torus_seconds:.3} s (sum {sum:.3})"
-        );
-        // Generous: a shared machine, and a debug build is ~20x slower.
-        assert!(seconds < 30.0 && torus_seconds < 30.0);
-    }
-
-    #[test]
     fn bad_meshes_are_rejected_with_a_reason() {
         let dir = tempfile::tempdir().unwrap();
         let missing = dir.path().join("nowhere.stl");

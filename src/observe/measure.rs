@@ -41,7 +41,11 @@ pub fn measure<const D: usize>(sim: &Simulation<D>, o: &Observer) -> Vec<Vec<f64
 
 /// The quantities at `point`, interpolated from the material particles within the support;
 /// NaN where no material particle is near.
-fn at_point<const D: usize>(sim: &Simulation<D>, point: &Vector<D>, quantities: &[String]) -> Vec<f64> {
+fn at_point<const D: usize>(
+    sim: &Simulation<D>,
+    point: &Vector<D>,
+    quantities: &[String],
+) -> Vec<f64> {
     let p = &sim.particles;
     let n = p.n_material;
     let kernel = &sim.kernel;

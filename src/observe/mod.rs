@@ -119,7 +119,13 @@ pub fn summaries(case: &Case, series: &[Series]) -> BTreeMap<String, ObserverSum
             let last = s
                 .rows
                 .last()
-                .map(|row| names.iter().cloned().zip(row[1..].iter().copied()).collect())
+                .map(|row| {
+                    names
+                        .iter()
+                        .cloned()
+                        .zip(row[1..].iter().copied())
+                        .collect()
+                })
                 .unwrap_or_default();
             let samples = match &o.kind {
                 ObserverKind::Line { points, .. } => s.rows.len() / points,

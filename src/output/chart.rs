@@ -386,9 +386,10 @@ pub fn panels(path: &Path, panels: &[Panel]) -> Result<()> {
                 x: "t",
                 y: "",
             };
-            let mut chart = framed_axes(area, &labels, (xs, ys), &|v| tick(*v, xs.1 - xs.0), &|v| {
-                tick(*v, ys.1 - ys.0)
-            })?;
+            let mut chart =
+                framed_axes(area, &labels, (xs, ys), &|v| tick(*v, xs.1 - xs.0), &|v| {
+                    tick(*v, ys.1 - ys.0)
+                })?;
             for (i, line) in panel.lines.iter().enumerate() {
                 let c = colour(i);
                 let points = line
@@ -399,7 +400,9 @@ pub fn panels(path: &Path, panels: &[Panel]) -> Result<()> {
                 chart
                     .draw_series(LineSeries::new(points, c.stroke_width(2)))?
                     .label(&line.label)
-                    .legend(move |(x, y)| PathElement::new(vec![(x - 8, y), (x + 8, y)], c.stroke_width(2)));
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x - 8, y), (x + 8, y)], c.stroke_width(2))
+                    });
             }
             chart
                 .configure_series_labels()

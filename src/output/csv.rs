@@ -73,6 +73,9 @@ mod tests {
         assert_eq!(row[3].parse::<f64>().unwrap(), 1.0 / 3.0);
         assert_eq!(row[9], "material");
         let last = lines.next().unwrap();
-        assert!(last.starts_with("1,boundary") && last.ends_with(",boundary"), "{last}");
+        assert!(
+            last.starts_with("1,boundary") && last.ends_with(",boundary"),
+            "{last}"
+        );
     }
 }
