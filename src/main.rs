@@ -180,13 +180,22 @@ fn execute(command: Command) -> sph::Result<ExitCode> {
                 eprintln!("{w}");
             }
             let steps = (case.time.end / dt).ceil();
+            // Bodies are filled to be counted: their geometry errors show here too.
+            let (total, material) = if case.bodies.is_empty() {
+                (
+                    case.estimated_particles(),
+                    case.material_particle_estimate(),
+                )
+            } else {
+                sph::body::fill::count(&case)?
+            };
             println!(
                 "{}: {}D {}, about {} particles ({} material), dx = {:e}, h = {:e}, dt = {:.4e}, up to {} steps to t = {:e}",
                 case.name,
                 case.dim,
                 case.physics.name(),
-                case.estimated_particles(),
-                case.material_particle_estimate(),
+                total,
+                material,
                 case.dx,
                 case.h,
                 dt,

@@ -238,3 +238,19 @@ fn beyond_open_face<const D: usize>(shape: &Shape, open: &[bool; 6], x: &Vector<
     };
     (0..D).any(|k| (open[2 * k] && x[k] < min[k]) || (open[2 * k + 1] && x[k] > max[k]))
 }
+
+/// (all particles, material particles) of a v2 case, by filling it: what `sph check` reports,
+/// and where it finds the errors of `fill`.
+pub fn count(case: &Case) -> Result<(usize, usize)> {
+    let (material, walls) = match case.dim {
+        2 => {
+            let f = fill::<2>(case)?;
+            (f.material.len(), f.walls.len())
+        }
+        _ => {
+            let f = fill::<3>(case)?;
+            (f.material.len(), f.walls.len())
+        }
+    };
+    Ok((material + walls, material))
+}
