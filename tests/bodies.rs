@@ -250,9 +250,8 @@ fn bad_geometry_is_an_input_error_naming_the_body() {
             vec!["body `w`", "intersect"],
         ),
         (
-            format!(
-                "name = \"b\"\n[particles]\ndx = 0.05\n[[body]]\nname = \"part\"\nkind = \"solid\"\nshape = {{ type = \"mesh\", file = \"missing.stl\" }}\n[time]\nend = 1.0\n"
-            ),
+            "name = \"b\"\n[particles]\ndx = 0.05\n[[body]]\nname = \"part\"\nkind = \"solid\"\nshape = { type = \"mesh\", file = \"missing.stl\" }\n[time]\nend = 1.0\n"
+                .to_string(),
             vec!["body `part`", "missing.stl"],
         ),
         (

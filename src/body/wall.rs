@@ -42,7 +42,9 @@ pub fn mirror_rules<const D: usize>(
     let n = particles.n_material;
     let support = kernel.support_radius();
     let (x, m, rho) = (&particles.x, &particles.mass, &particles.rho);
-    let fits: Vec<(f64, Vec<(usize, f64)>, Fit)> = surfaces
+    // (offset, terms, fit) per wall particle
+    type Rule = (f64, Vec<(usize, f64)>, Fit);
+    let fits: Vec<Rule> = surfaces
         .par_iter()
         .enumerate()
         .map(|(w, s)| {

@@ -276,12 +276,15 @@ pub fn shape_dim(raw: &RawShape) -> Option<usize> {
     }
 }
 
+/// Resolves a body's `material` name for its kind; the label names the body in messages.
+pub type MaterialOf<'a> = dyn Fn(Option<&str>, BodyKind, &str) -> Result<Material> + 'a;
+
 /// Validates the raw bodies: names, kinds, materials, shapes, wall keys. `materials` resolves
 /// `body.material`; `default_material` is `[material]`; `base_dir` is where STL paths start.
 pub fn check_bodies(
     raw: &[RawBody],
     dim: usize,
-    materials: &dyn Fn(Option<&str>, BodyKind, &str) -> Result<Material>,
+    materials: &MaterialOf,
     base_dir: &Path,
 ) -> Result<Vec<Body>> {
     let mut bodies: Vec<Body> = Vec::with_capacity(raw.len());

@@ -340,20 +340,6 @@ fn tick(v: f64, span: f64) -> String {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn ticks_have_the_digits_the_span_needs() {
-        assert_eq!(tick(0.2, 1.0), "0.2");
-        assert_eq!(tick(0.25, 0.98), "0.25");
-        assert_eq!(tick(40.0, 100.0), "40");
-        assert_eq!(tick(1.2e-5, 1.3e-5), "1.2e-5");
-        assert_eq!(tick(-1.36e-20, 1e-3), "0");
-    }
-}
-
 /// One line of a panel.
 pub struct Line {
     pub label: String,
@@ -414,4 +400,18 @@ pub fn panels(path: &Path, panels: &[Panel]) -> Result<()> {
         }
         Ok(())
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks_have_the_digits_the_span_needs() {
+        assert_eq!(tick(0.2, 1.0), "0.2");
+        assert_eq!(tick(0.25, 0.98), "0.25");
+        assert_eq!(tick(40.0, 100.0), "40");
+        assert_eq!(tick(1.2e-5, 1.3e-5), "1.2e-5");
+        assert_eq!(tick(-1.36e-20, 1e-3), "0");
+    }
 }
