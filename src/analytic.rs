@@ -91,6 +91,19 @@ fn dirichlet(wall: &Wall) -> Result<f64, String> {
     }
 }
 
+/// The inner (obstacle) and outer (container) circular walls of an annulus, with their radii,
+/// and their common centre.
+type ConcentricWalls<'a> = ((&'a Wall, f64), (&'a Wall, f64), &'a Vec<f64>);
+
+fn concentric_walls(case: &Case) -> Result<ConcentricWalls<'_>, String> {
+    let (inner, c1, r1) =
+        ball(case, false).ok_or("needs a circular inner wall (container = false)")?;
+    let (outer, c2, r2) =
+        ball(case, true).ok_or("needs a circular outer wall (container = true)")?;
+    same_centre(c1, c2)?;
+    Ok(((inner, r1), (outer, r2), c1))
+}
+
 fn same_centre(a: &[f64], b: &[f64]) -> Result<(), String> {
     if a.iter()
         .zip(b)
@@ -129,11 +142,7 @@ impl ExactSolution {
                 if fluid || case.dim != 2 {
                     return Err("is a 2D heat solution: the case needs a solid body".into());
                 }
-                let (inner, c1, r1) =
-                    ball(case, false).ok_or("needs a circular inner wall (container = false)")?;
-                let (outer, c2, r2) =
-                    ball(case, true).ok_or("needs a circular outer wall (container = true)")?;
-                same_centre(c1, c2)?;
+                let ((inner, r1), (outer, r2), c1) = concentric_walls(case)?;
                 if case.material.heat_source != 0.0 {
                     return Err("has no heat source; set the material's heat_source to 0".into());
                 }
@@ -149,11 +158,7 @@ impl ExactSolution {
                 if !fluid || case.dim != 2 {
                     return Err("is a 2D flow: the case needs a fluid body".into());
                 }
-                let (inner, c1, r1) =
-                    ball(case, false).ok_or("needs a circular inner wall (container = false)")?;
-                let (outer, c2, r2) =
-                    ball(case, true).ok_or("needs a circular outer wall (container = true)")?;
-                same_centre(c1, c2)?;
+                let ((inner, r1), (outer, r2), c1) = concentric_walls(case)?;
                 same_centre(&inner.center, c1)
                     .map_err(|_| "needs the inner wall to turn about its own centre")?;
                 if outer.is_moving()

@@ -212,10 +212,6 @@ fn run_in<const D: usize>(
         }
     }
     let wall_seconds = started.elapsed().as_secs_f64();
-    if record.observers.len() != case.observers.len() {
-        // A steady solve takes no sample before its end.
-        record.observers = vec![observe::Series::default(); case.observers.len()];
-    }
     observe::sample(&sim, &mut record.observers, true);
     observe::write_csv(&dir, case, &record.observers)?;
 

@@ -209,20 +209,16 @@ impl<const D: usize> Simulation<D> {
             neighbors.build(&particles.x, &particles.id);
         }
         let mut boundary = boundary;
-        if !surfaces.is_empty() {
-            let (rules, _short) =
-                wall::mirror_rules(case, &particles, &surfaces, &neighbors, &kernel);
-            boundary = BoundaryModel::Ghosts(rules);
+        if let BoundaryModel::Ghosts(rules) = &mut boundary
+            && !surfaces.is_empty()
+        {
+            *rules = wall::mirror_rules(case, &particles, &surfaces, &neighbors, &kernel);
         }
         let n = particles.len();
         let previous = Fields::of(&particles);
         let mut sim = Simulation {
             case: case.clone(),
-            eos: Eos {
-                kind: m.equation_of_state,
-                rho0,
-                c0: m.sound_speed,
-            },
+            eos: Eos::of(m),
             // Both act on every fluid particle and enter the wall pressure alike.
             body_force: std::array::from_fn(|k| case.body_force[k] + case.gravity[k]),
             conduction: ConductionOperator::default(),
@@ -395,7 +391,11 @@ impl<const D: usize> Simulation<D> {
             BoundaryModel::Walls(w) => w.capacity() * std::mem::size_of::<WallParticle<D>>(),
             BoundaryModel::Surfaces(w) => {
                 w.surface.capacity() * std::mem::size_of::<fill::Surface<D>>()
-                    + (w.acceleration.capacity() + w.smoothed_velocity.capacity()) * 8 * D
+                    + (w.acceleration.capacity()
+                        + w.surface_velocity.capacity()
+                        + w.fluid_velocity.capacity())
+                        * 8
+                        * D
                     + w.slip.capacity()
             }
         };
@@ -844,11 +844,7 @@ fn set_initial_fields<const D: usize>(
     m: &crate::case::Material,
 ) -> Result<()> {
     let initial = &case.initial;
-    let eos = Eos {
-        kind: m.equation_of_state,
-        rho0: m.density,
-        c0: m.sound_speed,
-    };
+    let eos = Eos::of(m);
     for i in 0..p.n_material {
         let x = p.x[i];
         let at = [x[0], x[1], if D == 3 { x[2] } else { 0.0 }, 0.0];

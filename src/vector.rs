@@ -27,6 +27,16 @@ pub fn norm<const D: usize>(a: &Vector<D>) -> f64 {
     dot(a, a).sqrt()
 }
 
+/// a x b in three dimensions.
+#[inline(always)]
+pub fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
 /// Converts a validated slice (its length already checked against the dimension) to an array.
 pub fn from_slice<const D: usize>(v: &[f64]) -> Vector<D> {
     std::array::from_fn(|k| v[k])

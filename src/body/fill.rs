@@ -28,6 +28,18 @@ pub struct Surface<const D: usize> {
     pub normal: Vector<D>,
 }
 
+impl<const D: usize> Surface<D> {
+    /// The point of the surface nearest the wall particle at `x`: x - d_b n.
+    pub fn surface_point(&self, x: &Vector<D>) -> Vector<D> {
+        std::array::from_fn(|k| x[k] - self.depth * self.normal[k])
+    }
+
+    /// The wall particle's mirror image in the material across the surface: x - 2 d_b n.
+    pub fn mirror_point(&self, x: &Vector<D>) -> Vector<D> {
+        std::array::from_fn(|k| x[k] - 2.0 * self.depth * self.normal[k])
+    }
+}
+
 /// The particles of a case's bodies, in lattice order: material points with their body, wall
 /// points with their surface.
 #[derive(Debug, Clone, Default)]

@@ -27,29 +27,29 @@ use crate::kernel::SmoothingKernel;
 use crate::neighbors::NeighborList;
 use crate::particles::Particles;
 use crate::physics::eos::Eos;
-use crate::vector::{Vector, dot};
+use crate::physics::fluid::adami_wall_state;
+use crate::vector::Vector;
 
 /// Heat: the rule of every wall particle (`particles[n_material..]`), from the material
-/// particles found through `lists` (built over every particle). Returns the rules and the
-/// number of mirror points that had too few material neighbours for the linear fit.
+/// particles found through `lists` (built over every particle). A mirror point with too few
+/// material neighbours for the linear fit takes their Shepard average (`mls::linear_weights`).
 pub fn mirror_rules<const D: usize>(
     case: &Case,
     particles: &Particles<D>,
     surfaces: &[Surface<D>],
     lists: &NeighborList<D>,
     kernel: &SmoothingKernel,
-) -> (GhostRules, usize) {
+) -> GhostRules {
     let n = particles.n_material;
     let support = kernel.support_radius();
     let (x, m, rho) = (&particles.x, &particles.mass, &particles.rho);
-    // (offset, terms, fit) per wall particle
-    type Rule = (f64, Vec<(usize, f64)>, Fit);
-    let fits: Vec<Rule> = surfaces
+    // (offset, terms) per wall particle
+    type Rule = (f64, Vec<(usize, f64)>);
+    let rules: Vec<Rule> = surfaces
         .par_iter()
         .enumerate()
         .map(|(w, s)| {
-            let xb = x[n + w];
-            let mirror: Vector<D> = std::array::from_fn(|k| xb[k] - 2.0 * s.depth * s.normal[k]);
+            let mirror = s.mirror_point(&x[n + w]);
             let mut samples = Vec::new();
             lists.for_each_near(x, &mirror, support, |j, r, r2| {
                 if j < n {
@@ -57,7 +57,7 @@ pub fn mirror_rules<const D: usize>(
                 }
             });
             let mut weights = Vec::new();
-            let fit = mls::linear_weights(&samples, &mut weights);
+            mls::linear_weights(&samples, &mut weights);
             let wall = case.bodies[s.body as usize]
                 .wall
                 .as_ref()
@@ -71,16 +71,14 @@ pub fn mirror_rules<const D: usize>(
                 Thermal::Insulated => (0.0, 1.0),
             };
             let terms = weights.into_iter().map(|(j, c)| (j, sign * c)).collect();
-            (offset, terms, fit)
+            (offset, terms)
         })
         .collect();
-    let mut rules = GhostRules::default();
-    let mut short = 0;
-    for (offset, terms, fit) in fits {
-        short += (fit != Fit::Linear) as usize;
-        rules.push(offset, terms);
+    let mut ghosts = GhostRules::default();
+    for (offset, terms) in rules {
+        ghosts.push(offset, terms);
     }
-    (rules, short)
+    ghosts
 }
 
 /// Flow: what the fluid needs of the wall particles of any shape.
@@ -95,8 +93,9 @@ pub struct SurfaceWalls<const D: usize> {
     /// the no-slip condition holds the fluid to; a turning wall's particles move slower than
     /// its surface).
     pub surface_velocity: Vec<Vector<D>>,
-    /// u~_b, the fluid's smoothed velocity at each wall particle (`extrapolate`).
-    pub smoothed_velocity: Vec<Vector<D>>,
+    /// The fluid velocity each no-slip wall particle mirrors (`extrapolate`): the Shepard
+    /// average u~_b, or with `WallVelocity::Mirror` the velocity at its mirror point.
+    pub fluid_velocity: Vec<Vector<D>>,
     /// Whether some wall's velocity depends on t (then `set_motion` runs every step).
     pub time_dependent: bool,
     /// What the no-slip viscous velocity is built from.
@@ -125,7 +124,7 @@ impl<const D: usize> SurfaceWalls<D> {
             slip,
             acceleration: vec![[0.0; D]; count],
             surface_velocity: vec![[0.0; D]; count],
-            smoothed_velocity: vec![[0.0; D]; count],
+            fluid_velocity: vec![[0.0; D]; count],
             time_dependent,
             model: case.wall_velocity,
         }
@@ -142,8 +141,7 @@ impl<const D: usize> SurfaceWalls<D> {
                 .expect("surfaces belong to walls");
             v[w] = wall.velocity_at(&x[w], t);
             self.acceleration[w] = wall.acceleration_at(&x[w], t);
-            let at_surface: Vector<D> = std::array::from_fn(|k| x[w][k] - s.depth * s.normal[k]);
-            self.surface_velocity[w] = wall.velocity_at(&at_surface, t);
+            self.surface_velocity[w] = wall.velocity_at(&s.surface_point(&x[w]), t);
         }
     }
 
@@ -163,43 +161,28 @@ impl<const D: usize> SurfaceWalls<D> {
         let (v_fluid, v_wall) = particles.v.split_at(n);
         let (p_fluid, p_wall) = particles.p.split_at_mut(n);
         let (rho_fluid, rho_wall) = particles.rho.split_at_mut(n);
-        let (p_fluid, rho_fluid) = (&*p_fluid, &*rho_fluid);
+        let fluid = (&*p_fluid, &*rho_fluid);
         let acceleration = &self.acceleration;
         let (surface, slip, model) = (&self.surface, &self.slip, self.model);
         let (mass, support) = (&particles.mass, kernel.support_radius());
         p_wall
             .par_iter_mut()
             .zip(rho_wall.par_iter_mut())
-            .zip(self.smoothed_velocity.par_iter_mut())
+            .zip(self.fluid_velocity.par_iter_mut())
             .enumerate()
             .for_each(|(w, ((p_w, rho_w), u_w))| {
                 let b = n + w;
-                let (mut sum_w, mut sum_p, mut sum_hydro) = (0.0, 0.0, 0.0);
-                let mut sum_v = [0.0; D];
                 let g_rel: Vector<D> = std::array::from_fn(|k| g[k] - acceleration[w][k]);
-                neighbors.for_each_neighbor(x, b, |f, r_bf, r2| {
-                    if f >= n {
-                        return;
-                    }
-                    let w_bf = kernel.w(r2.sqrt());
-                    sum_w += w_bf;
-                    sum_p += p_fluid[f] * w_bf;
-                    sum_hydro += rho_fluid[f] * dot(&g_rel, &r_bf) * w_bf;
-                    for k in 0..D {
-                        sum_v[k] += v_fluid[f][k] * w_bf;
-                    }
-                });
-                if sum_w > 0.0 {
-                    *p_w = (sum_p + sum_hydro) / sum_w;
-                    *u_w = sum_v.map(|s| s / sum_w);
+                let state = adami_wall_state(b, n, x, v_fluid, fluid, neighbors, kernel, &g_rel);
+                if let Some((p, u)) = state {
+                    *p_w = p;
+                    *u_w = u;
                     if model == WallVelocity::Mirror && !slip[w] {
-                        let s = &surface[w];
-                        let mirror: Vector<D> =
-                            std::array::from_fn(|k| x[b][k] - 2.0 * s.depth * s.normal[k]);
+                        let mirror = surface[w].mirror_point(&x[b]);
                         let mut samples = Vec::new();
                         neighbors.for_each_near(x, &mirror, support, |f, r, r2| {
                             if f < n {
-                                samples.push((f, r, mass[f] / rho_fluid[f] * kernel.w(r2.sqrt())));
+                                samples.push((f, r, mass[f] / fluid.1[f] * kernel.w(r2.sqrt())));
                             }
                         });
                         let mut weights = Vec::new();
@@ -223,7 +206,7 @@ impl<const D: usize> SurfaceWalls<D> {
     /// (v_i - v_b) + (v_b - u~).
     #[inline]
     pub fn viscous_shift(&self, w: usize, particle_velocity: &Vector<D>) -> Vector<D> {
-        let (u, v_s) = (&self.smoothed_velocity[w], &self.surface_velocity[w]);
+        let (u, v_s) = (&self.fluid_velocity[w], &self.surface_velocity[w]);
         if self.slip[w] {
             std::array::from_fn(|k| particle_velocity[k] - u[k])
         } else {

@@ -9,6 +9,7 @@ use serde::Deserialize;
 use crate::error::{Error, Result};
 use crate::expr::{Expr, NumberOrExpr};
 use crate::geometry::{RawShape, Shape};
+use crate::vector::cross;
 
 use super::{Material, SIDE_NAMES};
 
@@ -199,14 +200,6 @@ impl Wall {
                 .iter()
                 .any(|e| !e.is_constant() || e.eval(&[0.0]) != 0.0)
     }
-}
-
-fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
 }
 
 /// A validated body.

@@ -44,11 +44,7 @@ pub(crate) mod v3 {
     }
     #[inline]
     pub fn cross(a: V, b: V) -> V {
-        [
-            a[1] * b[2] - a[2] * b[1],
-            a[2] * b[0] - a[0] * b[2],
-            a[0] * b[1] - a[1] * b[0],
-        ]
+        crate::vector::cross(&a, &b)
     }
     #[inline]
     pub fn norm(a: V) -> f64 {

@@ -14,7 +14,7 @@ use crate::case::{Observer, ObserverKind};
 use crate::particles::Particles;
 use crate::physics::eta2;
 use crate::simulation::Simulation;
-use crate::vector::{Vector, dot, from_slice};
+use crate::vector::{Vector, cross, dot, from_slice};
 
 /// One row of values (several for a line), in the order of `super::columns`.
 pub fn measure<const D: usize>(sim: &Simulation<D>, o: &Observer) -> Vec<Vec<f64>> {
@@ -130,14 +130,6 @@ fn force<const D: usize>(sim: &Simulation<D>, body: usize, center: &Vector<D>) -
         row.extend(torque);
     }
     row
-}
-
-fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
 }
 
 /// (kinetic, potential) over the fluid; the potential of gravity g is sum m (-g . x).

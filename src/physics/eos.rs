@@ -11,6 +11,15 @@ pub struct Eos {
 }
 
 impl Eos {
+    /// The equation of state of a material.
+    pub fn of(m: &crate::case::Material) -> Eos {
+        Eos {
+            kind: m.equation_of_state,
+            rho0: m.density,
+            c0: m.sound_speed,
+        }
+    }
+
     /// Tait's exponent gamma.
     const GAMMA: f64 = 7.0;
 
