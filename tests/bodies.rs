@@ -344,3 +344,26 @@ fn a_solid_read_from_the_bundled_stl_fills_its_volume() {
     );
     assert!(sim.particles.n_boundary() > 0);
 }
+
+#[test]
+fn bodies_may_take_every_material_from_named_tables() {
+    // No [material] table: the fluid's sound speed comes from [materials.oil] alone.
+    let text = "name = \"m\"\n[particles]\ndx = 0.05\n[materials.oil]\ndensity = 900.0\nsound_speed = 2.0\nkinematic_viscosity = 1e-3\n\
+        [[body]]\nname = \"oil\"\nkind = \"fluid\"\nmaterial = \"oil\"\nshape = { type = \"box\", min = [0.0, 0.0], max = [1.0, 0.5] }\n\
+        [[body]]\nname = \"tank\"\nkind = \"wall\"\ncontainer = true\nshape = { type = \"box\", min = [0.0, 0.0], max = [1.0, 0.5] }\n\
+        [time]\nend = 0.1\n";
+    let case = Case::parse(text, "m.toml", &[]).unwrap();
+    assert_eq!(case.material.density, 900.0);
+    assert_eq!(case.material.sound_speed, 2.0);
+    let e = Case::parse(
+        &text.replace("material = \"oil\"", "material = \"tar\""),
+        "m.toml",
+        &[],
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("body `oil`") && e.contains("tar") && e.contains("oil"),
+        "{e}"
+    );
+}

@@ -251,7 +251,6 @@ impl Case {
         let h = h_ratio * p.dx;
         let support = p.kernel.support_factor() * h;
 
-        let material = check_material(&raw.material, physics, "material")?;
         let bodies = if with_bodies {
             if !raw.region.is_empty() {
                 return Err(Error::input(
@@ -308,7 +307,7 @@ impl Case {
                     "the case has no fluid or solid body: nothing to simulate",
                 ));
             }
-            None => material,
+            None => check_material(&raw.material, physics, "material")?,
         };
 
         let domain = match (&raw.domain, with_bodies) {
