@@ -57,8 +57,9 @@ pub fn is_due(interval: f64, last: Option<f64>, t: f64) -> bool {
     if interval <= 0.0 {
         return t > last;
     }
-    // The first step at or after the next multiple of the interval after the last sample.
-    let next = ((last / interval).floor() + 1.0) * interval;
+    // The first step at or after the next multiple of the interval after the last sample; a
+    // sample a rounding error short of a multiple (0.24999999999999606 for 0.25) counts as at it.
+    let next = ((last / interval * (1.0 + 1e-9)).floor() + 1.0) * interval;
     t >= next * (1.0 - 1e-12)
 }
 
@@ -191,6 +192,13 @@ mod tests {
         assert!(is_due(0.1, Some(0.0), 0.13));
         assert!(!is_due(0.1, Some(0.13), 0.17));
         assert!(is_due(0.1, Some(0.13), 0.2));
+        // A step landing a rounding error before a multiple took that multiple's sample.
+        assert!(!is_due(
+            0.25,
+            Some(0.24999999999999606),
+            0.25031249999999605
+        ));
+        assert!(is_due(0.25, Some(0.24999999999999606), 0.5));
         // every step
         assert!(is_due(0.0, Some(0.2), 0.21));
         assert!(!is_due(0.0, Some(0.2), 0.2));
