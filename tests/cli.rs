@@ -62,7 +62,13 @@ fn a_run_writes_the_contract_files() {
     );
     let o = dir.path().join("o");
     let csv = std::fs::read_to_string(o.join("final.csv")).unwrap();
-    assert!(csv.starts_with("id,kind,x,y,vx,vy,rho,p,T\n"));
+    // Contract v2: the body column follows T; a v1 case names its bodies material and boundary.
+    assert!(csv.starts_with("id,kind,x,y,vx,vy,rho,p,T,body\n"));
+    assert!(
+        csv.lines()
+            .skip(1)
+            .all(|l| l.ends_with(",material") || l.ends_with(",boundary"))
+    );
     // 10 x 10 material; ghosts mirror the two rows within the support (2.4 dx) of each side.
     assert_eq!(csv.lines().count(), 1 + 14 * 14);
     let json: serde_json::Value =
@@ -218,7 +224,8 @@ fn an_unstable_run_exits_1_and_keeps_the_last_good_state() {
     );
     let failed = std::fs::read_to_string(d.join("o/failed.csv")).unwrap();
     for line in failed.lines().skip(1) {
-        let t: f64 = line.rsplit(',').next().unwrap().parse().unwrap();
+        // T is the column before `body`.
+        let t: f64 = line.rsplit(',').nth(1).unwrap().parse().unwrap();
         assert!(t.is_finite(), "failed.csv holds a non-finite value: {line}");
     }
 }

@@ -107,7 +107,8 @@ vtk = false
     let csv = std::fs::read_to_string(dir.path().join("final.csv")).unwrap();
     let expected = 6.0 * 0.1 / (2.0 * 3.0);
     for line in csv.lines().skip(1) {
-        let t: f64 = line.rsplit(',').next().unwrap().parse().unwrap();
+        // T is the column before `body`.
+        let t: f64 = line.rsplit(',').nth(1).unwrap().parse().unwrap();
         assert!((t - expected).abs() < 1e-12, "{line}");
     }
 }

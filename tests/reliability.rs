@@ -50,9 +50,11 @@ fn unstable(case: &sph::Case) -> String {
     };
     assert_eq!(saved, &dir.path().join("failed.csv"));
     let failed = std::fs::read_to_string(saved).unwrap();
-    assert!(failed.starts_with("id,kind,x,y,vx,vy,rho,p,T\n"));
+    assert!(failed.starts_with("id,kind,x,y,vx,vy,rho,p,T,body\n"));
     for line in failed.lines().skip(1) {
-        for value in line.split(',').skip(2) {
+        // Every number: the columns between kind and body.
+        let columns: Vec<&str> = line.split(',').collect();
+        for value in &columns[2..columns.len() - 1] {
             let v: f64 = value.parse().unwrap();
             assert!(v.is_finite(), "failed.csv holds a non-finite value: {line}");
         }

@@ -14,7 +14,7 @@ fn material_temperatures(dir: &Path) -> Vec<f64> {
     text.lines()
         .skip(1)
         .filter(|l| l.split(',').nth(1) == Some("solid"))
-        .map(|l| l.rsplit(',').next().unwrap().parse().unwrap())
+        .map(|l| l.rsplit(',').nth(1).unwrap().parse().unwrap())
         .collect()
 }
 

@@ -205,7 +205,7 @@ fn vtk_snapshots_are_consistent_grids_listed_by_the_pvd_and_end_at_final_csv() {
     );
 
     let csv = std::fs::read_to_string(dir.path().join("final.csv")).unwrap();
-    // id,kind,x,y,vx,vy,rho,p,T
+    // id,kind,x,y,vx,vy,rho,p,T,body
     let rows: Vec<Vec<&str>> = csv
         .lines()
         .skip(1)
