@@ -733,6 +733,9 @@ impl<const D: usize> Simulation<D> {
             body_force: self.body_force,
             scheme: self.case.scheme,
             wall_planes: std::array::from_fn(|k| [domain.min[k], domain.max[k]]),
+            density_diffusion: self.case.density_diffusion
+                * self.kernel.h
+                * self.case.material.sound_speed,
         }
         .rates(
             &mut self.acceleration[..n],

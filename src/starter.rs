@@ -137,6 +137,12 @@ const TABLES: &[Table] = &[
                 "layers outside each non-periodic side; default: what the kernel support needs",
             ),
             key(
+                "density_diffusion",
+                Off("0.0"),
+                Off("0.0"),
+                "fluid: Molteni & Colagrossi density diffusion delta (0.1 customary); default 0",
+            ),
+            key(
                 "wall_velocity",
                 Off("\"mirror\""),
                 Off("\"mirror\""),

@@ -140,6 +140,8 @@ pub struct Case {
     pub boundary_layers: usize,
     /// Walls of any shape: what their no-slip viscous velocity mirrors.
     pub wall_velocity: WallVelocity,
+    /// Fluid: delta of Molteni & Colagrossi 2009's density diffusion (0: none).
+    pub density_diffusion: f64,
     /// One per side, in `SIDE_NAMES` order (4 in 2D, 6 in 3D).
     pub sides: Vec<Side>,
     pub material: Material,
@@ -248,6 +250,7 @@ impl Case {
                 p.jitter
             )));
         }
+        non_negative("particles.density_diffusion", p.density_diffusion)?;
         let h = h_ratio * p.dx;
         let support = p.kernel.support_factor() * h;
 
@@ -462,6 +465,7 @@ impl Case {
             reorder: p.reorder,
             boundary_layers,
             wall_velocity: p.wall_velocity,
+            density_diffusion: p.density_diffusion,
             sides,
             material,
             body_force,

@@ -188,6 +188,9 @@ pub struct RawParticles {
     /// Layers of boundary particles outside each non-periodic side; default: as many as the
     /// support radius needs, ceil(kappa h / dx).
     pub boundary_layers: Option<usize>,
+    /// Molteni & Colagrossi 2009's density diffusion coefficient delta (0: none).
+    #[serde(default)]
+    pub density_diffusion: f64,
     /// Walls of any shape: what their no-slip viscous velocity is built from.
     #[serde(default = "default_wall_velocity")]
     pub wall_velocity: WallVelocity,

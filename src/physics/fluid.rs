@@ -233,6 +233,8 @@ pub struct FluidPairs<'a, const D: usize> {
     pub scheme: Scheme,
     /// The coordinates of the domain's low and high sides on each axis (the wall planes).
     pub wall_planes: [[f64; 2]; D],
+    /// delta h c0 of Molteni & Colagrossi 2009's density diffusion (0: none).
+    pub density_diffusion: f64,
 }
 
 impl<const D: usize> FluidPairs<'_, D> {
@@ -286,6 +288,7 @@ impl<const D: usize> FluidPairs<'_, D> {
             body_force,
             scheme: _,
             wall_planes,
+            density_diffusion,
         } = self;
         let mu = *mu;
         let scheme = Scheme::from_index(SCHEME);
@@ -296,11 +299,14 @@ impl<const D: usize> FluidPairs<'_, D> {
         let me = &records[i];
         let vi = me.v.map(c);
         let p_over_rho2_i = c(me.p_over_rho2);
+        let rhoi = me.mass / me.volume;
         let wall_distances = WallDistances::new(&me.x, wall_planes);
         // The sums, with constant factors and signs applied once after the loop; each update
         // is one fused multiply-add.
         // sum_j V_j v_ij . grad_i W_ij
         let mut divergence = F64x4::splat(0.0);
+        // sum_j (rho_j - rho_i) V_j F_ij = sum_j (m_j - rho_i V_j) F_ij
+        let mut density_difference = F64x4::splat(0.0);
         // sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2) grad_i W_ij
         let mut pressure = [F64x4::splat(0.0); D];
         // sum_j V_j F_ij (v_i - v_j), v_j the fictitious velocity for a wall particle
@@ -330,7 +336,9 @@ impl<const D: usize> FluidPairs<'_, D> {
             // Eq. 4: rho_i sum_j V_j v_ij . grad_i W_ij (walls at their own velocity)
             divergence = vj.mul_add(lanes_dot(&vij, &grad_w), divergence);
             // Eq. 5, pressure: - m_j (p_i/rho_i^2 + p_j/rho_j^2) grad_i W_ij
-            let pressure_factor = lanes(|o| o.mass) * (p_over_rho2_i + lanes(|o| o.p_over_rho2));
+            let mj = lanes(|o| o.mass);
+            let pressure_factor = mj * (p_over_rho2_i + lanes(|o| o.p_over_rho2));
+            density_difference = (c(-rhoi).mul_add(vj, mj)).mul_add(f_ij, density_difference);
             // The viscous term sees a wall particle at its fictitious velocity (Morris 1997),
             // v_b = v_w - (d_b / d_f) (v_i - v_w), d_b / d_f capped at 1.5: then
             // v_i - v_b = (1 + d_b / d_f) v_ij. Fluid records have d_b = 0 and select 1/d_f = 0.
@@ -364,7 +372,6 @@ impl<const D: usize> FluidPairs<'_, D> {
                 }
             }
         }
-        let rhoi = me.mass / me.volume;
         // L_i v = 2 sum_j V_j (v_i - v_j) F_ij
         let laplacian = laplacian.map(|l| 2.0 * l.sum());
         let (viscous, fell_back) = if corrected {
@@ -385,7 +392,13 @@ impl<const D: usize> FluidPairs<'_, D> {
         };
         let dvdt =
             std::array::from_fn(|k| -pressure[k].sum() + mu / rhoi * viscous[k] + body_force[k]);
-        (dvdt, rhoi * divergence.sum(), fell_back)
+        let mut drhodt = rhoi * divergence.sum();
+        if *density_diffusion != 0.0 {
+            // Molteni & Colagrossi 2009: + delta h c0 sum_j 2 (rho_j - rho_i)
+            // (r_ji . grad_i W_ij) / (r^2 + eta^2) V_j, and r_ji . grad_i W_ij = -r dW/dr.
+            drhodt -= 2.0 * density_diffusion * density_difference.sum();
+        }
+        (dvdt, drhodt, fell_back)
     }
 }
 
@@ -421,11 +434,15 @@ mod tests {
         mu: f64,
         body_force: &Vector<D>,
         scheme: Scheme,
+        density_diffusion: f64,
     ) -> (Vector<D>, f64, bool) {
         let n = p.n_material;
         let (xi, vi, rhoi) = (p.x[i], p.v[i], p.rho[i]);
         let eta2 = super::super::eta2(kernel.h);
         let (mut divergence, mut pressure, mut laplacian) = (0.0, [0.0; D], [0.0; D]);
+        // Molteni & Colagrossi 2009: delta h c0 sum_j 2 (rho_j - rho_i) (r_ji . grad_i W_ij)
+        // / (r^2 + eta^2) V_j, as written there.
+        let mut diffusion = 0.0;
         let mut m = Moments::<D>::zero();
         // FPM's m0 = sum_j V_j W_ij runs over i itself too (r_ii = 0 adds nothing elsewhere).
         m.shepard = p.mass[i] / rhoi * kernel.w(0.0);
@@ -444,6 +461,8 @@ mod tests {
                 walls[j - n].fictitious_velocity(&xi, &vi)
             };
             divergence += vj * dot(&std::array::from_fn(|k| vi[k] - p.v[j][k]), &grad);
+            let rji: Vector<D> = std::array::from_fn(|k| -rij[k]);
+            diffusion += 2.0 * (p.rho[j] - rhoi) * dot(&rji, &grad) / (r2 + eta2) * vj;
             let pj = p.p[j] / (p.rho[j] * p.rho[j]);
             let f = r * dw / (r2 + eta2);
             // The moments, r_ji = -r_ij.
@@ -477,7 +496,7 @@ mod tests {
         });
         (
             std::array::from_fn(|k| pressure[k] + mu / rhoi * viscous[k] + body_force[k]),
-            rhoi * divergence,
+            rhoi * divergence + density_diffusion * diffusion,
             correction.fell_back,
         )
     }
@@ -523,6 +542,9 @@ mod tests {
                 let (mut dvdt, mut drhodt, mut fell_back) =
                     (vec![[0.0; D]; n], vec![0.0; n], vec![false; n]);
                 let mu = 1e-6;
+                // delta h c0 with delta = 0.1 and c0 = 0.1 (the pressures are c0^2 (rho - 1)):
+                // of the size of the divergence term here.
+                let density_diffusion = 0.1 * kernel.h * 0.1;
                 FluidPairs {
                     records: &records,
                     neighbors: &neighbors,
@@ -531,6 +553,7 @@ mod tests {
                     body_force,
                     scheme,
                     wall_planes: std::array::from_fn(|k| [case.domain.min[k], case.domain.max[k]]),
+                    density_diffusion,
                 }
                 .rates(&mut dvdt, &mut drhodt, &mut fell_back);
                 let scale_a = dvdt
@@ -550,6 +573,7 @@ mod tests {
                         mu,
                         &body_force,
                         scheme,
+                        density_diffusion,
                     );
                     for k in 0..D {
                         assert!(
