@@ -120,6 +120,8 @@ pub struct Simulation<const D: usize> {
     pub time: f64,
     /// The step in progress (the rates of its second kick are those at time + step_dt).
     step_dt: f64,
+    /// Fluid, `particles.shifting`: the shifts of the last step.
+    shift: Vec<Vector<D>>,
     pub steps: u64,
     /// Steady-state residual max|dQ/dt| tau / max|Q| of the last step.
     pub residual: f64,
@@ -236,6 +238,7 @@ impl<const D: usize> Simulation<D> {
             boundary,
             time: 0.0,
             step_dt: 0.0,
+            shift: Vec::new(),
             steps: 0,
             residual: f64::INFINITY,
             max_density_deviation: 0.0,
@@ -416,6 +419,15 @@ impl<const D: usize> Simulation<D> {
     /// The neighbour lists (and, through them, the cell grid) of the current state.
     pub fn neighbors(&self) -> &NeighborList<D> {
         &self.neighbors
+    }
+
+    /// Walls of any shape (fluid): each wall particle's place behind its surface, in the
+    /// order of `particles[n_material..]`.
+    pub fn wall_surfaces(&self) -> Option<&[fill::Surface<D>]> {
+        match &self.boundary {
+            BoundaryModel::Surfaces(w) => Some(&w.surface),
+            _ => None,
+        }
     }
 
     /// Fluid: the packed records of the last rate evaluation (every particle).
@@ -609,8 +621,43 @@ impl<const D: usize> Simulation<D> {
         if after.first_bad.is_none() {
             self.max_density_deviation =
                 self.max_density_deviation.max(after.max_density_deviation);
+            if self.case.shifting > 0.0 {
+                self.shift_particles(dt);
+            }
         }
         after.first_bad.map(|(_, i)| i)
+    }
+
+    /// Particle shifting (src/physics/shifting.rs) after a good step of `dt`, positions wrapped
+    /// across the periodic sides.
+    fn shift_particles(&mut self, dt: f64) {
+        let n = self.particles.n_material;
+        self.shift.resize(n, [0.0; D]);
+        crate::physics::shifting::shifts(
+            &self.records,
+            &self.particles.x,
+            &self.neighbors,
+            &self.kernel,
+            self.case.shifting,
+            self.case.dx,
+            dt,
+            &mut self.shift,
+        );
+        let domain = &self.case.domain;
+        let periodic: [bool; D] = std::array::from_fn(|k| self.case.is_periodic(k));
+        for (x, s) in self.particles.x[..n].iter_mut().zip(&self.shift) {
+            for k in 0..D {
+                x[k] += s[k];
+                if periodic[k] {
+                    let length = domain.max[k] - domain.min[k];
+                    if x[k] >= domain.max[k] {
+                        x[k] -= length;
+                    } else if x[k] < domain.min[k] {
+                        x[k] += length;
+                    }
+                }
+            }
+        }
     }
 
     /// Neighbour lists (rebuilt when a particle has moved half the skin), pressures, records,

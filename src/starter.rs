@@ -137,6 +137,12 @@ const TABLES: &[Table] = &[
                 "layers outside each non-periodic side; default: what the kernel support needs",
             ),
             key(
+                "shifting",
+                Off("0.0"),
+                Off("0.0"),
+                "fluid: particle shifting coefficient A (Skillen et al. 2013: 2); default 0",
+            ),
+            key(
                 "density_diffusion",
                 Off("0.0"),
                 Off("0.0"),

@@ -367,3 +367,43 @@ fn bodies_may_take_every_material_from_named_tables() {
         "{e}"
     );
 }
+
+/// Taylor-Couette at the bundled 20 particles across the gap, to steady state: u_theta against
+/// A r + B / r and the rotor's torque against -4 pi mu B (the fluid drags the rotor back).
+#[test]
+fn taylor_couette_matches_its_profile_and_torque() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = run_bundled_case("taylor-couette", dir.path());
+    let (l2, max) = errors(&s);
+    assert!(l2 <= 0.02 && max <= 0.04, "L2 {l2:e} max {max:e}");
+    let (mu, b) = (1.0 * 0.25, 0.25 / 0.75);
+    let exact = -4.0 * std::f64::consts::PI * mu * b;
+    let torque = s.observers["torque"].last["tz"];
+    assert!(
+        (torque / exact - 1.0).abs() <= 0.03,
+        "torque {torque} against {exact}"
+    );
+}
+
+/// Hagen-Poiseuille in the bundled 3D pipe, 10 particles across the radius.
+#[test]
+fn pipe_flow_matches_hagen_poiseuille() {
+    let dir = tempfile::tempdir().unwrap();
+    let (l2, max) = errors(&run_bundled_case("pipe", dir.path()));
+    assert!(l2 <= 0.02 && max <= 0.04, "L2 {l2:e} max {max:e}");
+}
+
+fn run_bundled_case(name: &str, dir: &std::path::Path) -> sph::output::summary::Summary {
+    let text = sph::bundled::Bundled::find(name).unwrap().text;
+    let set = [
+        sph::Override::parse("output.vtk=false").unwrap(),
+        sph::Override::parse("output.plots=false").unwrap(),
+    ];
+    let case = Case::parse(text, name, &set).unwrap();
+    let options = RunOptions {
+        out_dir: Some(dir.to_path_buf()),
+        quiet: true,
+        ..RunOptions::default()
+    };
+    sph::run(&case, &options).unwrap()
+}

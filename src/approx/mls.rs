@@ -15,6 +15,8 @@ use crate::vector::Vector;
 /// How an interpolation was made.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Fit {
+    /// Exact for quadratic fields (`quadratic_weights`).
+    Quadratic,
     /// Exact for linear fields.
     Linear,
     /// Exact for constants only (too few neighbours for the linear fit).
@@ -68,6 +70,62 @@ pub fn linear_weights<const D: usize>(
     }
 }
 
+/// Quadratic moving least squares at a point: the weights of the value and of the gradient,
+/// f(x) = sum_j c_j f_j and grad f(x) = sum_j g_j f_j, exact for quadratic fields (basis 1, d,
+/// d d^T in d = (x_j - x) / `scale`, which keeps the moment matrix well scaled). Falls back to
+/// the linear fit (gradient exact for linear fields) and to Shepard (no gradient) where the
+/// neighbours do not span the basis.
+pub fn quadratic_weights<const D: usize>(
+    samples: &[(usize, Vector<D>, f64)],
+    scale: f64,
+    weights: &mut Vec<(usize, f64, Vector<D>)>,
+) -> Fit {
+    weights.clear();
+    let total: f64 = samples.iter().map(|s| s.2).sum();
+    if samples.is_empty() || total <= 0.0 {
+        return Fit::Empty;
+    }
+    let size = 1 + D + D * (D + 1) / 2;
+    let basis = |r: &Vector<D>, terms: usize| -> [f64; 10] {
+        let mut p = [0.0; 10];
+        p[0] = 1.0;
+        let d: Vector<D> = std::array::from_fn(|k| -r[k] / scale);
+        p[1..=D].copy_from_slice(&d);
+        if terms > 1 + D {
+            let mut at = 1 + D;
+            for k in 0..D {
+                for l in k..D {
+                    p[at] = d[k] * d[l];
+                    at += 1;
+                }
+            }
+        }
+        p
+    };
+    for (terms, fit) in [(size, Fit::Quadratic), (1 + D, Fit::Linear)] {
+        let mut m = [[0.0; 10]; 10];
+        for (_, r, w) in samples {
+            let p = basis(r, terms);
+            for a in 0..terms {
+                for b in 0..terms {
+                    m[a][b] += w * p[a] * p[b];
+                }
+            }
+        }
+        if let Some(inverse) = super::invert(&m, terms) {
+            for (j, r, w) in samples {
+                let p = basis(r, terms);
+                let row = |a: usize| (0..terms).map(|b| inverse[a][b] * p[b]).sum::<f64>();
+                let gradient = std::array::from_fn(|k| w * row(1 + k) / scale);
+                weights.push((*j, w * row(0), gradient));
+            }
+            return fit;
+        }
+    }
+    weights.extend(samples.iter().map(|(j, _, w)| (*j, w / total, [0.0; D])));
+    Fit::Shepard
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -94,6 +152,50 @@ mod tests {
         let f = |x: &[f64; 2]| 2.0 + 3.0 * x[0] - 5.0 * x[1];
         let value: f64 = weights.iter().map(|(j, c)| c * f(&xs[*j])).sum();
         assert!((value - f(&point)).abs() < 1e-12, "{value}");
+    }
+
+    #[test]
+    fn quadratic_fields_and_their_gradients_are_reproduced_at_one_sided_points() {
+        let point = [0.13, 0.05];
+        let mut samples = Vec::new();
+        let mut xs = Vec::new();
+        for i in -4..=4 {
+            for j in -4..0 {
+                let x = [0.1 * i as f64, 0.1 * j as f64 + 0.05];
+                let r: [f64; 2] = [point[0] - x[0], point[1] - x[1]];
+                let d = (r[0] * r[0] + r[1] * r[1]).sqrt();
+                if d < 0.45 {
+                    samples.push((xs.len(), r, (1.0 - d / 0.45).powi(3)));
+                    xs.push(x);
+                }
+            }
+        }
+        let mut weights = Vec::new();
+        assert_eq!(
+            quadratic_weights(&samples, 0.1, &mut weights),
+            Fit::Quadratic
+        );
+        let f =
+            |x: &[f64; 2]| 2.0 + 3.0 * x[0] - 5.0 * x[1] + 7.0 * x[0] * x[1] - 4.0 * x[1] * x[1];
+        let value: f64 = weights.iter().map(|(j, c, _)| c * f(&xs[*j])).sum();
+        let gradient: [f64; 2] =
+            std::array::from_fn(|k| weights.iter().map(|(j, _, g)| g[k] * f(&xs[*j])).sum());
+        let exact = [3.0 + 7.0 * point[1], -5.0 + 7.0 * point[0] - 8.0 * point[1]];
+        assert!((value - f(&point)).abs() < 1e-11, "{value}");
+        for k in 0..2 {
+            assert!(
+                (gradient[k] - exact[k]).abs() < 1e-10,
+                "{gradient:?} {exact:?}"
+            );
+        }
+        // Collinear neighbours: neither fit spans, Shepard with no gradient.
+        let line = [
+            (0, [0.1, 0.0], 1.0),
+            (1, [-0.1, 0.0], 3.0),
+            (2, [0.2, 0.0], 1.0),
+        ];
+        assert_eq!(quadratic_weights(&line, 0.1, &mut weights), Fit::Shepard);
+        assert!(weights.iter().all(|w| w.2 == [0.0; 2]));
     }
 
     #[test]

@@ -26,6 +26,10 @@ pub struct Surface<const D: usize> {
     pub depth: f64,
     /// Unit normal pointing from the material into the wall.
     pub normal: Vector<D>,
+    /// div n at the particle, n the field of normals into the wall (2D: -1/r behind a convex
+    /// circular obstacle, +1/r outside a circular container, r the particle's radius): how
+    /// surface elements shrink or grow with the depth (src/observe/measure.rs).
+    pub curvature: f64,
 }
 
 impl<const D: usize> Surface<D> {
@@ -194,10 +198,23 @@ fn classify<const D: usize>(
             let outward = shapes[b].normal(x);
             // Into the wall: outward of a container's shape, inward of an obstacle.
             let sign = if wall.container { 1.0 } else { -1.0 };
+            // div n by central differences of the exact normals.
+            let step = 1e-3 * case.dx;
+            let curvature = (0..D)
+                .map(|k| {
+                    let mut ahead = *x;
+                    let mut behind = *x;
+                    ahead[k] += step;
+                    behind[k] -= step;
+                    (shapes[b].normal(&ahead)[k] - shapes[b].normal(&behind)[k]) / (2.0 * step)
+                })
+                .sum::<f64>()
+                * sign;
             return Ok(Point::Wall(Surface {
                 body: b as u16,
                 depth,
                 normal: outward.map(|n| sign * n),
+                curvature,
             }));
         }
         if wall.container

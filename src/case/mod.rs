@@ -142,6 +142,8 @@ pub struct Case {
     pub wall_velocity: WallVelocity,
     /// Fluid: delta of Molteni & Colagrossi 2009's density diffusion (0: none).
     pub density_diffusion: f64,
+    /// Fluid: A of the particle shifting of Lind et al. 2012 (0: none).
+    pub shifting: f64,
     /// One per side, in `SIDE_NAMES` order (4 in 2D, 6 in 3D).
     pub sides: Vec<Side>,
     pub material: Material,
@@ -251,6 +253,7 @@ impl Case {
             )));
         }
         non_negative("particles.density_diffusion", p.density_diffusion)?;
+        non_negative("particles.shifting", p.shifting)?;
         let h = h_ratio * p.dx;
         let support = p.kernel.support_factor() * h;
 
@@ -466,6 +469,7 @@ impl Case {
             boundary_layers,
             wall_velocity: p.wall_velocity,
             density_diffusion: p.density_diffusion,
+            shifting: p.shifting,
             sides,
             material,
             body_force,

@@ -188,6 +188,9 @@ pub struct RawParticles {
     /// Layers of boundary particles outside each non-periodic side; default: as many as the
     /// support radius needs, ceil(kappa h / dx).
     pub boundary_layers: Option<usize>,
+    /// Particle shifting coefficient A (Lind et al. 2012, Skillen et al. 2013; 0: none).
+    #[serde(default)]
+    pub shifting: f64,
     /// Molteni & Colagrossi 2009's density diffusion coefficient delta (0: none).
     #[serde(default)]
     pub density_diffusion: f64,

@@ -2,17 +2,18 @@
 //!
 //! - point, line: the quantities interpolated at a point from the material particles around
 //!   it, exact for linear fields, near walls too (src/approx/mls.rs);
-//! - force: the force and torque of the fluid on a wall body, summed pair by pair over the
-//!   fluid particles' wall neighbours in that body, with the pair forms of Eq. 5 (pressure and
-//!   Morris viscosity with the wall's viscous velocity; the plain SPH forms for every scheme),
-//!   the torque of each pair force taken at the pair's midpoint; per metre of depth in 2D;
+//! - force: the force and torque of the fluid on a wall body, the surface integral of the
+//!   fluid's stress sigma = -p I + mu (grad v + grad v^T) over the body's surface, p and grad v
+//!   fitted at the surface points (quadratic moving least squares from the fluid); per metre of
+//!   depth in 2D. (Summing Morris's pair forces instead gives the traction mu dv/dn of the
+//!   Laplacian form, which misses mu (grad v)^T n: 33 % of the torque on Taylor-Couette's
+//!   rotor, where the surface turns.)
 //! - energy: kinetic sum m |v|^2 / 2 and potential sum m (-g . x) over the fluid, g the
 //!   gravity (`forces.gravity`).
 
 use crate::approx::mls;
 use crate::case::{Observer, ObserverKind};
 use crate::particles::Particles;
-use crate::physics::eta2;
 use crate::simulation::Simulation;
 use crate::vector::{Vector, cross, dot, from_slice};
 
@@ -78,50 +79,71 @@ fn at_point<const D: usize>(
 }
 
 /// (fx, fy, tz) in 2D, (fx, fy, fz, tx, ty, tz) in 3D: the fluid's force on wall body `body`
-/// and its torque about `center` (module doc).
+/// and its torque about `center` (module doc), NaN for a case without walls of any shape.
 fn force<const D: usize>(sim: &Simulation<D>, body: usize, center: &Vector<D>) -> Vec<f64> {
+    let columns = if D == 2 { 3 } else { 6 };
+    let Some(surfaces) = sim.wall_surfaces() else {
+        return vec![f64::NAN; columns];
+    };
     let p = &sim.particles;
     let n = p.n_material;
-    let records = sim.records();
-    let kernel = &sim.kernel;
-    let eta2 = eta2(kernel.h);
+    let (kernel, dx) = (&sim.kernel, sim.case.dx);
     let mu = sim.case.material.density * sim.case.material.kinematic_viscosity;
     let mut total = [0.0; D];
     let mut torque = [0.0; 3];
-    for f in 0..n {
-        let me = &records[f];
-        let rho_f = me.mass / me.volume;
-        sim.neighbors().for_each_neighbor(&p.x, f, |b, r_fb, r2| {
-            if b < n || p.body[b] as usize != body {
-                return;
-            }
-            let wall = &records[b];
-            let r = r2.sqrt();
-            let dw = kernel.dw_dr(r);
-            // Eq. 5 for the pair, on fluid particle f: pressure and Morris viscosity.
-            let pressure = me.mass * wall.mass * (me.p_over_rho2 + wall.p_over_rho2) * dw / r;
-            let viscous = me.mass * 2.0 * mu / rho_f * wall.volume * r * dw / (r2 + eta2);
-            // The force on the wall is minus the force on the fluid particle.
-            let on_wall: Vector<D> = std::array::from_fn(|k| {
-                let v_fb = me.v[k] - wall.v[k] + wall.viscous_shift[k];
-                pressure * r_fb[k] - viscous * v_fb
-            });
-            let arm: [f64; 3] = std::array::from_fn(|k| {
-                if k < D {
-                    p.x[f][k] - 0.5 * r_fb[k] - center[k]
-                } else {
-                    0.0
+    let (mut samples, mut weights) = (Vec::new(), Vec::new());
+    // The surface integral as a volume integral over the wall's band 0 < d < L:
+    //   oint f dA = int f(x_s) phi(d) (A_s / A(d)) dV,  phi(d) = 30/L (d/L)^2 (1 - d/L)^2,
+    // phi of unit integral and smooth at both ends, so that the lattice samples the band
+    // without the O(1) counting error of a sharp-edged layer (14 % on a circle of 20 dx);
+    // A_s / A(d) = (1 - kappa d / (D - 1))^(D - 1), kappa = div n at the particle (exact for
+    // circles and spheres).
+    let band = sim.case.boundary_layers as f64 * dx;
+    for (w, s) in surfaces.iter().enumerate() {
+        if s.body as usize != body || s.depth >= band {
+            continue;
+        }
+        let at = s.surface_point(&p.x[n + w]);
+        samples.clear();
+        sim.neighbors()
+            .for_each_near(&p.x, &at, kernel.support_radius(), |j, r, r2| {
+                if j < n {
+                    samples.push((j, r, p.mass[j] / p.rho[j] * kernel.w(r2.sqrt())));
                 }
             });
-            let force3: [f64; 3] = std::array::from_fn(|k| if k < D { on_wall[k] } else { 0.0 });
-            let t = cross(&arm, &force3);
-            for k in 0..D {
-                total[k] += on_wall[k];
-            }
-            for k in 0..3 {
-                torque[k] += t[k];
-            }
+        if mls::quadratic_weights(&samples, kernel.h, &mut weights) == mls::Fit::Empty {
+            continue;
+        }
+        let pressure: f64 = weights.iter().map(|&(j, c, _)| c * p.p[j]).sum();
+        // grad_v[k][a] = d v_k / d x_a
+        let grad_v: [Vector<D>; D] = std::array::from_fn(|k| {
+            std::array::from_fn(|a| weights.iter().map(|(j, _, g)| g[a] * p.v[*j][k]).sum())
         });
+        // The fluid's stress sigma = -p I + mu (grad v + grad v^T) on the wall, whose outward
+        // normal is -n: t = -sigma n.
+        let q = s.depth / band;
+        let phi = 30.0 / band * q * q * (1.0 - q) * (1.0 - q);
+        let faces = (D - 1) as f64;
+        let area = dx.powi(D as i32) * phi * (1.0 - s.curvature * s.depth / faces).powf(faces);
+        let traction: Vector<D> = std::array::from_fn(|k| {
+            let sigma_n: f64 = (0..D)
+                .map(|a| {
+                    let sigma =
+                        mu * (grad_v[k][a] + grad_v[a][k]) - if a == k { pressure } else { 0.0 };
+                    sigma * s.normal[a]
+                })
+                .sum();
+            -sigma_n * area
+        });
+        let arm: [f64; 3] = std::array::from_fn(|k| if k < D { at[k] - center[k] } else { 0.0 });
+        let force3: [f64; 3] = std::array::from_fn(|k| if k < D { traction[k] } else { 0.0 });
+        let t = cross(&arm, &force3);
+        for k in 0..D {
+            total[k] += traction[k];
+        }
+        for k in 0..3 {
+            torque[k] += t[k];
+        }
     }
     let mut row = total.to_vec();
     if D == 2 {
