@@ -304,6 +304,8 @@ impl ExactSolution {
             Solution::Disc | Solution::Annulus | Solution::TaylorCouette | Solution::Pipe => {
                 unreachable!("solutions of bodies are built above")
             }
+            // A check of the geometry, not of a field (run.rs).
+            Solution::Volume => return None,
             Solution::Couette => {
                 let Side::Wall { velocity } = &case.sides[3] else {
                     unreachable!("checked by Case: couette has a top wall")

@@ -25,7 +25,20 @@ pub const CASES: &[Bundled] = bundled![
     "heat-annulus",
     "taylor-couette",
     "pipe",
+    "heat-torus",
 ];
+
+/// Where a bundled case's files are looked up: the name stands for `ASSETS`, compiled in, so
+/// that a bundled case with an STL mesh runs from any folder.
+pub const ASSET_DIR: &str = "<bundled cases>";
+
+/// The files bundled cases read, by their name in the case text.
+pub const ASSETS: &[(&str, &[u8])] = &[("torus.stl", include_bytes!("../cases/torus.stl"))];
+
+/// The bytes of bundled file `name`.
+pub fn asset(name: &str) -> Option<&'static [u8]> {
+    ASSETS.iter().find(|(n, _)| *n == name).map(|(_, b)| *b)
+}
 
 impl Bundled {
     /// The first comment line of the file: what the case shows.

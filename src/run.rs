@@ -215,17 +215,29 @@ fn run_in<const D: usize>(
     observe::sample(&sim, &mut record.observers, true);
     observe::write_csv(&dir, case, &record.observers)?;
 
-    let error = exact.as_ref().map(|exact| {
-        if case.physics == Physics::Fluid && !record.profiles.iter().any(|p| p.time == sim.time) {
-            profile(
-                &sim.particles,
-                case,
-                exact,
-                sim.time,
-                &mut record.profile_points,
-            );
-        }
-        final_errors(&sim.particles, case, exact, sim.time)
+    let volume_check = case
+        .analytic
+        .as_ref()
+        .is_some_and(|a| a.solution == Solution::Volume);
+    let error = if volume_check {
+        Some(volume_error(&sim.particles, case))
+    } else {
+        None
+    };
+    let error = error.or_else(|| {
+        exact.as_ref().map(|exact| {
+            if case.physics == Physics::Fluid && !record.profiles.iter().any(|p| p.time == sim.time)
+            {
+                profile(
+                    &sim.particles,
+                    case,
+                    exact,
+                    sim.time,
+                    &mut record.profile_points,
+                );
+            }
+            final_errors(&sim.particles, case, exact, sim.time)
+        })
     });
     write_atomic(
         &dir.join("final.csv"),
@@ -354,6 +366,33 @@ fn profile<const D: usize>(
         time: t,
         l2_relative: e.l2_relative,
         max_relative: e.max_relative,
+    }
+}
+
+/// `volume`: |V_filled / V - 1| of the first material body, V_filled = its particles x dx^D,
+/// as both norms.
+fn volume_error<const D: usize>(p: &Particles<D>, case: &Case) -> ErrorReport {
+    let (b, body) = case
+        .bodies
+        .iter()
+        .enumerate()
+        .find(|(_, b)| b.kind.is_material())
+        .expect("checked by Case: volume needs a material body");
+    let exact = body
+        .shape
+        .volume()
+        .expect("checked by Case: a shape with a volume");
+    let count = p.body[..p.n_material]
+        .iter()
+        .filter(|&&k| k as usize == b)
+        .count();
+    let relative = (count as f64 * case.dx.powi(D as i32) / exact - 1.0).abs();
+    ErrorReport {
+        solution: "volume".to_string(),
+        l2_relative: relative,
+        max_relative: relative,
+        l2_relative_away_from_corners: None,
+        max_relative_away_from_corners: None,
     }
 }
 

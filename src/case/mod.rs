@@ -189,8 +189,12 @@ impl Case {
                 ))
             })?
         };
-        // STL files of a case are found beside it.
-        let base_dir = Path::new(origin).parent().unwrap_or(Path::new(""));
+        // STL files of a case are found beside it; a bundled case's are compiled in.
+        let base_dir = if crate::bundled::Bundled::find(origin).is_some() {
+            Path::new(crate::bundled::ASSET_DIR)
+        } else {
+            Path::new(origin).parent().unwrap_or(Path::new(""))
+        };
         let case = Case::from_raw_in(raw, base_dir).map_err(|e| match e {
             Error::Input(m) => Error::input(format!("{origin}: {m}")),
             other => other,
@@ -911,11 +915,22 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         if let Err(why) = crate::analytic::ExactSolution::from_bodies(case, a.solution) {
             return fail(&why);
         }
+    } else if a.solution == Solution::Volume {
+        let first = case.bodies.iter().find(|b| b.kind.is_material());
+        if first.is_none_or(|b| b.shape.volume().is_none()) {
+            return fail(
+                "needs a first material body whose shape has an exact volume (not a union, intersection or difference)",
+            );
+        }
     } else if !case.bodies.is_empty() && a.solution != Solution::None {
         return fail("is a solution of the box sides (contract v1), not of [[body]] tables");
     }
     let needs = match a.solution {
-        Solution::Disc | Solution::Annulus | Solution::TaylorCouette | Solution::Pipe => None,
+        Solution::Disc
+        | Solution::Annulus
+        | Solution::TaylorCouette
+        | Solution::Pipe
+        | Solution::Volume => None,
         Solution::None => None,
         Solution::Plate | Solution::HeatSource => Some(Physics::Heat),
         Solution::Poiseuille | Solution::Couette => Some(Physics::Fluid),
@@ -933,7 +948,8 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         | Solution::Disc
         | Solution::Annulus
         | Solution::TaylorCouette
-        | Solution::Pipe => {}
+        | Solution::Pipe
+        | Solution::Volume => {}
         Solution::Plate => {
             if case.dim != 2 {
                 return fail("is a 2D solution");

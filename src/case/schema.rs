@@ -106,6 +106,9 @@ pub enum Solution {
     TaylorCouette,
     /// Contract v2: Hagen-Poiseuille flow in a pipe, periodic along its axis.
     Pipe,
+    /// Contract v2: the first material body's filled volume against its shape's exact volume
+    /// (a mesh's by the divergence theorem): the geometry, not a field.
+    Volume,
     None,
 }
 
@@ -120,6 +123,7 @@ impl Solution {
             Solution::Annulus => "annulus",
             Solution::TaylorCouette => "taylor-couette",
             Solution::Pipe => "pipe",
+            Solution::Volume => "volume",
             Solution::None => "none",
         }
     }

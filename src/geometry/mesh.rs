@@ -53,9 +53,14 @@ impl TriangleMesh {
     pub fn load(path: &Path) -> Result<TriangleMesh, String> {
         let bytes =
             std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-        let triangles = parse_stl(bytes)
-            .map_err(|e| format!("{} is not a valid STL file: {e}", path.display()))?;
-        TriangleMesh::from_triangles(triangles).map_err(|e| format!("mesh {}: {e}", path.display()))
+        TriangleMesh::from_stl(bytes, &path.display().to_string())
+    }
+
+    /// Reads the bytes of an STL file, ASCII or binary; `name` names it in messages.
+    pub fn from_stl(bytes: Vec<u8>, name: &str) -> Result<TriangleMesh, String> {
+        let triangles =
+            parse_stl(bytes).map_err(|e| format!("{name} is not a valid STL file: {e}"))?;
+        TriangleMesh::from_triangles(triangles).map_err(|e| format!("mesh {name}: {e}"))
     }
 
     /// Builds a mesh from triangles. It must be closed: after merging equal vertices, every edge

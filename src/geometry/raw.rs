@@ -189,9 +189,15 @@ impl RawShape {
             }
             RawShape::Mesh { file } => {
                 needs(3)?;
-                let path = base_dir.join(file);
-                let mesh = TriangleMesh::load(&path)
-                    .map_err(|e| err(&k("file"), &format!("`{file}`: {e}")))?;
+                let mesh = if base_dir == Path::new(crate::bundled::ASSET_DIR) {
+                    match crate::bundled::asset(file) {
+                        Some(bytes) => TriangleMesh::from_stl(bytes.to_vec(), file),
+                        None => Err(format!("{file} is not a file of the bundled cases")),
+                    }
+                } else {
+                    TriangleMesh::load(&base_dir.join(file))
+                }
+                .map_err(|e| err(&k("file"), &format!("`{file}`: {e}")))?;
                 Ok(Shape::Mesh(Arc::new(mesh)))
             }
             RawShape::Union { of }

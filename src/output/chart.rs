@@ -305,6 +305,10 @@ fn padded(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
         (lo.min(v), hi.max(v))
     });
+    if !(hi >= lo) {
+        // No finite value (an observer that saw no material): any range draws nothing.
+        return (0.0, 1.0);
+    }
     let pad = if hi > lo { 0.05 * (hi - lo) } else { 1.0 };
     (lo - pad, hi + pad)
 }
@@ -413,5 +417,31 @@ mod tests {
         assert_eq!(tick(40.0, 100.0), "40");
         assert_eq!(tick(1.2e-5, 1.3e-5), "1.2e-5");
         assert_eq!(tick(-1.36e-20, 1e-3), "0");
+    }
+
+    #[test]
+    fn panels_without_finite_points_or_with_one_time_are_drawn() {
+        // A line observer whose middle point lies in no material, sampled once (a steady
+        // solve): this hung plotters with an infinite range before.
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("observers.png");
+        let panels = [
+            Panel {
+                title: "empty".into(),
+                lines: vec![Line {
+                    label: "T".into(),
+                    points: vec![(0.0, f64::NAN)],
+                }],
+            },
+            Panel {
+                title: "one time".into(),
+                lines: vec![Line {
+                    label: "p".into(),
+                    points: vec![(0.0, 2.0)],
+                }],
+            },
+        ];
+        panels(&path, &panels).unwrap();
+        assert!(std::fs::metadata(&path).unwrap().len() > 0);
     }
 }
