@@ -305,7 +305,7 @@ fn padded(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
         (lo.min(v), hi.max(v))
     });
-    if !(hi >= lo) {
+    if lo > hi {
         // No finite value (an observer that saw no material): any range draws nothing.
         return (0.0, 1.0);
     }
@@ -425,7 +425,7 @@ mod tests {
         // solve): this hung plotters with an infinite range before.
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("observers.png");
-        let panels = [
+        let drawn = [
             Panel {
                 title: "empty".into(),
                 lines: vec![Line {
@@ -441,7 +441,7 @@ mod tests {
                 }],
             },
         ];
-        panels(&path, &panels).unwrap();
+        panels(&path, &drawn).unwrap();
         assert!(std::fs::metadata(&path).unwrap().len() > 0);
     }
 }
