@@ -130,9 +130,11 @@ pub fn quadratic_weights<const D: usize>(
 mod tests {
     use super::*;
 
-    #[test]
-    fn linear_fields_are_reproduced_at_one_sided_points() {
-        // A half-plane of particles below y = 0, a point above it: the fit is one-sided.
+    /// A half-plane of particles (spacing 0.1) below y = 0 and a point above it, 0.05 off the
+    /// lattice: the point, the positions, and the samples within `radius` (weights
+    /// (1 - d / radius)^3). A fit there is one-sided.
+    #[allow(clippy::type_complexity)]
+    fn one_sided(radius: f64) -> ([f64; 2], Vec<[f64; 2]>, Vec<(usize, [f64; 2], f64)>) {
         let point = [0.13, 0.05];
         let mut samples = Vec::new();
         let mut xs = Vec::new();
@@ -141,12 +143,18 @@ mod tests {
                 let x = [0.1 * i as f64, 0.1 * j as f64 + 0.05];
                 let r: [f64; 2] = [point[0] - x[0], point[1] - x[1]];
                 let d = (r[0] * r[0] + r[1] * r[1]).sqrt();
-                if d < 0.3 {
-                    samples.push((xs.len(), r, (1.0 - d / 0.3).powi(3)));
+                if d < radius {
+                    samples.push((xs.len(), r, (1.0 - d / radius).powi(3)));
                     xs.push(x);
                 }
             }
         }
+        (point, xs, samples)
+    }
+
+    #[test]
+    fn linear_fields_are_reproduced_at_one_sided_points() {
+        let (point, xs, samples) = one_sided(0.3);
         let mut weights = Vec::new();
         assert_eq!(linear_weights(&samples, &mut weights), Fit::Linear);
         let f = |x: &[f64; 2]| 2.0 + 3.0 * x[0] - 5.0 * x[1];
@@ -156,20 +164,7 @@ mod tests {
 
     #[test]
     fn quadratic_fields_and_their_gradients_are_reproduced_at_one_sided_points() {
-        let point = [0.13, 0.05];
-        let mut samples = Vec::new();
-        let mut xs = Vec::new();
-        for i in -4..=4 {
-            for j in -4..0 {
-                let x = [0.1 * i as f64, 0.1 * j as f64 + 0.05];
-                let r: [f64; 2] = [point[0] - x[0], point[1] - x[1]];
-                let d = (r[0] * r[0] + r[1] * r[1]).sqrt();
-                if d < 0.45 {
-                    samples.push((xs.len(), r, (1.0 - d / 0.45).powi(3)));
-                    xs.push(x);
-                }
-            }
-        }
+        let (point, xs, samples) = one_sided(0.45);
         let mut weights = Vec::new();
         assert_eq!(
             quadratic_weights(&samples, 0.1, &mut weights),
