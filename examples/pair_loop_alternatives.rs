@@ -1,7 +1,7 @@
 //! The fluid pair loop three ways, timed side by side on one thread (docs/performance.md):
 //!
-//! - lanes: `FluidPairs::rates`, each particle sums its own neighbours four at a time (the
-//!   solver's loop);
+//! - lanes: `FluidPairs::density_rates` and `accelerations`, each particle sums its own
+//!   neighbours four at a time (the solver's two passes);
 //! - per particle: the same sums one neighbour at a time, every pair evaluated twice (once from
 //!   each side), as the scalar loop of the previous version;
 //! - pairwise symmetric: each fluid-fluid pair evaluated once and added to both particles
@@ -21,6 +21,7 @@ use sph::kernel::SmoothingKernel;
 use sph::neighbors::NeighborList;
 use sph::particles::{Kind, Particles};
 use sph::physics::fluid::{FluidPairs, FluidRecord, pack};
+use sph::physics::terms::Diffusion;
 use sph::{Case, Override};
 use std::time::Instant;
 
@@ -199,12 +200,15 @@ fn main() {
         dynamic_viscosity: setup.mu,
         body_force: [0.0; 2],
         scheme: Scheme::Sph,
-        density_diffusion: 0.0,
+        diffusion: Diffusion::None,
+        artificial_viscosity: 0.0,
+        pair_speed: false,
     };
     let lanes = || {
         let (mut dvdt, mut drhodt, mut fell_back) =
             (vec![[0.0; 2]; n], vec![0.0; n], vec![false; n]);
-        pairs.rates(&mut dvdt, &mut drhodt, &mut fell_back);
+        pairs.density_rates(&mut drhodt);
+        pairs.accelerations(&mut dvdt, &mut fell_back);
         (dvdt, drhodt)
     };
     let pool = rayon::ThreadPoolBuilder::new()

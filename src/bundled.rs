@@ -26,6 +26,8 @@ pub const CASES: &[Bundled] = bundled![
     "taylor-couette",
     "pipe",
     "heat-torus",
+    "still-tank",
+    "dam-break",
 ];
 
 /// Where a bundled case's files are looked up: the name stands for `ASSETS`, compiled in, so

@@ -49,7 +49,7 @@ pub const MAGIC: &[u8; 8] = b"SPHCKPT\0";
 /// Version 2 added the neighbour lists' build positions (`EvolvingState::list_positions`);
 /// version 3 encodes the payload with postcard (serde) instead of fixed-width fields; version
 /// 4 saves the particle fields by name, as the registry declares them (src/fields.rs).
-pub const FORMAT_VERSION: u32 = 4;
+pub const FORMAT_VERSION: u32 = 5;
 const HEADER_LEN: usize = 8 + 4 + 8 + 4;
 
 /// A run frozen between two steps.
@@ -181,6 +181,8 @@ mod tests {
                 residual: f64::INFINITY,
                 max_density_deviation: 1e-3,
                 scheme_fallbacks: 2,
+                pair_speed: 0.125,
+                lost: vec![3, 9],
             },
             record: RunRecord {
                 observers: vec![crate::observe::Series {
@@ -380,14 +382,14 @@ mod tests {
         newer[8] = 9;
         let e = Checkpoint::decode(&newer).unwrap_err();
         assert!(e.contains("newer sph (format 9)"), "{e}");
-        for old in [1u8, 2, 3] {
+        for old in [1u8, 2, 3, 4] {
             let mut older = bytes.clone();
             older[8] = old;
             let e = Checkpoint::decode(&older).unwrap_err();
             assert_eq!(
                 e,
                 format!(
-                    "written by an older sph (format {old}); this build reads format 4: rerun the case"
+                    "written by an older sph (format {old}); this build reads format 5: rerun the case"
                 )
             );
         }

@@ -208,6 +208,28 @@ impl FieldVisitorMut for Reorder<'_> {
     }
 }
 
+/// Drops the entries whose flag in `gone` is true (`gone` covers the first `gone.len()`
+/// entries, the material particles; the rest stay), keeping the others' order.
+pub(crate) fn retain<T>(values: &mut Vec<T>, gone: &[bool]) {
+    let mut k = 0;
+    values.retain(|_| {
+        let keep = k >= gone.len() || !gone[k];
+        k += 1;
+        keep
+    });
+}
+
+/// Drops the removed material particles from every field that is present.
+pub(crate) struct Remove<'a>(pub &'a [bool]);
+
+impl FieldVisitorMut for Remove<'_> {
+    fn visit<T: FieldValue>(&mut self, _: &'static FieldInfo, values: &mut Vec<T>) {
+        if !values.is_empty() {
+            retain(values, self.0);
+        }
+    }
+}
+
 /// Appends a zero to every field a particle always carries.
 pub(crate) struct PushZero;
 

@@ -4,7 +4,8 @@
 use crate::case::{Case, Physics};
 use crate::vector::norm;
 
-/// The stable explicit step of a case, before `time.dt` overrides it. With the default
+/// The stable explicit step of a case, before `time.dt` overrides it (an adaptive run's
+/// first step, `Simulation::adaptive_dt`, is the same at rest). With the default
 /// `time.cfl = 0.25` these are Morris et al. 1997's limits,
 ///   dt <= min(0.25 h / c0, 0.125 h^2 / nu, 0.25 sqrt(h / |F|)),
 /// and for heat conduction dt <= 0.1 rho c h^2 / k. Measured on the plate problem, the explicit
@@ -28,7 +29,10 @@ pub fn stable_dt(case: &Case) -> f64 {
             // The acoustic limit counts the wall speed too: the flow never outruns c0 + |v|.
             let acoustic = h / (m.sound_speed + top_wall_speed);
             let viscous = 0.5 * h * h / m.kinematic_viscosity;
-            let force = norm_slice(&case.body_force);
+            let total: Vec<f64> = (0..case.dim)
+                .map(|k| case.body_force[k] + case.gravity[k])
+                .collect();
+            let force = norm_slice(&total);
             let body = if force > 0.0 {
                 (h / force).sqrt()
             } else {

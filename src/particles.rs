@@ -68,14 +68,36 @@ impl<const D: usize> Particles<D> {
             + fields.0
     }
 
-    /// The index of each id: `index_of_id()[id]` is where particle `id` is stored. Output files
-    /// list particles in id order; the solver may store them in another (cell order).
+    /// Where each particle is stored, in increasing id: `index_of_id()[k]` is the index of
+    /// the particle with the k-th smallest id. Output files list particles in id order; the
+    /// solver may store them in another (cell order), and removed particles leave gaps in the
+    /// ids.
     pub fn index_of_id(&self) -> Vec<usize> {
-        let mut index = vec![0; self.len()];
-        for (i, &id) in self.id.iter().enumerate() {
-            index[id] = i;
-        }
+        let mut index: Vec<usize> = (0..self.len()).collect();
+        index.sort_unstable_by_key(|&i| self.id[i]);
         index
+    }
+
+    /// Removes the material particles whose index `gone[i]` is true (`gone` has one flag per
+    /// material particle) from every array; the others keep their order.
+    pub fn remove_material(&mut self, gone: &[bool]) {
+        debug_assert_eq!(gone.len(), self.n_material);
+        let removed = gone.iter().filter(|&&g| g).count();
+        if removed == 0 {
+            return;
+        }
+        crate::fields::retain(&mut self.id, gone);
+        crate::fields::retain(&mut self.kind, gone);
+        crate::fields::retain(&mut self.mass, gone);
+        crate::fields::retain(&mut self.body, gone);
+        self.remove_material_fields(gone);
+        self.n_material -= removed;
+    }
+
+    /// `remove_material` on the present fields only (the last good state has no structural
+    /// arrays).
+    pub fn remove_material_fields(&mut self, gone: &[bool]) {
+        self.visit_fields_mut(&mut crate::fields::Remove(gone));
     }
 
     /// Every array in `order` (`Permutation::apply`: the first `order.len()` particles, the

@@ -142,6 +142,8 @@ fn run_in<const D: usize>(
     };
     // Steps taken by this process, for the throughput of a resumed run.
     let first_step = sim.steps;
+    // The smallest and largest nominal step of an adaptive run (this process's part).
+    let mut steps_taken = (f64::INFINITY, 0.0_f64);
     match case.time.method {
         TimeMethod::Steady => steady::solve(&mut sim)?,
         TimeMethod::Explicit => {
@@ -149,7 +151,14 @@ fn run_in<const D: usize>(
             let mut next_checkpoint = every.map(|i| checkpoint_after(sim.time, i));
             let mut progress = Progress::new(case.time.end, sim.particles.len(), options.quiet);
             while !(sim.is_steady() || schedule.finished()) {
-                let (step, lands) = schedule.step_from(sim.time, dt);
+                let nominal = if case.time.adaptive {
+                    sim.adaptive_dt()
+                } else {
+                    dt
+                };
+                steps_taken.0 = steps_taken.0.min(nominal);
+                steps_taken.1 = steps_taken.1.max(nominal);
+                let (step, lands) = schedule.step_from(sim.time, nominal);
                 if let Err(bad) = sim.advance(step) {
                     // What the observers saw up to the last good state is kept too.
                     observe::write_csv(&dir, case, &record.observers)?;
@@ -280,9 +289,8 @@ fn run_in<const D: usize>(
             total,
             material: particles.n_material,
             boundary: particles.n_boundary(),
-            // A particle that leaves the domain fails the run (open boundaries and removal
-            // come with free-surface flow), so none is ever lost or removed yet.
-            lost: 0,
+            lost: sim.lost.len(),
+            // Open boundaries (outflows) come with the internal-flows issue.
             removed: 0,
         },
         steps: sim.steps,
@@ -297,6 +305,8 @@ fn run_in<const D: usize>(
         scheme: case.scheme.name().to_string(),
         h: case.h,
         dt,
+        dt_range: (case.time.adaptive && steps_taken.1 > 0.0)
+            .then_some([steps_taken.0, steps_taken.1]),
         scheme_fallbacks: (case.scheme == Scheme::Fpm).then_some(sim.scheme_fallbacks),
         max_density_deviation: (case.physics == Physics::Fluid)
             .then_some(sim.max_density_deviation),

@@ -7,7 +7,7 @@ use crate::approx::{Correction, Moments};
 use crate::body::fill::{self, Filled};
 use crate::body::wall::{self, SurfaceWalls};
 use crate::boundary::{self, GhostRules, WallParticle};
-use crate::case::{Case, Physics, Scheme, geometry};
+use crate::case::{Case, DensityDiffusionModel, Physics, Scheme, geometry};
 use crate::error::{Error, Result};
 use crate::fields::SavedField;
 use crate::kernel::SmoothingKernel;
@@ -16,6 +16,7 @@ use crate::particles::{Kind, Particles};
 use crate::physics::eos::Eos;
 use crate::physics::fluid;
 use crate::physics::heat::ConductionOperator;
+use crate::physics::terms::{DensityDiffusion, Diffusion, HydrostaticDensityDiffusion};
 use crate::reorder::Permutation;
 use crate::vector::{Vector, from_slice};
 
@@ -52,6 +53,11 @@ pub struct EvolvingState {
     pub residual: f64,
     pub max_density_deviation: f64,
     pub scheme_fallbacks: u64,
+    /// Fluid: the current rates' largest pair speed (`Simulation::adaptive_dt`).
+    pub pair_speed: f64,
+    /// The ids of the particles removed so far (`Simulation::lost`): a state holds `fields`
+    /// for the others only.
+    pub lost: Vec<usize>,
 }
 
 impl EvolvingState {
@@ -110,6 +116,14 @@ pub struct Simulation<const D: usize> {
     pub residual: f64,
     /// The largest |rho / rho0 - 1| over fluid particles seen so far.
     pub max_density_deviation: f64,
+    /// Fluid: max_ij |h v_ij . r_ij / (r^2 + eta^2)| and max_i |dv_i/dt| of the current
+    /// rates, for the adaptive step (`adaptive_dt`; the pair speed only with time.adaptive).
+    pair_speed: f64,
+    max_acceleration: f64,
+    /// The ids of the fluid particles that left the domain and were removed, in increasing
+    /// order, and the fluid particles the run started with.
+    pub lost: Vec<usize>,
+    pub initial_fluid: usize,
     /// Wall seconds spent testing and rebuilding the neighbour lists (fluid), and the rebuilds.
     pub neighbor_seconds: f64,
     pub neighbor_builds: u64,
@@ -204,6 +218,7 @@ impl<const D: usize> Simulation<D> {
             particles.shift = vec![[0.0; D]; particles.len()];
         }
         let n = particles.len();
+        let n_material = particles.n_material;
         let previous = particles.rollback_copy();
         let mut sim = Simulation {
             case: case.clone(),
@@ -226,6 +241,10 @@ impl<const D: usize> Simulation<D> {
             steps: 0,
             residual: f64::INFINITY,
             max_density_deviation: 0.0,
+            pair_speed: 0.0,
+            max_acceleration: 0.0,
+            lost: Vec::new(),
+            initial_fluid: n_material,
             neighbor_seconds: 0.0,
             neighbor_builds: 0,
         };
@@ -237,6 +256,7 @@ impl<const D: usize> Simulation<D> {
             Physics::Fluid => {
                 sim.rebuild_lists();
                 sim.compute_fluid_rates();
+                sim.max_acceleration = sim.largest_acceleration();
             }
         }
         Ok(sim)
@@ -298,6 +318,8 @@ impl<const D: usize> Simulation<D> {
             residual: self.residual,
             max_density_deviation: self.max_density_deviation,
             scheme_fallbacks: self.scheme_fallbacks,
+            pair_speed: self.pair_speed,
+            lost: self.lost.clone(),
         }
     }
 
@@ -305,15 +327,37 @@ impl<const D: usize> Simulation<D> {
     /// run then continues exactly as the original would have. Refuses a state whose dimension,
     /// particle count or fields do not match this simulation's.
     pub fn restore(&mut self, s: EvolvingState) -> Result<()> {
-        let n = self.particles.len();
+        let all = self.particles.len();
         let mismatch = |what: String| {
             Error::input(format!(
-                "the state does not fit this case ({n} particles in {D}D): {what}"
+                "the state does not fit this case ({all} particles in {D}D): {what}"
             ))
         };
         if s.dim != D {
             return Err(mismatch(format!("it is {}D", s.dim)));
         }
+        // The particles the state's run lost are removed first.
+        if !s.lost.is_empty() {
+            let p = &self.particles;
+            let mut gone = vec![false; p.n_material];
+            let mut index_of = vec![usize::MAX; p.id.iter().max().map_or(0, |m| m + 1)];
+            for i in 0..p.n_material {
+                index_of[p.id[i]] = i;
+            }
+            for &lost in &s.lost {
+                match index_of.get(lost).copied() {
+                    Some(i) if i != usize::MAX && !gone[i] => gone[i] = true,
+                    _ => {
+                        return Err(mismatch(format!(
+                            "it has lost particle {lost}, which is not a fluid particle of the case"
+                        )));
+                    }
+                }
+            }
+            self.remove(&gone);
+            self.lost = s.lost.clone();
+        }
+        let n = self.particles.len();
         if !(s.list_positions.is_empty() || s.list_positions.len() == n * D) {
             return Err(mismatch(format!(
                 "it holds {} list positions",
@@ -346,6 +390,8 @@ impl<const D: usize> Simulation<D> {
         self.residual = s.residual;
         self.max_density_deviation = s.max_density_deviation;
         self.scheme_fallbacks = s.scheme_fallbacks;
+        self.pair_speed = s.pair_speed;
+        self.max_acceleration = self.largest_acceleration();
         let p = &self.particles;
         // The last-good buffers only need the boundary part (never rewritten) to match.
         self.previous = p.rollback_copy();
@@ -507,14 +553,23 @@ impl<const D: usize> Simulation<D> {
         }
     }
 
-    /// Kick-drift-kick (velocity Verlet), one evaluation of the rates per step: the second
-    /// kick uses the rates at the new positions with the half-step velocity and density.
+    /// One Stormer-Verlet step in which the density moves with the positions: kick v by
+    /// half a step with a(t), drift x and, after the continuity pass at the new positions with
+    /// the half-step velocity, rho by a whole step; then the momentum pass at the new x and
+    /// rho gives a(t + dt) for the second half kick:
+    ///   v' = v + dt/2 a(x, rho);  x'' = x + dt v';  rho'' = rho + dt D(x'', v');
+    ///   v'' = v' + dt/2 a(x'', rho'', v').
+    /// For an acoustic mode (rho' = w v, v' = -w rho) this is stable for w dt < 2 and keeps
+    /// the amplitude, where kicking rho like v with the rates of one pass per step (the step
+    /// this replaced) multiplies it by sqrt(1 + (w dt)^2 / 2 + (w dt)^4 / 16) every step,
+    /// for any dt: a still tank under gravity blew up within a second (docs/architecture.md).
     /// Returns the first material particle that is not `healthy` after the step.
     ///
     /// Each pass over the particles does all it can, since from 1e5 particles on the passes
-    /// stream from memory: the first kick and the drift also give the pressures, the fluid
-    /// records and the lists' displacement test; the second kick also gives the residual, the
-    /// density deviation and the health of every particle.
+    /// stream from memory: the first kick and the drift also give the fluid records and the
+    /// lists' displacement test; the density update gives the pressures and the records
+    /// again; the second kick also gives the residual, the density deviation and the health of
+    /// every particle.
     fn advance_fluid(&mut self, dt: f64) -> Option<usize> {
         let n = self.particles.n_material;
         self.step_dt = dt;
@@ -530,22 +585,20 @@ impl<const D: usize> Simulation<D> {
             p: pressure,
             mass,
             acceleration: a,
-            density_rate: drho,
             ..
         } = &mut self.particles;
-        let (a, drho) = (&*a, &*drho);
+        let a = &*a;
         let domain = &self.case.domain;
         let periodic: [bool; D] = std::array::from_fn(|k| self.case.is_periodic(k));
-        let (eos, neighbors) = (&self.eos, &self.neighbors);
+        let neighbors = &self.neighbors;
         // Boundary particles do not move: both buffers hold the same positions and velocities.
         let mut moved_too_far = v[..n]
             .par_iter_mut()
             .zip(x[..n].par_iter_mut())
             .zip(rho[..n].par_iter_mut())
-            .zip(pressure[..n].par_iter_mut())
             .zip(self.records[..n].par_iter_mut())
             .enumerate()
-            .map(|(i, ((((v, x), rho), pressure), record))| {
+            .map(|(i, (((v, x), rho), record))| {
                 *v = std::array::from_fn(|k| prev.v[i][k] + half * a[i][k]);
                 *x = std::array::from_fn(|k| {
                     let mut xk = prev.x[i][k] + dt * v[k];
@@ -559,9 +612,10 @@ impl<const D: usize> Simulation<D> {
                     }
                     xk
                 });
-                *rho = prev.rho[i] + half * drho[i];
-                *pressure = eos.pressure(*rho);
-                *record = fluid::FluidRecord::fluid(*x, *v, mass[i], *rho, *pressure);
+                // rho (and p, which is not double-buffered) of the last good state, until the
+                // continuity pass moves them
+                *rho = prev.rho[i];
+                *record = fluid::FluidRecord::fluid(*x, *v, mass[i], *rho, pressure[i]);
                 neighbors.has_moved_too_far(i, x)
             })
             .reduce(|| false, |a, b| a | b);
@@ -579,7 +633,28 @@ impl<const D: usize> Simulation<D> {
         if moved_too_far {
             self.rebuild_lists();
         }
-        self.rates_from_fluid_records();
+        self.set_wall_velocities();
+        self.refresh_wall_records();
+        self.density_rates();
+        let Particles {
+            rho,
+            p: pressure,
+            density_rate: drho,
+            ..
+        } = &mut self.particles;
+        let (eos, drho, prev) = (&self.eos, &*drho, &self.previous);
+        rho[..n]
+            .par_iter_mut()
+            .zip(pressure[..n].par_iter_mut())
+            .zip(self.records[..n].par_iter_mut())
+            .enumerate()
+            .for_each(|(i, ((rho, pressure), record))| {
+                *rho = prev.rho[i] + dt * drho[i];
+                *pressure = eos.pressure(*rho);
+                *record =
+                    fluid::FluidRecord::fluid(record.x, record.v, record.mass, *rho, *pressure);
+            });
+        self.accelerations();
         let rho0 = self.eos.rho0;
         let escape = self.escape_bounds();
         let Particles {
@@ -588,25 +663,32 @@ impl<const D: usize> Simulation<D> {
             rho,
             id,
             acceleration: a,
-            density_rate: drho,
             ..
         } = &mut self.particles;
-        let (x, id, a, drho) = (&*x, &*id, &*a, &*drho);
+        let (x, id, a, rho) = (&*x, &*id, &*a, &*rho);
+        // With particles.max_lost > 0, a particle that escapes is lost, not a failure.
+        let may_lose = self.case.max_lost > 0.0;
         let after = v[..n]
             .par_iter_mut()
-            .zip(rho[..n].par_iter_mut())
             .enumerate()
-            .map(|(i, (v, rho))| {
+            .map(|(i, v)| {
                 for k in 0..D {
                     v[k] += half * a[i][k];
                 }
-                *rho += half * drho[i];
-                let ratio = *rho / rho0;
+                let ratio = rho[i] / rho0;
+                let escaped = !inside(&x[i], &escape);
+                let bad = !healthy_fluid(&x[i], v, ratio) || (escaped && !may_lose);
                 StepExtremes {
-                    max_acceleration2: crate::vector::dot(&a[i], &a[i]),
+                    // a particle on its way out does not set the step
+                    max_acceleration2: if escaped {
+                        0.0
+                    } else {
+                        crate::vector::dot(&a[i], &a[i])
+                    },
                     max_speed2: crate::vector::dot(v, v),
                     max_density_deviation: (ratio - 1.0).abs(),
-                    first_bad: (!healthy_fluid(&x[i], v, ratio, &escape)).then_some((id[i], i)),
+                    first_bad: bad.then_some((id[i], i)),
+                    escaped: escaped as usize,
                 }
             })
             .reduce(StepExtremes::default, StepExtremes::combine);
@@ -616,14 +698,52 @@ impl<const D: usize> Simulation<D> {
             after.max_acceleration2.sqrt() * tau,
             after.max_speed2.sqrt(),
         );
+        if after.first_bad.is_none() && after.escaped > 0 {
+            // Over the limit: the first escaped particle, by id, fails the step.
+            let allowed = (self.case.max_lost * self.initial_fluid as f64).floor() as usize;
+            if self.lost.len() + after.escaped > allowed {
+                let (x, id) = (&self.particles.x, &self.particles.id);
+                return (0..n)
+                    .filter(|&i| !inside(&x[i], &escape))
+                    .min_by_key(|&i| id[i]);
+            }
+        }
         if after.first_bad.is_none() {
+            self.max_acceleration = after.max_acceleration2.sqrt();
             self.max_density_deviation =
                 self.max_density_deviation.max(after.max_density_deviation);
+            if after.escaped > 0 {
+                self.remove_escaped(&escape);
+            }
             if self.case.shifting > 0.0 {
                 self.shift_particles(dt);
             }
         }
         after.first_bad.map(|(_, i)| i)
+    }
+
+    /// Removes the fluid particles outside `escape` (contract v2 `particles.max_lost`), from
+    /// the state and the last good state, counts them in `lost` and rebuilds the lists: no
+    /// kernel sum is taken over a removed particle.
+    fn remove_escaped(&mut self, escape: &[(f64, f64); D]) {
+        let n = self.particles.n_material;
+        let p = &self.particles;
+        let gone: Vec<bool> = (0..n).map(|i| !inside(&p.x[i], escape)).collect();
+        self.lost
+            .extend((0..n).filter(|&i| gone[i]).map(|i| p.id[i]));
+        self.lost.sort_unstable();
+        self.remove(&gone);
+    }
+
+    /// Removes the material particles flagged in `gone` from every per-particle array and
+    /// rebuilds the lists.
+    fn remove(&mut self, gone: &[bool]) {
+        self.particles.remove_material(gone);
+        self.previous.remove_material_fields(gone);
+        crate::fields::retain(&mut self.fell_back, gone);
+        crate::fields::retain(&mut self.records, gone);
+        self.cell_order.order.clear();
+        self.rebuild_lists();
     }
 
     /// Particle shifting (src/physics/shifting.rs) after a good step of `dt`, positions wrapped
@@ -659,14 +779,17 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// Neighbour lists (rebuilt when a particle has moved half the skin), pressures, records,
-    /// then `rates_from_fluid_records`: Eqs. 4-5 at the current state.
+    /// then both passes (`density_rates`, `accelerations`): Eqs. 4-5 at the current state.
     fn compute_fluid_rates(&mut self) {
         if self.neighbors.needs_rebuild(&self.particles.x) {
             self.rebuild_lists();
         }
         fluid::update_pressure(&mut self.particles, &self.eos);
         fluid::pack_fluid(&self.particles, &mut self.records);
-        self.rates_from_fluid_records();
+        self.set_wall_velocities();
+        self.refresh_wall_records();
+        self.density_rates();
+        self.accelerations();
     }
 
     /// Rebuilds the neighbour lists from the current positions, counting the build and its time.
@@ -735,9 +858,78 @@ impl<const D: usize> Simulation<D> {
         Ok(())
     }
 
-    /// Wall extrapolation and the wall records, then Eqs. 4-5, from the fluid's records and
-    /// pressures and the current lists.
-    fn rates_from_fluid_records(&mut self) {
+    /// The pair loops' view of the case and the current records.
+    fn fluid_pairs(&self) -> fluid::FluidPairs<'_, D> {
+        let case = &self.case;
+        let c0 = case.material.sound_speed;
+        let h = self.kernel.h;
+        let diffusion = match (case.density_diffusion, case.density_diffusion_model) {
+            (0.0, _) => Diffusion::None,
+            (delta, DensityDiffusionModel::Molteni) => {
+                Diffusion::Molteni(DensityDiffusion(delta * h * c0))
+            }
+            (delta, DensityDiffusionModel::Fourtakas) => {
+                Diffusion::Fourtakas(HydrostaticDensityDiffusion {
+                    coefficient: delta * h * c0,
+                    gravity: from_slice(&case.gravity),
+                    eos: self.eos,
+                    fluid_records: self.particles.n_material,
+                })
+            }
+            (_, DensityDiffusionModel::Antuono) => unreachable!("refused by the case"),
+        };
+        fluid::FluidPairs {
+            records: &self.records,
+            wall_records: &self.wall_records,
+            neighbors: &self.neighbors,
+            kernel: &self.kernel,
+            dynamic_viscosity: case.material.density * case.material.kinematic_viscosity,
+            body_force: self.body_force,
+            scheme: case.scheme,
+            diffusion,
+            artificial_viscosity: case.artificial_viscosity * c0 * h,
+            pair_speed: case.time.adaptive,
+        }
+    }
+
+    /// Walls of any shape whose surface velocity changes in time but whose particles stay:
+    /// their velocities at the end of the step in progress (walls that move were moved there
+    /// by `advance_fluid`).
+    fn set_wall_velocities(&mut self) {
+        if let BoundaryModel::Surfaces(walls) = &mut self.boundary
+            && walls.time_dependent
+            && walls.motion.is_none()
+        {
+            walls.set_motion(&self.case, &mut self.particles, self.time + self.step_dt);
+        }
+    }
+
+    /// The wall particles' records from their current positions and velocities, with the
+    /// pressures of the last extrapolation: what the continuity pass reads of them.
+    fn refresh_wall_records(&mut self) {
+        let p = &self.particles;
+        let n = p.n_material;
+        self.records[n..]
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(w, r)| {
+                let j = n + w;
+                *r = fluid::FluidRecord::fluid(p.x[j], p.v[j], p.mass[j], p.rho[j], p.p[j]);
+            });
+    }
+
+    /// The first pass: d rho/dt of the fluid (continuity and density diffusion) from the
+    /// current records and lists.
+    fn density_rates(&mut self) {
+        let n = self.particles.n_material;
+        let mut rates = std::mem::take(&mut self.particles.density_rate);
+        self.fluid_pairs().density_rates(&mut rates[..n]);
+        self.particles.density_rate = rates;
+    }
+
+    /// The second pass: wall extrapolation and the wall records from the fluid's current
+    /// pressures and velocities, then dv/dt of the fluid (Eq. 5).
+    fn accelerations(&mut self) {
         match &mut self.boundary {
             BoundaryModel::Walls(walls) => {
                 fluid::extrapolate_wall_pressure(
@@ -755,11 +947,6 @@ impl<const D: usize> Simulation<D> {
                 );
             }
             BoundaryModel::Surfaces(walls) => {
-                if walls.time_dependent && walls.motion.is_none() {
-                    // The rates are those at the end of the step in progress (moving walls
-                    // were moved there by `advance_fluid`).
-                    walls.set_motion(&self.case, &mut self.particles, self.time + self.step_dt);
-                }
                 walls.extrapolate(
                     &mut self.particles,
                     &self.neighbors,
@@ -777,23 +964,13 @@ impl<const D: usize> Simulation<D> {
             BoundaryModel::Ghosts(_) => unreachable!("fluid cases have walls"),
         }
         let n = self.particles.n_material;
-        fluid::FluidPairs {
-            records: &self.records,
-            wall_records: &self.wall_records,
-            neighbors: &self.neighbors,
-            kernel: &self.kernel,
-            dynamic_viscosity: self.case.material.density * self.case.material.kinematic_viscosity,
-            body_force: self.body_force,
-            scheme: self.case.scheme,
-            density_diffusion: self.case.density_diffusion
-                * self.kernel.h
-                * self.case.material.sound_speed,
-        }
-        .rates(
-            &mut self.particles.acceleration[..n],
-            &mut self.particles.density_rate[..n],
-            &mut self.fell_back[..n],
-        );
+        let mut acceleration = std::mem::take(&mut self.particles.acceleration);
+        let mut fell_back = std::mem::take(&mut self.fell_back);
+        self.pair_speed = self
+            .fluid_pairs()
+            .accelerations(&mut acceleration[..n], &mut fell_back[..n]);
+        self.particles.acceleration = acceleration;
+        self.fell_back = fell_back;
         if self.case.scheme == Scheme::Fpm {
             self.scheme_fallbacks += self.fell_back.iter().filter(|f| **f).count() as u64;
         }
@@ -869,11 +1046,48 @@ impl<const D: usize> Simulation<D> {
         let axis = (0..D)
             .find(|&k| x[k] < escape[k].0 || x[k] > escape[k].1)
             .unwrap_or(0);
+        if self.case.max_lost > 0.0 {
+            return fail(
+                "position",
+                format!(
+                    "x = {x:?} left the domain through axis {axis}, and {} of the {} fluid particles have been lost: more than particles.max_lost = {}",
+                    self.lost.len() + 1,
+                    self.initial_fluid,
+                    self.case.max_lost
+                ),
+                "raise particles.max_lost, enlarge the domain, or check the wall boundaries",
+            );
+        }
         fail(
             "position",
             format!("x = {x:?} left the domain through axis {axis}"),
             "reduce time.dt or time.cfl, or check the wall boundaries",
         )
+    }
+
+    /// The step of Monaghan & Kos 1999 from the current rates (`time.adaptive`),
+    ///   dt = cfl min(min_i sqrt(h / |a_i|), h / (c0 + max_ij |h v_ij . r_ij / (r^2 + eta^2)|)),
+    /// and the viscous limit cfl 0.5 h^2 / nu of the fixed step (`integrate::stable_dt`).
+    pub fn adaptive_dt(&self) -> f64 {
+        let case = &self.case;
+        let h = self.kernel.h;
+        let force = if self.max_acceleration > 0.0 {
+            (h / self.max_acceleration).sqrt()
+        } else {
+            f64::INFINITY
+        };
+        let acoustic = h / (case.material.sound_speed + self.pair_speed);
+        let viscous = 0.5 * h * h / case.material.kinematic_viscosity;
+        case.time.cfl * force.min(acoustic).min(viscous)
+    }
+
+    /// max_i |dv_i/dt| over the fluid.
+    fn largest_acceleration(&self) -> f64 {
+        let n = self.particles.n_material;
+        max_of(&self.particles.acceleration[..n], |a| {
+            crate::vector::dot(a, a)
+        })
+        .sqrt()
     }
 
     /// The steady-state test of `time.steady_tolerance`.
@@ -894,6 +1108,9 @@ fn set_initial_fields<const D: usize>(
 ) -> Result<()> {
     let initial = &case.initial;
     let eos = Eos::of(m);
+    if initial.hydrostatic {
+        hydrostatic_start(case, p, &eos);
+    }
     for i in 0..p.n_material {
         let x = p.x[i];
         let at = [x[0], x[1], if D == 3 { x[2] } else { 0.0 }, 0.0];
@@ -924,6 +1141,32 @@ fn set_initial_fields<const D: usize>(
     Ok(())
 }
 
+/// Contract v2 `initial.hydrostatic`: each fluid body at p = rho0 |g| (s - z), z = -g . x / |g|
+/// the height and s the body's free surface, its highest particle's z + dx/2; the density from
+/// the equation of state, and the mass rho dx^D of the particle's lattice cell. (With the mass
+/// rho0 dx^D of the rest state, the lattice would be less dense than its particles say, and
+/// the symmetric pressure gradient, exact where sum_j m_j grad W_ij = grad rho, would add
+/// 2 p grad(rho) / rho^2 to gravity: 2 g d / c0^2 of it at depth d, which held a tank 40
+/// particles deep at 2 % over rho0 g d at its bottom.)
+fn hydrostatic_start<const D: usize>(case: &Case, p: &mut Particles<D>, eos: &Eos) {
+    let g: Vector<D> = from_slice(&case.gravity);
+    let g_norm = crate::vector::norm(&g);
+    let height = |x: &Vector<D>| -crate::vector::dot(&g, x) / g_norm;
+    let n = p.n_material;
+    let mut surface = vec![f64::NEG_INFINITY; case.bodies.len()];
+    for i in 0..n {
+        let b = p.body[i] as usize;
+        surface[b] = surface[b].max(height(&p.x[i]) + 0.5 * case.dx);
+    }
+    let cell = case.dx.powi(D as i32);
+    for i in 0..n {
+        let pressure = eos.rho0 * g_norm * (surface[p.body[i] as usize] - height(&p.x[i]));
+        p.p[i] = pressure;
+        p.rho[i] = eos.density(pressure);
+        p.mass[i] = p.rho[i] * cell;
+    }
+}
+
 /// Neighbour lists whose grid spans every particle (contract v2 bodies may reach past the
 /// domain), one period on the periodic axes.
 fn lists_around<const D: usize>(
@@ -947,18 +1190,16 @@ fn lists_around<const D: usize>(
     NeighborList::new(support, skin, lo, hi, periodic, rows)
 }
 
-/// A fluid particle is healthy when its position and velocity are finite, its density ratio
-/// rho / rho0 is within [0.5, 2], and it has not escaped (`escape_bounds`).
-fn healthy_fluid<const D: usize>(
-    x: &Vector<D>,
-    v: &Vector<D>,
-    density_ratio: f64,
-    escape: &[(f64, f64); D],
-) -> bool {
+/// A fluid particle is healthy when its position and velocity are finite and its density
+/// ratio rho / rho0 is within [0.5, 2].
+fn healthy_fluid<const D: usize>(x: &Vector<D>, v: &Vector<D>, density_ratio: f64) -> bool {
     // NaN fails every comparison
-    (0.5..=2.0).contains(&density_ratio)
-        && (0..D).all(|k| x[k] >= escape[k].0 && x[k] <= escape[k].1)
-        && x.iter().chain(v).all(|c| c.is_finite())
+    (0.5..=2.0).contains(&density_ratio) && x.iter().chain(v).all(|c| c.is_finite())
+}
+
+/// Whether x is within the escape bounds (`Simulation::escape_bounds`); NaN is not.
+fn inside<const D: usize>(x: &Vector<D>, escape: &[(f64, f64); D]) -> bool {
+    (0..D).all(|k| x[k] >= escape[k].0 && x[k] <= escape[k].1)
 }
 
 /// What the second kick finds over the fluid particles, reduced in parallel: maxima and the
@@ -971,6 +1212,8 @@ struct StepExtremes {
     max_density_deviation: f64,
     /// The unhealthy particle of lowest id, as (id, index): the same for any storage order.
     first_bad: Option<(usize, usize)>,
+    /// Healthy particles outside the escape bounds (lost, with `particles.max_lost`).
+    escaped: usize,
 }
 
 impl StepExtremes {
@@ -983,6 +1226,7 @@ impl StepExtremes {
                 (Some(i), Some(j)) => Some(i.min(j)),
                 (i, j) => i.or(j),
             },
+            escaped: a.escaped + b.escaped,
         }
     }
 }

@@ -98,7 +98,7 @@ const TABLES: &[Table] = &[
                 "kernel",
                 Set("\"cubic\""),
                 Set("\"cubic\""),
-                "\"cubic\" | \"quintic\" | \"wendland-c2\"; default \"cubic\"",
+                "\"cubic\" | \"quintic\" | \"wendland-c2\"; default \"cubic\" (\"quintic\" under a free surface)",
             ),
             key(
                 "h_ratio",
@@ -146,7 +146,25 @@ const TABLES: &[Table] = &[
                 "density_diffusion",
                 Off("0.0"),
                 Off("0.0"),
-                "fluid: Molteni & Colagrossi density diffusion delta (0.1 customary); default 0",
+                "fluid: density diffusion delta; default 0.1 under a free surface (gravity), 0 otherwise",
+            ),
+            key(
+                "density_diffusion_model",
+                Off("\"molteni\""),
+                Off("\"molteni\""),
+                "fluid: \"molteni\" | \"fourtakas\" (gravity: the default); \"antuono\" reserved",
+            ),
+            key(
+                "artificial_viscosity",
+                Off("0.0"),
+                Off("0.0"),
+                "fluid: Monaghan's alpha; default 0.02 under a free surface, 0 otherwise",
+            ),
+            key(
+                "max_lost",
+                Off("0.0"),
+                Off("0.0"),
+                "fluid: fraction of the fluid that may leave the domain; default 0.01 under a free surface, 0 otherwise",
             ),
             key(
                 "wall_velocity",
@@ -306,6 +324,12 @@ const TABLES: &[Table] = &[
                 Set("0.25"),
                 Set("0.25"),
                 "safety factor on every stability limit; default 0.25",
+            ),
+            key(
+                "adaptive",
+                Off("false"),
+                Off("false"),
+                "fluid: Monaghan & Kos's step from the state; default true under a free surface",
             ),
             key(
                 "dt",
@@ -497,7 +521,7 @@ const TABLES: &[Table] = &[
                 "hydrostatic",
                 Set("false"),
                 Set("false"),
-                "hydrostatic start: not built yet",
+                "fluid under gravity: p = rho0 |g| (s - z); default true under a free surface",
             ),
         ],
     },

@@ -89,8 +89,8 @@ pub struct RawInitial {
     pub velocity: Option<Vec<NumberOrExpr>>,
     pub pressure: Option<NumberOrExpr>,
     pub temperature: Option<NumberOrExpr>,
-    #[serde(default)]
-    pub hydrostatic: bool,
+    /// Default: true for a free-surface flow without `pressure`.
+    pub hydrostatic: Option<bool>,
 }
 
 /// `observer.kind`.
@@ -222,6 +222,9 @@ pub struct Initial {
     pub velocity: Option<Vec<Expr>>,
     pub pressure: Option<Expr>,
     pub temperature: Option<Expr>,
+    /// Fluid under gravity: each fluid body starts at p = rho0 |g| (s - z), z the height along
+    /// -g and s its highest particle's + dx/2 (contract v2).
+    pub hydrostatic: bool,
 }
 
 /// What an observer measures.
@@ -239,6 +242,10 @@ pub enum ObserverKind {
     Force { body: usize, center: Vec<f64> },
     /// Kinetic and potential energy of the fluid.
     Energy,
+    /// The largest coordinate of any fluid particle along `axis`: a surge front.
+    Front { axis: usize },
+    /// The height of the free surface above `at`, along -gravity.
+    Height { at: Vec<f64> },
 }
 
 /// The quantities a point or line observer can sample.
@@ -437,11 +444,26 @@ fn check_wall(b: &RawBody, dim: usize, shape: &Shape, label: &str) -> Result<Wal
     })
 }
 
-/// Validates `[initial]`.
-pub fn check_initial(raw: &RawInitial, dim: usize) -> Result<Initial> {
-    if raw.hydrostatic {
+/// Validates `[initial]`; `gravity` is `forces.gravity` (zero when not given) and
+/// `free_surface` whether the case is a free-surface flow (`Case::free_surface`), where the
+/// hydrostatic start is the default.
+pub fn check_initial(
+    raw: &RawInitial,
+    dim: usize,
+    gravity: &[f64],
+    free_surface: bool,
+) -> Result<Initial> {
+    let hydrostatic = raw
+        .hydrostatic
+        .unwrap_or(free_surface && raw.pressure.is_none());
+    if hydrostatic && raw.pressure.is_some() {
         return Err(Error::input(
-            "initial.hydrostatic: the hydrostatic start comes with free-surface flow and is not built yet",
+            "initial.hydrostatic = true and initial.pressure both set the pressure: give one",
+        ));
+    }
+    if hydrostatic && gravity.iter().all(|&g| g == 0.0) {
+        return Err(Error::input(
+            "initial.hydrostatic = true needs forces.gravity: the hydrostatic pressure is rho0 |g| (s - z)",
         ));
     }
     let variables = &SPACE_VARIABLES[..];
@@ -467,6 +489,7 @@ pub fn check_initial(raw: &RawInitial, dim: usize) -> Result<Initial> {
         velocity,
         pressure: compile(&raw.pressure, "initial.pressure")?,
         temperature: compile(&raw.temperature, "initial.temperature")?,
+        hydrostatic,
     })
 }
 
@@ -553,12 +576,23 @@ pub fn check_observers(
                 ObserverKind::Force { body, center }
             }
             RawObserverKind::Energy => ObserverKind::Energy,
-            RawObserverKind::Front
-            | RawObserverKind::Height
-            | RawObserverKind::Nusselt
-            | RawObserverKind::Displacement => {
+            RawObserverKind::Front => {
+                let axis = o.axis.unwrap_or(0);
+                if axis >= dim {
+                    return Err(Error::input(format!(
+                        "{label}: axis = {axis}: expected 0..{} (x{})",
+                        dim - 1,
+                        if dim == 3 { ", y or z" } else { " or y" }
+                    )));
+                }
+                ObserverKind::Front { axis }
+            }
+            RawObserverKind::Height => ObserverKind::Height {
+                at: inside("at", &o.at)?,
+            },
+            RawObserverKind::Nusselt | RawObserverKind::Displacement => {
                 return Err(Error::input(format!(
-                    "{label}: kind = \"{}\" is part of contract v2 but not built yet (kinds built: point, line, force, energy)",
+                    "{label}: kind = \"{}\" is part of contract v2 but not built yet (kinds built: point, line, force, energy, front, height)",
                     format!("{:?}", o.kind).to_lowercase()
                 )));
             }

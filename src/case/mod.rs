@@ -10,7 +10,9 @@ use std::path::{Path, PathBuf};
 
 pub use bodies::{Body, BodyKind, Initial, Observer, ObserverKind, Thermal, Wall};
 pub use overrides::Override;
-pub use schema::{EquationOfState, Physics, Scheme, Solution, TimeMethod, WallVelocity};
+pub use schema::{
+    DensityDiffusionModel, EquationOfState, Physics, Scheme, Solution, TimeMethod, WallVelocity,
+};
 
 use crate::error::{Error, Result};
 use crate::kernel::{Kernel, KernelKind};
@@ -83,6 +85,8 @@ pub struct TimeControl {
     pub steady_tolerance: Option<f64>,
     /// `time.method`: march in time, or (heat) solve the steady equations directly.
     pub method: TimeMethod,
+    /// Fluid: the step of Monaghan & Kos 1999, from the state at every step.
+    pub adaptive: bool,
     /// `time.solver_tolerance`: the relative residual the steady solve stops at.
     pub solver_tolerance: f64,
 }
@@ -140,8 +144,16 @@ pub struct Case {
     pub boundary_layers: usize,
     /// Walls of any shape: what their no-slip viscous velocity mirrors.
     pub wall_velocity: WallVelocity,
-    /// Fluid: delta of Molteni & Colagrossi 2009's density diffusion (0: none).
+    /// Fluid: a free-surface flow, by the rule of docs/case-format.md: a fluid under gravity
+    /// (`forces.gravity` not zero). It sets the defaults of the free-surface keys.
+    pub free_surface: bool,
+    /// Fluid: delta of the density diffusion (0: none), and which one.
     pub density_diffusion: f64,
+    pub density_diffusion_model: DensityDiffusionModel,
+    /// Fluid: alpha of Monaghan 1992's artificial viscosity (0: none).
+    pub artificial_viscosity: f64,
+    /// Fluid: the fraction of the fluid particles that may leave the domain.
+    pub max_lost: f64,
     /// Fluid: A of the particle shifting of Lind et al. 2012 (0: none).
     pub shifting: f64,
     /// One per side, in `SIDE_NAMES` order (4 in 2D, 6 in 3D).
@@ -244,11 +256,23 @@ impl Case {
         }
         let physics = case_physics(&raw)?;
 
+        let gravity = match &raw.forces.gravity {
+            Some(g) => check_vector(g, dim, "forces.gravity")?,
+            None => vec![0.0; dim],
+        };
+        let free_surface = physics == Physics::Fluid && gravity.iter().any(|&g| g != 0.0);
+
         let p = &raw.particles;
         positive("particles.dx", p.dx)?;
-        let h_ratio = p
-            .h_ratio
-            .unwrap_or_else(|| schema::default_h_ratio(p.kernel));
+        // Quintic under a free surface: its lattice pressure gradient is 0.08 % short of
+        // exact, the cubic spline's (h = 1.2 dx) 0.92 %, which a tank at rest keeps as a
+        // pressure 1 % above hydrostatic (docs/validation.md).
+        let kernel = p.kernel.unwrap_or(if free_surface {
+            KernelKind::Quintic
+        } else {
+            KernelKind::Cubic
+        });
+        let h_ratio = p.h_ratio.unwrap_or_else(|| schema::default_h_ratio(kernel));
         positive("particles.h_ratio", h_ratio)?;
         if !(0.0..0.5).contains(&p.jitter) {
             return Err(Error::input(format!(
@@ -256,10 +280,9 @@ impl Case {
                 p.jitter
             )));
         }
-        non_negative("particles.density_diffusion", p.density_diffusion)?;
         non_negative("particles.shifting", p.shifting)?;
         let h = h_ratio * p.dx;
-        let support = p.kernel.support_factor() * h;
+        let support = kernel.support_factor() * h;
 
         let bodies = if with_bodies {
             if !raw.region.is_empty() {
@@ -377,15 +400,44 @@ impl Case {
             Some(b) => check_vector(b, dim, "forces.body")?,
             None => vec![0.0; dim],
         };
-        let gravity = match &raw.forces.gravity {
-            Some(g) => check_vector(g, dim, "forces.gravity")?,
-            None => vec![0.0; dim],
+        let by_rule = |given: Option<f64>, key: &str, free: f64| -> Result<f64> {
+            let value = given.unwrap_or(if free_surface { free } else { 0.0 });
+            non_negative(key, value)?;
+            Ok(value)
         };
-        let initial = bodies::check_initial(&raw.initial, dim)?;
+        let density_diffusion = by_rule(p.density_diffusion, "particles.density_diffusion", 0.1)?;
+        let density_diffusion_model = p.density_diffusion_model.unwrap_or(if free_surface {
+            DensityDiffusionModel::Fourtakas
+        } else {
+            DensityDiffusionModel::Molteni
+        });
+        if density_diffusion_model == DensityDiffusionModel::Fourtakas && !free_surface {
+            return Err(Error::input(
+                "particles.density_diffusion_model = \"fourtakas\" takes out the hydrostatic part of gravity: it needs forces.gravity (use \"molteni\" without)",
+            ));
+        }
+        if density_diffusion_model == DensityDiffusionModel::Antuono && density_diffusion > 0.0 {
+            return Err(Error::input(
+                "particles.density_diffusion_model = \"antuono\": delta-SPH's renormalised gradients are not built yet (use \"molteni\" or \"fourtakas\")",
+            ));
+        }
+        let artificial_viscosity = by_rule(
+            p.artificial_viscosity,
+            "particles.artificial_viscosity",
+            0.02,
+        )?;
+        let max_lost = by_rule(p.max_lost, "particles.max_lost", 0.01)?;
+        if max_lost >= 1.0 {
+            return Err(Error::input(format!(
+                "particles.max_lost = {max_lost}: expected a fraction of the fluid particles, 0 <= max_lost < 1"
+            )));
+        }
+        let initial = bodies::check_initial(&raw.initial, dim, &gravity, free_surface)?;
         if !with_bodies
             && (initial.velocity.is_some()
                 || initial.pressure.is_some()
-                || initial.temperature.is_some())
+                || initial.temperature.is_some()
+                || initial.hydrostatic)
         {
             return Err(Error::input(
                 "[initial] needs the geometry as [[body]] tables (contract v2)",
@@ -393,6 +445,24 @@ impl Case {
         }
         let mut observers =
             bodies::check_observers(&raw.observer, dim, &bodies, &domain.min, &domain.max)?;
+        for o in &observers {
+            let fluid_only = matches!(
+                o.kind,
+                ObserverKind::Front { .. } | ObserverKind::Height { .. }
+            );
+            if fluid_only && physics != Physics::Fluid {
+                return Err(Error::input(format!(
+                    "observer `{}`: front and height observers measure a fluid; this is a heat case",
+                    o.name
+                )));
+            }
+            if matches!(o.kind, ObserverKind::Height { .. }) && !free_surface {
+                return Err(Error::input(format!(
+                    "observer `{}`: kind = \"height\" measures the free surface along -gravity: it needs forces.gravity",
+                    o.name
+                )));
+            }
+        }
         for o in &mut observers {
             if matches!(
                 o.kind,
@@ -427,8 +497,21 @@ impl Case {
                 t.solver_tolerance
             )));
         }
+        let adaptive = t.adaptive.unwrap_or(free_surface);
+        if adaptive && physics != Physics::Fluid {
+            return Err(Error::input(
+                "time.adaptive = true: the adaptive step of Monaghan & Kos is for fluids; a heat case steps at its fixed stable limit",
+            ));
+        }
+        if adaptive && t.dt > 0.0 {
+            return Err(Error::input(format!(
+                "time.dt = {} and time.adaptive = true: a fixed step or an adaptive one, not both",
+                t.dt
+            )));
+        }
         let time = TimeControl {
             end: t.end,
+            adaptive,
             cfl: t.cfl,
             fixed_dt: (t.dt > 0.0).then_some(t.dt),
             steady_tolerance: (t.steady_tolerance > 0.0).then_some(t.steady_tolerance),
@@ -475,14 +558,18 @@ impl Case {
             regions,
             dx: p.dx,
             h,
-            kernel: p.kernel,
+            kernel,
             scheme: p.scheme,
             jitter: p.jitter,
             seed: p.seed,
             reorder: p.reorder,
             boundary_layers,
             wall_velocity: p.wall_velocity,
-            density_diffusion: p.density_diffusion,
+            free_surface,
+            density_diffusion,
+            density_diffusion_model,
+            artificial_viscosity,
+            max_lost,
             shifting: p.shifting,
             sides,
             material,

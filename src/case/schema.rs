@@ -70,6 +70,30 @@ pub enum EquationOfState {
     Tait,
 }
 
+/// `particles.density_diffusion_model`: the diffusive term added to the continuity equation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DensityDiffusionModel {
+    /// Molteni & Colagrossi 2009: 2 (rho_j - rho_i), over every pair.
+    Molteni,
+    /// Antuono et al. 2010 (delta-SPH): 2 (rho_j - rho_i) less the renormalised gradients'
+    /// part, (<grad rho>_i + <grad rho>_j) . r_ji, over every pair.
+    Antuono,
+    /// Fourtakas et al. 2019: 2 ((rho_j - rho_i) - rho_ji^H), the hydrostatic difference
+    /// taken out, over fluid-fluid pairs.
+    Fourtakas,
+}
+
+impl DensityDiffusionModel {
+    pub fn name(self) -> &'static str {
+        match self {
+            DensityDiffusionModel::Molteni => "molteni",
+            DensityDiffusionModel::Antuono => "antuono",
+            DensityDiffusionModel::Fourtakas => "fourtakas",
+        }
+    }
+}
+
 /// `time.method`: how a run reaches its answer.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -178,8 +202,8 @@ pub struct RawParticles {
     pub dx: f64,
     /// Default depends on the kernel: see `default_h_ratio`.
     pub h_ratio: Option<f64>,
-    #[serde(default = "default_kernel")]
-    pub kernel: KernelKind,
+    /// Default: quintic for a free-surface flow, cubic otherwise (`Case::free_surface`).
+    pub kernel: Option<KernelKind>,
     #[serde(default = "default_scheme")]
     pub scheme: Scheme,
     #[serde(default)]
@@ -195,9 +219,17 @@ pub struct RawParticles {
     /// Particle shifting coefficient A (Lind et al. 2012, Skillen et al. 2013; 0: none).
     #[serde(default)]
     pub shifting: f64,
-    /// Molteni & Colagrossi 2009's density diffusion coefficient delta (0: none).
-    #[serde(default)]
-    pub density_diffusion: f64,
+    /// The density diffusion coefficient delta (0: none); default: 0.1 for a free-surface
+    /// flow, 0 otherwise (`Case::free_surface`).
+    pub density_diffusion: Option<f64>,
+    /// Which density diffusion: default Fourtakas for a free-surface flow, Molteni otherwise.
+    pub density_diffusion_model: Option<DensityDiffusionModel>,
+    /// Monaghan 1992's artificial viscosity alpha; default: 0.02 for a free-surface flow, 0
+    /// otherwise.
+    pub artificial_viscosity: Option<f64>,
+    /// The fraction of the fluid particles that may leave the domain (removed and counted);
+    /// default: 0.01 for a free-surface flow, 0 otherwise.
+    pub max_lost: Option<f64>,
     /// Walls of any shape: what their no-slip viscous velocity is built from.
     #[serde(default = "default_wall_velocity")]
     pub wall_velocity: WallVelocity,
@@ -222,9 +254,6 @@ fn default_wall_velocity() -> WallVelocity {
     WallVelocity::default()
 }
 
-fn default_kernel() -> KernelKind {
-    KernelKind::Cubic
-}
 fn default_scheme() -> Scheme {
     Scheme::Sph
 }
@@ -310,6 +339,9 @@ pub struct RawTime {
     pub dt: f64,
     #[serde(default)]
     pub steady_tolerance: f64,
+    /// Fluid: the step of Monaghan & Kos 1999 from the state, every step; default: true for
+    /// a free-surface flow, false otherwise.
+    pub adaptive: Option<bool>,
     #[serde(default = "default_method")]
     pub method: TimeMethod,
     /// `time.method = "steady"`: the relative residual |b - A T| / |b| the solver stops at.

@@ -10,6 +10,10 @@
 //!   rotor, where the surface turns.)
 //! - energy: kinetic sum m |v|^2 / 2 and potential sum m (-g . x) over the fluid, g the
 //!   gravity (`forces.gravity`).
+//! - front: the largest coordinate of any fluid particle along an axis.
+//! - height: the free surface above a point along -g, where the fluid's kernel sum
+//!   sum_j V_j W(|q - x_j|) along the vertical line through it falls to 1/2 (a full support
+//!   gives 1, the surface half of it), as DualSPHysics's gauges find it.
 
 use crate::approx::mls;
 use crate::case::{Observer, ObserverKind};
@@ -37,6 +41,8 @@ pub fn measure<const D: usize>(sim: &Simulation<D>, o: &Observer) -> Vec<Vec<f64
         }
         ObserverKind::Force { body, center } => vec![force(sim, *body, &from_slice(center))],
         ObserverKind::Energy => vec![energy(&sim.particles, &from_slice(&sim.case.gravity))],
+        ObserverKind::Front { axis } => vec![vec![front(&sim.particles, *axis)]],
+        ObserverKind::Height { at } => vec![vec![height(sim, &from_slice(at))]],
     }
 }
 
@@ -167,4 +173,54 @@ fn energy<const D: usize>(p: &Particles<D>, g: &Vector<D>) -> Vec<f64> {
         potential -= p.mass[i] * dot(g, &p.x[i]);
     }
     vec![kinetic, potential]
+}
+
+/// The largest coordinate along `axis` of any fluid particle (NaN without fluid).
+fn front<const D: usize>(p: &Particles<D>, axis: usize) -> f64 {
+    p.x[..p.n_material]
+        .iter()
+        .map(|x| x[axis])
+        .reduce(f64::max)
+        .unwrap_or(f64::NAN)
+}
+
+/// The fluid's kernel sum sum_j V_j W(|q - x_j|) at q, over fluid particles.
+fn fluid_kernel_sum<const D: usize>(sim: &Simulation<D>, q: &Vector<D>) -> f64 {
+    let p = &sim.particles;
+    let n = p.n_material;
+    let mut sum = 0.0;
+    sim.neighbors()
+        .for_each_near_by_id(&p.x, &p.id, q, sim.kernel.support_radius(), |j, _, r2| {
+            if j < n {
+                sum += p.mass[j] / p.rho[j] * sim.kernel.w(r2.sqrt());
+            }
+        });
+    sum
+}
+
+/// The height above `at` along -g of the free surface: marching up from `at` in steps of
+/// dx / 4, the first place past the fluid (kernel sum at least 1/2) where the kernel sum falls
+/// below 1/2, interpolated linearly between the two samples around it; 0 where no fluid is
+/// above `at`. The march stops at the domain's edge.
+fn height<const D: usize>(sim: &Simulation<D>, at: &Vector<D>) -> f64 {
+    let g: Vector<D> = from_slice(&sim.case.gravity);
+    let up: Vector<D> = std::array::from_fn(|k| -g[k] / crate::vector::norm(&g));
+    let ds = 0.25 * sim.case.dx;
+    let domain = &sim.case.domain;
+    let reach = (0..D).map(|k| domain.extent(k)).fold(0.0, f64::max);
+    let steps = (reach / ds).ceil() as usize;
+    let (mut wet, mut last) = (false, fluid_kernel_sum(sim, at));
+    wet |= last >= 0.5;
+    for step in 1..=steps {
+        let s = step as f64 * ds;
+        let q: Vector<D> = std::array::from_fn(|k| at[k] + s * up[k]);
+        let sum = fluid_kernel_sum(sim, &q);
+        if wet && sum < 0.5 {
+            // between s - ds (sum `last` >= 1/2) and s
+            return s - ds + ds * (last - 0.5) / (last - sum);
+        }
+        wet |= sum >= 0.5;
+        last = sum;
+    }
+    if wet { reach } else { 0.0 }
 }

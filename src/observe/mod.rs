@@ -47,6 +47,8 @@ pub fn columns(o: &Observer, dim: usize) -> Vec<String> {
         ObserverKind::Force { .. } if dim == 2 => owned(&["fx", "fy", "tz"]),
         ObserverKind::Force { .. } => owned(&["fx", "fy", "fz", "tx", "ty", "tz"]),
         ObserverKind::Energy => owned(&["kinetic", "potential"]),
+        ObserverKind::Front { .. } => owned(&["front"]),
+        ObserverKind::Height { .. } => owned(&["height"]),
     }
 }
 
@@ -177,6 +179,8 @@ fn kind_name(kind: &ObserverKind) -> &'static str {
         ObserverKind::Line { .. } => "line, middle point",
         ObserverKind::Force { .. } => "force",
         ObserverKind::Energy => "energy",
+        ObserverKind::Front { .. } => "front",
+        ObserverKind::Height { .. } => "height",
     }
 }
 

@@ -54,6 +54,9 @@ pub struct Summary {
     pub scheme: String,
     pub h: f64,
     pub dt: f64,
+    /// `time.adaptive`: the smallest and largest step taken (`dt` is the first).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dt_range: Option<[f64; 2]>,
     /// `fpm`: particles (heat) or particle-steps (fluid) whose moment matrix was singular or
     /// ill-conditioned and fell back to the decoupled (dfpm) gradient.
     #[serde(skip_serializing_if = "Option::is_none")]

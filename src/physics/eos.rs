@@ -36,6 +36,17 @@ impl Eos {
         }
     }
 
+    /// c^2 = dp/drho at density rho: c0^2 (linear), c0^2 (rho / rho0)^(gamma - 1) (Tait).
+    #[inline(always)]
+    pub fn sound_speed_squared(&self, rho: f64) -> f64 {
+        match self.kind {
+            EquationOfState::Linear => self.c0 * self.c0,
+            EquationOfState::Tait => {
+                self.c0 * self.c0 * (rho / self.rho0).powi(Self::GAMMA as i32 - 1)
+            }
+        }
+    }
+
     /// The density at which the equation gives pressure p.
     #[inline(always)]
     pub fn density(&self, p: f64) -> f64 {
@@ -69,6 +80,9 @@ mod tests {
             // the sound speed is c0 at rho0: dp/drho = c0^2
             let d = (eos.pressure(1000.001) - eos.pressure(999.999)) / 0.002;
             assert!((d / 144.0 - 1.0).abs() < 1e-6);
+            // and dp/drho elsewhere
+            let d = (eos.pressure(1030.001) - eos.pressure(1029.999)) / 0.002;
+            assert!((d / eos.sound_speed_squared(1030.0) - 1.0).abs() < 1e-6);
         }
     }
 }

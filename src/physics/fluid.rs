@@ -10,8 +10,8 @@ use rayon::prelude::*;
 
 use super::eos::Eos;
 use super::terms::{
-    BodyForce, Continuity, DensityDiffusion, Pair, PairTerm, Particle, PressureGradient, Rates,
-    Viscosity,
+    ArtificialViscosity, BodyForce, Continuity, Diffusion, Pair, PairTerm, Particle,
+    PressureGradient, Rates, SignalSpeed, Viscosity,
 };
 use crate::body::fill::Surface;
 use crate::body::wall::SurfaceWalls;
@@ -284,32 +284,67 @@ pub struct FluidPairs<'a, const D: usize> {
     pub dynamic_viscosity: f64,
     pub body_force: Vector<D>,
     pub scheme: Scheme,
-    /// delta h c0 of Molteni & Colagrossi 2009's density diffusion (0: none).
-    pub density_diffusion: f64,
+    /// The density diffusion added to the continuity equation.
+    pub diffusion: Diffusion<D>,
+    /// alpha c0 h of Monaghan 1992's artificial viscosity (0: none).
+    pub artificial_viscosity: f64,
+    /// Measure the pair speed of Monaghan & Kos's adaptive step (`SignalSpeed`).
+    pub pair_speed: bool,
 }
 
 impl<const D: usize> FluidPairs<'_, D> {
-    /// dv/dt and d rho/dt of every fluid particle (the first `dvdt.len()` records), into
-    /// `dvdt` and `drhodt`; `fell_back[i]` reports an FPM particle that fell back to the
-    /// decoupled gradient.
-    pub fn rates(&self, dvdt: &mut [Vector<D>], drhodt: &mut [f64], fell_back: &mut [bool]) {
-        let n = dvdt.len();
-        dvdt.par_iter_mut()
-            .zip(drhodt.par_iter_mut())
-            .zip(fell_back.par_iter_mut())
-            .enumerate()
-            .for_each(|(i, ((dvdt_i, drhodt_i), fell_back_i))| {
-                let rates = self.particle_rates_for(i, n);
-                (*dvdt_i, *drhodt_i, *fell_back_i) =
-                    (rates.acceleration, rates.density_rate, rates.fell_back);
-            });
+    /// d rho/dt of every fluid particle (the first `drhodt.len()` records): the continuity
+    /// equation (Eq. 4) and the density diffusion, the first pass of a step.
+    pub fn density_rates(&self, drhodt: &mut [f64]) {
+        drhodt.par_iter_mut().enumerate().for_each(|(i, drhodt_i)| {
+            *drhodt_i = self.density_rate_for(i);
+        });
     }
 
-    /// The pass compiled for each kernel shape, scheme and set of terms (src/physics/terms),
-    /// so that the pair loop does not branch on them and holds only the sums its terms need;
-    /// the first `n` records are the fluid's.
+    /// dv/dt of every fluid particle (the first `dvdt.len()` records), the momentum equation
+    /// (Eq. 5 with the artificial viscosity), the second pass of a step; `fell_back[i]`
+    /// reports an FPM particle that fell back to the decoupled gradient. Returns the largest
+    /// pair speed (`Rates::pair_speed`; 0 unless `pair_speed`).
+    pub fn accelerations(&self, dvdt: &mut [Vector<D>], fell_back: &mut [bool]) -> f64 {
+        let n = dvdt.len();
+        dvdt.par_iter_mut()
+            .zip(fell_back.par_iter_mut())
+            .enumerate()
+            .map(|(i, (dvdt_i, fell_back_i))| {
+                let rates = self.acceleration_for(i, n);
+                (*dvdt_i, *fell_back_i) = (rates.acceleration, rates.fell_back);
+                rates.pair_speed
+            })
+            .reduce(|| 0.0, f64::max)
+    }
+
+    /// The continuity pass compiled for each kernel shape and density diffusion.
     #[inline(always)]
-    fn particle_rates_for(&self, i: usize, n: usize) -> Rates<D> {
+    fn density_rate_for(&self, i: usize) -> f64 {
+        macro_rules! with_diffusion {
+            ($shape:expr) => {
+                match &self.diffusion {
+                    Diffusion::None => self.particle_rates(i, &$shape, &Continuity),
+                    Diffusion::Molteni(d) => self.particle_rates(i, &$shape, &(Continuity, d)),
+                    Diffusion::Fourtakas(d) => self.particle_rates(i, &$shape, &(Continuity, d)),
+                }
+            };
+        }
+        let rates = match self.kernel.kind {
+            KernelKind::Cubic => with_diffusion!(CubicSpline),
+            KernelKind::Quintic => with_diffusion!(QuinticSpline),
+            KernelKind::WendlandC2 => with_diffusion!(WendlandC2),
+        };
+        rates.density_rate
+    }
+
+    /// The momentum pass compiled for each kernel shape, scheme and set of terms
+    /// (src/physics/terms), so that the pair loop does not branch on them and holds only the
+    /// sums its terms need; the first `n` records are the fluid's. The free-surface terms
+    /// (artificial viscosity, the adaptive step's pair speed) come as one set, without the
+    /// laminar viscosity where mu = 0.
+    #[inline(always)]
+    fn acceleration_for(&self, i: usize, n: usize) -> Rates<D> {
         macro_rules! with_terms {
             ($shape:expr, $scheme:expr) => {{
                 let viscosity = Viscosity::<_, D, { $scheme as u8 }> {
@@ -321,18 +356,18 @@ impl<const D: usize> FluidPairs<'_, D> {
                     periodic: self.neighbors.periodic(),
                 };
                 let body_force = BodyForce(self.body_force);
-                if self.density_diffusion != 0.0 {
-                    let diffusion = DensityDiffusion(self.density_diffusion);
-                    let terms = (
-                        Continuity,
-                        diffusion,
-                        PressureGradient,
-                        viscosity,
-                        body_force,
-                    );
-                    self.particle_rates(i, &$shape, &terms)
+                if self.artificial_viscosity != 0.0 || self.pair_speed {
+                    let artificial = ArtificialViscosity(self.artificial_viscosity);
+                    let speed = SignalSpeed(self.kernel.h);
+                    if self.dynamic_viscosity == 0.0 {
+                        let terms = (PressureGradient, artificial, speed, body_force);
+                        self.particle_rates(i, &$shape, &terms)
+                    } else {
+                        let terms = (PressureGradient, viscosity, artificial, speed, body_force);
+                        self.particle_rates(i, &$shape, &terms)
+                    }
                 } else {
-                    let terms = (Continuity, PressureGradient, viscosity, body_force);
+                    let terms = (PressureGradient, viscosity, body_force);
                     self.particle_rates(i, &$shape, &terms)
                 }
             }};
@@ -385,6 +420,7 @@ mod tests {
     use crate::case::geometry::{self, SplitMix64};
     use crate::case::{Case, Override, WallVelocity};
     use crate::particles::Kind;
+    use crate::physics::terms::{DensityDiffusion, HydrostaticDensityDiffusion};
 
     /// The wall particles of a fixture: the box walls of a v1 case or walls of any shape.
     enum Walls<const D: usize> {
@@ -452,8 +488,11 @@ mod tests {
         body_force: &Vector<D>,
         scheme: Scheme,
         density_diffusion: f64,
-    ) -> (Vector<D>, f64, bool) {
+        free: Option<&FreeSurfaceTerms<D>>,
+    ) -> (Vector<D>, f64, bool, f64) {
         let n = p.n_material;
+        let mut artificial = [0.0; D];
+        let mut pair_speed: f64 = 0.0;
         let (vi, rhoi) = (p.v[i], p.rho[i]);
         let eta2 = super::super::eta2(kernel.h);
         let (mut divergence, mut pressure, mut laplacian) = (0.0, [0.0; D], [0.0; D]);
@@ -477,9 +516,35 @@ mod tests {
             } else {
                 walls.viscous_velocity(j - n, &p.x[j], &rij, &vi)
             };
-            divergence += vj * dot(&std::array::from_fn(|k| vi[k] - p.v[j][k]), &grad);
+            let vij: Vector<D> = std::array::from_fn(|k| vi[k] - p.v[j][k]);
+            divergence += vj * dot(&vij, &grad);
             let rji: Vector<D> = std::array::from_fn(|k| -rij[k]);
-            diffusion += 2.0 * (p.rho[j] - rhoi) * dot(&rji, &grad) / (r2 + eta2) * vj;
+            match free {
+                None => diffusion += 2.0 * (p.rho[j] - rhoi) * dot(&rji, &grad) / (r2 + eta2) * vj,
+                Some(f) => {
+                    // Fourtakas et al. 2019 over fluid pairs, rho_ji^H = rho_i |g| (z_i - z_j)
+                    // / c_i^2, z = -g . x / |g|
+                    if j < n {
+                        let g_norm = crate::vector::norm(&f.gravity);
+                        let z = |x: &Vector<D>| -dot(&f.gravity, x) / g_norm;
+                        let zi_minus_zj = z(&rij);
+                        let hydrostatic =
+                            rhoi * g_norm * zi_minus_zj / f.eos.sound_speed_squared(rhoi);
+                        diffusion += 2.0 * (p.rho[j] - rhoi - hydrostatic) * dot(&rji, &grad)
+                            / (r2 + eta2)
+                            * vj;
+                    }
+                    // Monaghan 1992
+                    let mu_ij = dot(&vij, &rij) / (r2 + eta2);
+                    if mu_ij < 0.0 {
+                        let pi_ij = -f.alpha_c0_h * mu_ij / (0.5 * (rhoi + p.rho[j]));
+                        for k in 0..D {
+                            artificial[k] -= p.mass[j] * pi_ij * grad[k];
+                        }
+                    }
+                    pair_speed = pair_speed.max((kernel.h * mu_ij).abs());
+                }
+            }
             let pj = p.p[j] / (p.rho[j] * p.rho[j]);
             let f = r * dw / (r2 + eta2);
             // The moments, r_ji = -r_ij.
@@ -512,10 +577,20 @@ mod tests {
             }
         });
         (
-            std::array::from_fn(|k| pressure[k] + mu / rhoi * viscous[k] + body_force[k]),
+            std::array::from_fn(|k| {
+                pressure[k] + mu / rhoi * viscous[k] + artificial[k] + body_force[k]
+            }),
             rhoi * divergence + density_diffusion * diffusion,
             correction.fell_back,
+            pair_speed,
         )
+    }
+
+    /// The free-surface terms a reference evaluation adds (`reference_rates`).
+    struct FreeSurfaceTerms<const D: usize> {
+        alpha_c0_h: f64,
+        gravity: Vector<D>,
+        eos: Eos,
     }
 
     /// A fixture's particles with disturbed velocities and densities (the fluid's positions
@@ -588,6 +663,19 @@ mod tests {
     /// that the off-diagonal moments dfpm and fpm use are not zero), velocities and
     /// densities. The lanes and the reference must also agree on each particle's FPM fallback.
     fn lanes_match_the_reference<const D: usize>(text: &str, name: &str, sets: &[&str]) {
+        for free_surface in [false, true] {
+            lanes_match_the_reference_with::<D>(text, name, sets, free_surface);
+        }
+    }
+
+    /// `lanes_match_the_reference`, with Molteni's diffusion, or (`free_surface`) Fourtakas's,
+    /// Monaghan's artificial viscosity and the adaptive step's pair speed.
+    fn lanes_match_the_reference_with<const D: usize>(
+        text: &str,
+        name: &str,
+        sets: &[&str],
+        free_surface: bool,
+    ) {
         // Small against the pressure term (about 0.1-1 here) so that it does not set the
         // tolerance's scale, yet 1e7 times the tolerance: a force missed or counted twice fails.
         let body_force: Vector<D> = std::array::from_fn(|k| [1e-4, -2e-4, 3e-5][k]);
@@ -608,7 +696,28 @@ mod tests {
                 // delta h c0 with delta = 0.1 and c0 = 0.1 (the pressures are c0^2 (rho - 1)):
                 // of the size of the divergence term here.
                 let density_diffusion = 0.1 * kernel.h * 0.1;
-                FluidPairs {
+                let eos = Eos {
+                    kind: crate::case::EquationOfState::Tait,
+                    rho0: 1.0,
+                    c0: 0.1,
+                };
+                // Of the size of the pressure terms.
+                let free_terms = FreeSurfaceTerms {
+                    alpha_c0_h: 0.1,
+                    gravity: std::array::from_fn(|k| [0.3, -1.0, 0.2][k]),
+                    eos,
+                };
+                let free = free_surface.then_some(&free_terms);
+                let diffusion = match free {
+                    None => Diffusion::Molteni(DensityDiffusion(density_diffusion)),
+                    Some(f) => Diffusion::Fourtakas(HydrostaticDensityDiffusion {
+                        coefficient: density_diffusion,
+                        gravity: f.gravity,
+                        eos: f.eos,
+                        fluid_records: n,
+                    }),
+                };
+                let pairs = FluidPairs {
                     records: &records,
                     wall_records: &wall_records,
                     neighbors: &neighbors,
@@ -616,18 +725,25 @@ mod tests {
                     dynamic_viscosity: mu,
                     body_force,
                     scheme,
-                    density_diffusion,
-                }
-                .rates(&mut dvdt, &mut drhodt, &mut fell_back);
+                    diffusion,
+                    artificial_viscosity: free.map_or(0.0, |f| f.alpha_c0_h),
+                    pair_speed: free.is_some(),
+                };
+                pairs.density_rates(&mut drhodt);
+                let pair_speed = pairs.accelerations(&mut dvdt, &mut fell_back);
                 let scale_a = dvdt
                     .iter()
                     .flat_map(|a| a.iter().map(|ak| ak.abs()))
                     .fold(0.0, f64::max);
                 let scale_rho = drhodt.iter().map(|d| d.abs()).fold(0.0, f64::max);
                 assert!(scale_a > 0.0 && scale_rho > 0.0);
-                let what = format!("{name} {D}D {scheme:?} {}", kernel_kind.name());
+                let what = format!(
+                    "{name} {D}D {scheme:?} {} (free-surface terms: {free_surface})",
+                    kernel_kind.name()
+                );
+                let mut largest_pair_speed: f64 = 0.0;
                 for i in 0..n {
-                    let (a, drho, fell) = reference_rates(
+                    let (a, drho, fell, speed) = reference_rates(
                         i,
                         &p,
                         &walls,
@@ -637,7 +753,9 @@ mod tests {
                         &body_force,
                         scheme,
                         density_diffusion,
+                        free,
                     );
+                    largest_pair_speed = largest_pair_speed.max(speed);
                     for k in 0..D {
                         assert!(
                             (dvdt[i][k] - a[k]).abs() <= 1e-11 * scale_a,
@@ -653,6 +771,10 @@ mod tests {
                     );
                     assert_eq!(fell_back[i], fell, "{what}: particle {i} FPM fallback");
                 }
+                assert!(
+                    (pair_speed - largest_pair_speed).abs() <= 1e-12 * largest_pair_speed,
+                    "{what}: pair speed: lanes {pair_speed} reference {largest_pair_speed}"
+                );
             }
         }
     }

@@ -13,16 +13,20 @@ use crate::lanes::{F64x4, Real};
 use crate::physics::fluid::FluidRecord;
 use crate::vector::Vector;
 
+mod artificial_viscosity;
 mod body_force;
 mod continuity;
 mod density_diffusion;
 mod pressure;
+mod signal_speed;
 pub mod viscosity;
 
+pub use artificial_viscosity::ArtificialViscosity;
 pub use body_force::BodyForce;
 pub use continuity::Continuity;
-pub use density_diffusion::DensityDiffusion;
+pub use density_diffusion::{DensityDiffusion, Diffusion, HydrostaticDensityDiffusion};
 pub use pressure::PressureGradient;
+pub use signal_speed::SignalSpeed;
 pub use viscosity::Viscosity;
 
 /// Particle i, whose rates the pass sums.
@@ -58,6 +62,8 @@ pub struct Pair<'a, const D: usize> {
     pub grad_w: [F64x4; D],
     /// F_ij = r dW/dr / (r^2 + eta^2)
     pub f_ij: F64x4,
+    /// r^2 + eta^2
+    pub guarded: F64x4,
     /// V_j = m_j / rho_j
     pub volume: F64x4,
     /// v_ij = v_i - v_j
@@ -90,6 +96,7 @@ impl<'a, const D: usize> Pair<'a, D> {
             r,
             grad_w: std::array::from_fn(|k| rij[k] * dw_over_r),
             f_ij: dw_dr_over * r2,
+            guarded,
             volume: lanes(&other, |o| o.volume),
             vij: std::array::from_fn(|k| i.v[k] - F64x4::from_fn(|l| other[l].v[k])),
         }
@@ -105,6 +112,8 @@ pub struct Rates<const D: usize> {
     pub density_rate: f64,
     /// FPM fell back to the decoupled gradient at i.
     pub fell_back: bool,
+    /// max_j |h v_ij . r_ij / (r^2 + eta^2)| (`SignalSpeed`; 0 without it).
+    pub pair_speed: f64,
 }
 
 impl<const D: usize> Rates<D> {
@@ -113,6 +122,7 @@ impl<const D: usize> Rates<D> {
             acceleration: [0.0; D],
             density_rate: 0.0,
             fell_back: false,
+            pair_speed: 0.0,
         }
     }
 }
@@ -124,6 +134,23 @@ pub trait PairTerm<const D: usize> {
     fn start(&self, i: &Particle<D>) -> Self::Sum;
     fn add(&self, sum: &mut Self::Sum, i: &Particle<D>, pair: &Pair<'_, D>);
     fn finish(&self, sum: Self::Sum, i: &Particle<D>, rates: &mut Rates<D>);
+}
+
+/// A term borrowed is the term.
+impl<const D: usize, T: PairTerm<D>> PairTerm<D> for &T {
+    type Sum = T::Sum;
+    #[inline(always)]
+    fn start(&self, i: &Particle<D>) -> Self::Sum {
+        (*self).start(i)
+    }
+    #[inline(always)]
+    fn add(&self, sum: &mut Self::Sum, i: &Particle<D>, pair: &Pair<'_, D>) {
+        (*self).add(sum, i, pair)
+    }
+    #[inline(always)]
+    fn finish(&self, sum: Self::Sum, i: &Particle<D>, rates: &mut Rates<D>) {
+        (*self).finish(sum, i, rates)
+    }
 }
 
 /// Terms side by side are one term: their sums in one pass, finished in order.
@@ -152,6 +179,7 @@ fused!(A 0, B 1, C 2);
 fused!(A 0, B 1, C 2, E 3);
 fused!(A 0, B 1, C 2, E 3, F 4);
 fused!(A 0, B 1, C 2, E 3, F 4, G 5);
+fused!(A 0, B 1, C 2, E 3, F 4, G 5, H 6);
 
 /// One value of the four neighbours' records, in lanes.
 #[inline(always)]

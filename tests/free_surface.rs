@@ -1,0 +1,239 @@
+//! Free-surface flow (contract v2): still water under gravity stays still at the hydrostatic
+//! pressure, and Martin & Moyce's dam break runs like the experiment, converged, through the
+//! impact on the far wall, without gaining energy.
+
+mod common;
+
+use std::path::Path;
+
+use sph::{Case, RunOptions};
+
+const G: f64 = 9.81;
+
+type Row = std::collections::HashMap<String, String>;
+
+/// The rows of a CSV file by column name.
+fn read_csv(path: &Path) -> Vec<Row> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    lines
+        .map(|l| {
+            header
+                .iter()
+                .cloned()
+                .zip(l.split(',').map(String::from))
+                .collect()
+        })
+        .collect()
+}
+
+/// A number of a row.
+fn num(r: &Row, column: &str) -> f64 {
+    r[column].parse().unwrap()
+}
+
+/// (RMS of p - rho0 g (H - y) over the fluid deeper than 3 dx, relative to the RMS of the
+/// exact pressure there; largest speed) of a still tank's final.csv.
+fn still_water_errors(dir: &Path, depth: f64, dx: f64) -> (f64, f64) {
+    let rows = read_csv(&dir.join("final.csv"));
+    let (mut error2, mut exact2, mut speed) = (0.0, 0.0, 0.0_f64);
+    let mut fluid = 0;
+    for r in rows.iter().filter(|r| r["kind"] == "fluid") {
+        let (y, p) = (num(r, "y"), num(r, "p"));
+        fluid += 1;
+        speed = speed.max(num(r, "vx").hypot(num(r, "vy")));
+        if depth - y > 3.0 * dx {
+            let exact = 1000.0 * G * (depth - y);
+            error2 += (p - exact).powi(2);
+            exact2 += exact * exact;
+        }
+    }
+    assert!(fluid > 0);
+    ((error2 / exact2).sqrt(), speed)
+}
+
+fn run_in(case: &Case, dir: &Path) -> sph::output::summary::Summary {
+    let options = RunOptions {
+        out_dir: Some(dir.to_path_buf()),
+        quiet: true,
+        ..RunOptions::default()
+    };
+    sph::run(case, &options).unwrap()
+}
+
+/// The bundled still tank, 40 particles deep, at t = 6.5 s >= 20 sqrt(H / g) = 6.39 s: the
+/// pressure within 1 % RMS of hydrostatic, nothing faster than 1 % of sqrt(g H), nothing lost.
+#[test]
+fn still_water_forty_particles_deep_stays_still_at_the_hydrostatic_pressure() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = common::run_bundled_in("still-tank", &["output.plots=false"], dir.path());
+    assert!(s.time >= 20.0 * (1.0 / G).sqrt());
+    assert_eq!(s.particles.lost, 0);
+    let (p_error, speed) = still_water_errors(dir.path(), 1.0, 0.025);
+    eprintln!(
+        "still tank: p RMS {p_error:.4}, max speed / sqrt(gH) {:.5}",
+        speed / G.sqrt()
+    );
+    assert!(p_error <= 0.01, "p RMS {p_error}");
+    assert!(speed <= 0.01 * G.sqrt(), "largest speed {speed}");
+}
+
+/// A tank of depth `depth` and width `width`, `rows` particles deep, c0 = 10 sqrt(g H), to
+/// t = 20 sqrt(H / g): physics only, the free-surface defaults do the rest.
+fn still_tank(depth: f64, width: f64, rows: usize, eos: &str) -> Case {
+    let dx = depth / rows as f64;
+    let c0 = 10.0 * (G * depth).sqrt();
+    let end = 20.0 * (depth / G).sqrt();
+    let text = format!(
+        r#"name = "tank"
+[particles]
+dx = {dx}
+[material]
+density = 1000.0
+kinematic_viscosity = 1e-6
+sound_speed = {c0}
+equation_of_state = "{eos}"
+[forces]
+gravity = [0.0, -9.81]
+[[body]]
+name = "water"
+kind = "fluid"
+shape = {{ type = "box", min = [0.0, 0.0], max = [{width}, {depth}] }}
+[[body]]
+name = "tank"
+kind = "wall"
+container = true
+open = ["top"]
+shape = {{ type = "box", min = [0.0, 0.0], max = [{width}, {top}] }}
+[time]
+end = {end}
+[output]
+vtk = false
+plots = false
+"#,
+        top = 1.2 * depth
+    );
+    Case::parse(&text, "tank.toml", &[]).unwrap()
+}
+
+#[test]
+fn still_water_of_other_depths_widths_and_resolutions_stays_still() {
+    for (depth, width, rows, eos) in [
+        (0.4, 0.3, 24, "tait"),
+        (3.0, 1.5, 20, "tait"),
+        (0.8, 2.4, 20, "linear"),
+    ] {
+        let case = still_tank(depth, width, rows, eos);
+        let dir = tempfile::tempdir().unwrap();
+        let s = run_in(&case, dir.path());
+        assert_eq!(s.particles.lost, 0);
+        let (p_error, speed) = still_water_errors(dir.path(), depth, depth / rows as f64);
+        let what = format!("depth {depth} width {width}, {rows} deep, {eos}");
+        eprintln!(
+            "{what}: p RMS {p_error:.4}, max speed / sqrt(gH) {:.5}",
+            speed / (G * depth).sqrt()
+        );
+        assert!(p_error <= 0.01, "{what}: p RMS {p_error}");
+        assert!(speed <= 0.01 * (G * depth).sqrt(), "{what}: speed {speed}");
+    }
+}
+
+/// Contract v2: the hydrostatic start puts each body's free surface at its highest particle
+/// + dx/2, p = rho0 |g| (s - z), along any direction of gravity.
+#[test]
+fn the_hydrostatic_start_puts_the_surface_half_a_spacing_above_the_highest_particle() {
+    let case = still_tank(1.0, 0.5, 10, "tait");
+    let sim = sph::Simulation::<2>::new(&case).unwrap();
+    let p = &sim.particles;
+    let top = (0..p.n_material)
+        .map(|i| p.x[i][1])
+        .fold(f64::MIN, f64::max);
+    assert!((top + 0.05 - 1.0).abs() < 1e-12);
+    for i in 0..p.n_material {
+        let exact = 1000.0 * G * (top + 0.05 - p.x[i][1]);
+        assert!(
+            (p.p[i] - exact).abs() <= 1e-9 * exact.max(1.0),
+            "{} {exact}",
+            p.p[i]
+        );
+    }
+}
+
+/// Martin & Moyce 1952, n^2 = 2: (T, Z) with T = t sqrt(2 g / a), Z = x / a (DESIGN.md).
+const MARTIN_MOYCE: [(f64, f64); 10] = [
+    (0.832, 1.217),
+    (1.219, 1.474),
+    (1.997, 2.292),
+    (2.547, 2.995),
+    (3.345, 4.134),
+    (4.034, 4.944),
+    (4.418, 5.881),
+    (5.091, 6.980),
+    (5.685, 7.945),
+    (6.306, 8.966),
+];
+
+/// The front observer's x at time t, linear between its samples.
+fn front_at(rows: &[Row], t: f64) -> f64 {
+    let k = rows.iter().position(|r| num(r, "t") >= t).expect("sampled");
+    let (a, b) = (&rows[k - 1], &rows[k]);
+    let (ta, tb) = (num(a, "t"), num(b, "t"));
+    num(a, "front") + (num(b, "front") - num(a, "front")) * (t - ta) / (tb - ta)
+}
+
+/// The bundled dam break, 50 particles across the column (a = 1 m), to T = 8: the front
+/// within 20 % of the experiment at every tabulated T from 1 to 3.5, within 3 % of the run
+/// at 2 dx there, under 1 % of the particles lost, and the mechanical energy never above its
+/// start by more than 0.5 %.
+#[test]
+fn the_dam_break_runs_like_martin_and_moyce_converged_and_without_gaining_energy() {
+    let scale = (2.0 * G).sqrt();
+    let fine_dir = tempfile::tempdir().unwrap();
+    let fine = common::run_bundled_in("dam-break", &["output.plots=false"], fine_dir.path());
+    let coarse_dir = tempfile::tempdir().unwrap();
+    let coarse = common::run_bundled_in(
+        "dam-break",
+        &["output.plots=false", "particles.dx=0.04", "time.end=0.8"],
+        coarse_dir.path(),
+    );
+    assert!(fine.time * scale >= 8.0);
+    assert!(
+        (fine.particles.lost as f64) < 0.01 * fine.particles.material as f64,
+        "lost {} of {}",
+        fine.particles.lost,
+        fine.particles.material
+    );
+    let fronts = read_csv(&fine_dir.path().join("observers/front.csv"));
+    let coarse_fronts = read_csv(&coarse_dir.path().join("observers/front.csv"));
+    for (t_scaled, z) in MARTIN_MOYCE.iter().filter(|(t, _)| (1.0..=3.5).contains(t)) {
+        let t = t_scaled / scale;
+        let (front, coarse_front) = (front_at(&fronts, t), front_at(&coarse_fronts, t));
+        eprintln!(
+            "T {t_scaled}: Z {z}, dx {front:.3} ({:+.1} %), 2 dx {coarse_front:.3} ({:+.1} % from dx)",
+            100.0 * (front / z - 1.0),
+            100.0 * (coarse_front / front - 1.0)
+        );
+        assert!(
+            (front / z - 1.0).abs() <= 0.2,
+            "T {t_scaled}: front {front}, experiment {z}"
+        );
+        assert!(
+            (coarse_front / front - 1.0).abs() <= 0.03,
+            "T {t_scaled}: front {front} at dx, {coarse_front} at 2 dx"
+        );
+    }
+    let energy = read_csv(&fine_dir.path().join("observers/energy.csv"));
+    let total = |r: &Row| num(r, "kinetic") + num(r, "potential");
+    let start = total(&energy[0]);
+    let highest = energy.iter().map(total).fold(f64::MIN, f64::max);
+    eprintln!(
+        "energy: highest {:+.3} % of the start, at the end {:+.1} %",
+        100.0 * (highest / start - 1.0),
+        100.0 * (total(energy.last().unwrap()) / start - 1.0)
+    );
+    assert!(
+        highest <= 1.005 * start,
+        "energy rose to {highest} from {start}"
+    );
+}
