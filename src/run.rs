@@ -320,7 +320,7 @@ fn write_snapshot<const D: usize>(
     snapshots: &mut Vec<(f64, String)>,
 ) -> Result<()> {
     let file = format!("{}_{:06}.vtu", case.name, snapshots.len());
-    write_atomic(&dir.join(&file), vtk::particles_vtu(particles).as_bytes())?;
+    write_atomic(&dir.join(&file), &vtk::particles_vtu(particles))?;
     snapshots.push((time, file));
     Ok(())
 }

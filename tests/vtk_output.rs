@@ -1,6 +1,7 @@
-//! The VTK files a run writes, read back: every .vtu is a consistent unstructured grid (each
-//! array as long as its point or cell count says), the last one holds the state final.csv
-//! holds, and the .pvd lists exactly the snapshots on disk.
+//! The VTK files a run writes, read back: every .vtu is a consistent unstructured grid in
+//! appended raw binary (each array's byte count as its point or cell count says, the arrays
+//! back to back at their offsets), the last one holds the state final.csv holds to the bit, and
+//! the .pvd lists exactly the snapshots on disk.
 
 mod common;
 
@@ -8,30 +9,7 @@ use std::collections::BTreeSet;
 use std::path::Path;
 
 use common::{fluid_case, run_in_dir};
-
-/// One `<DataArray>`: the element it sits in, its name (empty for the points), components
-/// and the whitespace-separated values.
-struct DataArray {
-    parent: String,
-    name: String,
-    components: usize,
-    values: Vec<String>,
-}
-
-/// A parsed .vtu: `Piece`'s NumberOfPoints and NumberOfCells, and its arrays in file order.
-struct Vtu {
-    points: usize,
-    cells: usize,
-    arrays: Vec<DataArray>,
-}
-
-impl Vtu {
-    fn array(&self, name: &str) -> &DataArray {
-        let found: Vec<_> = self.arrays.iter().filter(|a| a.name == name).collect();
-        assert_eq!(found.len(), 1, "one DataArray named {name:?}");
-        found[0]
-    }
-}
+use sph::output::vtk::read_vtu;
 
 /// The value of attribute `key` in a tag's text.
 fn attribute(tag: &str, key: &str) -> Option<String> {
@@ -84,33 +62,6 @@ fn elements(text: &str) -> Vec<(String, String, String, String)> {
     found
 }
 
-fn parse_vtu(text: &str) -> Vtu {
-    let elements = elements(text);
-    let pieces: Vec<_> = elements.iter().filter(|e| e.0 == "Piece").collect();
-    assert_eq!(pieces.len(), 1, "one Piece");
-    let count = |key| {
-        attribute(&pieces[0].1, key)
-            .unwrap_or_else(|| panic!("Piece has {key}"))
-            .parse()
-            .unwrap()
-    };
-    let arrays = elements
-        .iter()
-        .filter(|e| e.0 == "DataArray")
-        .map(|(_, tag, content, parent)| DataArray {
-            parent: parent.clone(),
-            name: attribute(tag, "Name").unwrap_or_default(),
-            components: attribute(tag, "NumberOfComponents").map_or(1, |c| c.parse().unwrap()),
-            values: content.split_whitespace().map(str::to_string).collect(),
-        })
-        .collect();
-    Vtu {
-        points: count("NumberOfPoints"),
-        cells: count("NumberOfCells"),
-        arrays,
-    }
-}
-
 /// (timestep, file) of every DataSet of a .pvd.
 fn parse_pvd(text: &str) -> Vec<(f64, String)> {
     elements(text)
@@ -124,12 +75,53 @@ fn parse_pvd(text: &str) -> Vec<(f64, String)> {
         .collect()
 }
 
-/// Every array of `vtu` as long as the counts say, with the cell arrays of one vertex cell
-/// per point; returns the number of points.
-fn assert_consistent(vtu: &Vtu, file: &str) -> usize {
-    let n = vtu.points;
-    assert_eq!(vtu.cells, n, "{file}: one vertex cell per point");
-    let names: Vec<&str> = vtu.arrays.iter().map(|a| a.name.as_str()).collect();
+/// What follows the last array of a .vtu.
+const TRAILER: &[u8] = b"\n</AppendedData>\n</VTKFile>\n";
+
+/// Checks the layout of a .vtu's bytes without the library's reader: an XML header whose
+/// `<DataArray>`s (the points, the cells of one vertex per point, the point data in the
+/// registry's order) all point into the appended block, back to back from offset 0, each
+/// after a UInt64 byte count of its rows x components x type size, then the closing tags.
+/// Returns the number of points.
+fn assert_layout(bytes: &[u8], file: &str) -> usize {
+    const OPEN: &[u8] = b"<AppendedData encoding=\"raw\">\n_";
+    let at = bytes
+        .windows(OPEN.len())
+        .position(|w| w == OPEN)
+        .unwrap_or_else(|| panic!("{file}: appended raw data"));
+    let header = std::str::from_utf8(&bytes[..at]).expect("the header is text");
+    let data = &bytes[at + OPEN.len()..];
+    // The header and the closing tags, without the data, nest as XML.
+    let closing = std::str::from_utf8(TRAILER).unwrap();
+    let tags = elements(&format!("{header}<AppendedData encoding=\"raw\">{closing}"));
+    let file_tag = &tags[0];
+    assert_eq!(file_tag.0, "VTKFile", "{file}");
+    for (key, value) in [
+        ("type", "UnstructuredGrid"),
+        ("byte_order", "LittleEndian"),
+        ("header_type", "UInt64"),
+    ] {
+        assert_eq!(
+            attribute(&file_tag.1, key).as_deref(),
+            Some(value),
+            "{file}: {key}"
+        );
+    }
+    let pieces: Vec<_> = tags.iter().filter(|e| e.0 == "Piece").collect();
+    assert_eq!(pieces.len(), 1, "{file}: one Piece");
+    let count = |key| -> usize { attribute(&pieces[0].1, key).unwrap().parse().unwrap() };
+    let n = count("NumberOfPoints");
+    assert_eq!(
+        count("NumberOfCells"),
+        n,
+        "{file}: one vertex cell per point"
+    );
+
+    let arrays: Vec<_> = tags.iter().filter(|e| e.0 == "DataArray").collect();
+    let names: Vec<String> = arrays
+        .iter()
+        .map(|a| attribute(&a.1, "Name").unwrap_or_default())
+        .collect();
     assert_eq!(
         names,
         [
@@ -146,39 +138,67 @@ fn assert_consistent(vtu: &Vtu, file: &str) -> usize {
         ],
         "{file}: arrays"
     );
-    for a in &vtu.arrays {
-        let rows = match a.parent.as_str() {
-            "Points" | "PointData" => vtu.points,
-            "Cells" => vtu.cells,
-            other => panic!("{file}: DataArray {:?} inside {other}", a.name),
-        };
+    let mut offset = 0;
+    let mut blocks = Vec::new();
+    for (a, name) in arrays.iter().zip(&names) {
+        let (_, tag, content, parent) = a;
+        assert!(content.trim().is_empty(), "{file}: {name:?} holds no text");
         assert_eq!(
-            a.values.len(),
-            a.components * rows,
-            "{file}: DataArray {:?} ({} components, in {}) for {rows} rows",
-            a.name,
-            a.components,
-            a.parent
+            attribute(tag, "format").as_deref(),
+            Some("appended"),
+            "{file}: {name:?}"
         );
-        for v in &a.values {
-            assert!(v.parse::<f64>().is_ok(), "{file}: {:?} holds {v:?}", a.name);
-        }
+        assert_eq!(
+            attribute(tag, "offset"),
+            Some(offset.to_string()),
+            "{file}: {name:?} offset"
+        );
+        let components: usize =
+            attribute(tag, "NumberOfComponents").map_or(1, |c| c.parse().unwrap());
+        assert_eq!(
+            components,
+            if ["", "velocity"].contains(&name.as_str()) {
+                3
+            } else {
+                1
+            },
+            "{file}: {name:?}"
+        );
+        let size = match attribute(tag, "type").unwrap().as_str() {
+            "Float64" | "Int64" => 8,
+            "UInt8" => 1,
+            other => panic!("{file}: {name:?} of type {other}"),
+        };
+        let expected_parent = match name.as_str() {
+            "" => "Points",
+            "connectivity" | "offsets" | "types" => "Cells",
+            _ => "PointData",
+        };
+        assert_eq!(parent, expected_parent, "{file}: {name:?}");
+        let bytes = u64::from_le_bytes(data[offset..offset + 8].try_into().unwrap()) as usize;
+        assert_eq!(bytes, n * components * size, "{file}: {name:?} byte count");
+        blocks.push(&data[offset + 8..offset + 8 + bytes]);
+        offset += 8 + bytes;
     }
-    assert_eq!(vtu.arrays[0].components, 3, "{file}: points have x y z");
-    let integers = |name| -> Vec<usize> {
-        vtu.array(name)
-            .values
-            .iter()
-            .map(|v| v.parse().unwrap())
+    assert_eq!(
+        &data[offset..],
+        TRAILER,
+        "{file}: the data ends where the last array does"
+    );
+    let int64 = |block: &[u8]| -> Vec<i64> {
+        block
+            .chunks_exact(8)
+            .map(|b| i64::from_le_bytes(b.try_into().unwrap()))
             .collect()
     };
-    assert!(integers("connectivity").into_iter().eq(0..n), "{file}");
-    assert!(integers("offsets").into_iter().eq(1..=n), "{file}");
+    let n64 = n as i64;
     assert!(
-        integers("types").iter().all(|&t| t == 1),
-        "{file}: VTK_VERTEX"
+        int64(blocks[1]).into_iter().eq(0..n64),
+        "{file}: connectivity"
     );
-    assert!(integers("id").into_iter().eq(0..n), "{file}: id order");
+    assert!(int64(blocks[2]).into_iter().eq(1..=n64), "{file}: offsets");
+    assert!(blocks[3].iter().all(|&t| t == 1), "{file}: VTK_VERTEX");
+    assert!(int64(blocks[4]).into_iter().eq(0..n64), "{file}: id order");
     n
 }
 
@@ -211,34 +231,42 @@ fn vtk_snapshots_are_consistent_grids_listed_by_the_pvd_and_end_at_final_csv() {
         .skip(1)
         .map(|l| l.split(',').collect())
         .collect();
+    let mut last = None;
     for (_, file) in &listed {
-        let text = std::fs::read_to_string(Path::new(dir.path()).join(file)).unwrap();
-        let n = assert_consistent(&parse_vtu(&text), file);
+        let bytes = std::fs::read(Path::new(dir.path()).join(file)).unwrap();
+        let n = assert_layout(&bytes, file);
         assert_eq!(n, rows.len(), "{file}: every particle of final.csv");
+        let snapshot = read_vtu(&bytes).unwrap_or_else(|e| panic!("{file}: {e}"));
+        assert_eq!(snapshot.points.len(), n, "{file}");
+        last = Some(snapshot);
     }
-    // The last snapshot is the final state, value for value (both print f64 round-trip).
-    let (_, last) = listed.last().unwrap();
-    let vtu = parse_vtu(&std::fs::read_to_string(dir.path().join(last)).unwrap());
+    // The last snapshot is the final state to the bit (final.csv prints f64 in round-trip
+    // form).
+    let vtu = last.unwrap();
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     let number = |s: &str| s.parse::<f64>().unwrap();
-    let (points, velocity) = (&vtu.array("").values, &vtu.array("velocity").values);
+    let velocity = &vtu.array("velocity").unwrap().values;
     let mut moved = false;
     for (k, row) in rows.iter().enumerate() {
         assert_eq!(row[0].parse::<usize>().unwrap(), k, "final.csv in id order");
-        let point = [0, 1, 2].map(|c| number(&points[3 * k + c]));
         assert_eq!(
-            point,
-            [number(row[2]), number(row[3]), 0.0],
+            bits(&vtu.points[k]),
+            bits(&[number(row[2]), number(row[3]), 0.0]),
             "id {k} position"
         );
-        let v = [0, 1, 2].map(|c| number(&velocity[3 * k + c]));
-        assert_eq!(v, [number(row[4]), number(row[5]), 0.0], "id {k} velocity");
+        let v = &velocity[3 * k..3 * k + 3];
+        assert_eq!(
+            bits(v),
+            bits(&[number(row[4]), number(row[5]), 0.0]),
+            "id {k} velocity"
+        );
         moved |= v[0] != 0.0;
-        let boundary = vtu.array("boundary").values[k] == "1";
+        let boundary = vtu.array("boundary").unwrap().values[k] == 1.0;
         assert_eq!(boundary, row[1] == "boundary", "id {k} kind");
         for (name, column) in [("rho", 6), ("p", 7), ("T", 8)] {
             assert_eq!(
-                number(&vtu.array(name).values[k]),
-                number(row[column]),
+                vtu.array(name).unwrap().values[k].to_bits(),
+                number(row[column]).to_bits(),
                 "id {k} {name}"
             );
         }
