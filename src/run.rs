@@ -268,6 +268,7 @@ fn run_in<const D: usize>(
             sim.time,
             &record.profile_points,
         )?;
+        crate::output::animation::draw_animation(&dir, case, &record.snapshots)?;
         observe::draw(&dir, case, &record.observers)?;
     }
     let particles = &sim.particles;

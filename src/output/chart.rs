@@ -2,7 +2,7 @@
 //! with a colour bar, and log-log lines. Text is set in DejaVu Sans compiled into the
 //! binary, so no system font library is needed.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Once;
 
 use plotters::coord::Shift;
@@ -33,8 +33,8 @@ const Y_LABELS: u32 = 85;
 /// Width of the colour bar's column, its tick labels included.
 const BAR_COLUMN: u32 = 170;
 
-type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
-type DrawResult = std::result::Result<(), Box<dyn std::error::Error>>;
+pub type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
+pub type DrawResult = std::result::Result<(), Box<dyn std::error::Error>>;
 
 fn colour(i: usize) -> RGBColor {
     COLOURS[i % COLOURS.len()]
@@ -104,10 +104,34 @@ pub struct Field<'a> {
     pub max: [f64; 2],
     /// Colour by log10 of the value (for errors spanning decades).
     pub log: bool,
+    /// The colour scale's (lowest, highest) value; `None`: the values' own.
+    pub range: Option<(f64, f64)>,
+    /// Particles drawn grey whatever their value (boundary particles); empty: none.
+    pub grey: &'a [bool],
+    /// Each particle is drawn as a dot about 0.9 `cell` across (3 pixels at least) instead of
+    /// a square, so that the particles stay apart.
+    pub dots: bool,
+}
+
+/// The colour of a particle that `Field::grey` marks.
+const GREY: RGBColor = RGBColor(165, 165, 165);
+
+/// The picture size that keeps a box of `extent` (x, y) to scale in `field` with `width`
+/// pixels, its plot between 200 and 600 pixels high.
+pub fn field_size(width: u32, extent: [f64; 2]) -> (u32, u32) {
+    let plot_width = width - BAR_COLUMN - Y_LABELS - 2 * MARGIN;
+    let plot_height = (plot_width as f64 * extent[1] / extent[0]).clamp(200.0, 600.0);
+    (width, plot_height as u32 + CAPTION + X_LABELS + 2 * MARGIN)
 }
 
 /// Particles coloured by value (viridis), the box kept to scale, with a colour bar.
 pub fn field(path: &Path, size: (u32, u32), f: &Field) -> Result<()> {
+    save_png(path, size, |root| field_on(root, f))
+}
+
+/// Draws `field`'s picture on `root`.
+pub fn field_on(root: &Area, f: &Field) -> DrawResult {
+    let size = root.dim_in_pixel();
     let mapped: Vec<f64> = if f.log {
         let top = f.values.iter().copied().fold(f64::MIN_POSITIVE, f64::max);
         let floor = top * 1e-5;
@@ -115,8 +139,11 @@ pub fn field(path: &Path, size: (u32, u32), f: &Field) -> Result<()> {
     } else {
         f.values.to_vec()
     };
-    let lo = mapped.iter().copied().fold(f64::INFINITY, f64::min);
-    let mut hi = mapped.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let (lo, mut hi) = f.range.unwrap_or_else(|| {
+        let lo = mapped.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = mapped.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        (lo, hi)
+    });
     if hi <= lo {
         hi = lo + 1.0;
     }
@@ -128,6 +155,11 @@ pub fn field(path: &Path, size: (u32, u32), f: &Field) -> Result<()> {
     let scale = (width as f64 / extent[0]).min(height as f64 / extent[1]);
     let spare_x = width - (scale * extent[0]) as u32;
     let spare_y = height - (scale * extent[1]) as u32;
+    let x_label_pixels = if (1e-2..1e4).contains(&extent[0]) {
+        45
+    } else {
+        80
+    };
     let bar_label = |v: f64| {
         if f.log {
             format!("{:.1e}", 10f64.powf(v))
@@ -135,7 +167,7 @@ pub fn field(path: &Path, size: (u32, u32), f: &Field) -> Result<()> {
             tick(v, hi - lo)
         }
     };
-    save_png(path, size, |root| {
+    {
         let below_title = root.titled(f.labels.title, (FONT, 22))?;
         let (plot_area, bar_area) = below_title.split_horizontally(size.0 - BAR_COLUMN);
         let mut chart = ChartBuilder::on(&plot_area)
@@ -151,18 +183,40 @@ pub fn field(path: &Path, size: (u32, u32), f: &Field) -> Result<()> {
             .disable_mesh()
             .x_desc(f.labels.x)
             .y_desc(f.labels.y)
+            // As many ticks as fit their labels, up to plotters' default 11 (a narrow box has
+            // few; `tick` writes long ones in scientific notation).
+            .x_labels(((scale * extent[0]) as usize / x_label_pixels).clamp(2, 11))
+            .y_labels(((scale * extent[1]) as usize / 40).clamp(2, 11))
             .x_label_formatter(&|v| tick(*v, extent[0]))
             .y_label_formatter(&|v| tick(*v, extent[1]))
             .label_style((FONT, 15))
             .axis_desc_style((FONT, 17))
             .draw()?;
-        let half = f.cell / 2.0;
-        chart.draw_series(f.centres.iter().zip(&mapped).map(|(c, &v)| {
-            Rectangle::new(
-                [(c[0] - half, c[1] - half), (c[0] + half, c[1] + half)],
-                shade(v).filled(),
-            )
-        }))?;
+        let colour = |k: usize, v: f64| {
+            if f.grey.get(k) == Some(&true) {
+                GREY
+            } else {
+                shade(v)
+            }
+        };
+        let inside = |c: &[f64; 2]| (0..2).all(|a| (f.min[a]..=f.max[a]).contains(&c[a]));
+        let particles = f.centres.iter().zip(&mapped).enumerate();
+        if f.dots {
+            let radius = ((0.45 * f.cell * scale).round() as i32).max(1);
+            chart.draw_series(
+                particles
+                    .filter(|(_, (c, _))| inside(c))
+                    .map(|(k, (c, &v))| Circle::new((c[0], c[1]), radius, colour(k, v).filled())),
+            )?;
+        } else {
+            let half = f.cell / 2.0;
+            chart.draw_series(particles.map(|(k, (c, &v))| {
+                Rectangle::new(
+                    [(c[0] - half, c[1] - half), (c[0] + half, c[1] + half)],
+                    colour(k, v).filled(),
+                )
+            }))?;
+        }
 
         let mut bar = ChartBuilder::on(&bar_area)
             .margin_top(MARGIN + spare_y / 2)
@@ -184,8 +238,8 @@ pub fn field(path: &Path, size: (u32, u32), f: &Field) -> Result<()> {
             let v = lo + k as f64 * dv;
             Rectangle::new([(0.0, v), (1.0, v + dv)], shade(v + dv / 2.0).filled())
         }))?;
-        Ok(())
-    })
+    }
+    Ok(())
 }
 
 /// Lines through points on log-log axes, one colour per series, with a legend.
@@ -276,19 +330,35 @@ fn framed_axes<'a, 'b>(
     Ok(chart)
 }
 
-fn save_png(path: &Path, size: (u32, u32), draw: impl FnOnce(&Area) -> DrawResult) -> Result<()> {
+/// Registers the embedded DejaVu Sans as `FONT`, once.
+pub(crate) fn register_font() {
     static FONT_ONCE: Once = Once::new();
     FONT_ONCE.call_once(|| {
         let registered =
             plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular());
         assert!(registered.is_ok(), "DejaVu Sans is a valid font");
     });
+}
+
+/// The temporary name a picture is drawn to before its rename: `.<stem>.tmp.<extension>`
+/// beside it.
+pub(crate) fn temporary(path: &Path, extension: &str) -> PathBuf {
     let dir = path.parent().unwrap_or(Path::new("."));
     let stem = path
         .file_stem()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let tmp = dir.join(format!(".{stem}.tmp.png"));
+    dir.join(format!(".{stem}.tmp.{extension}"))
+}
+
+/// A drawing error as an I/O error of the file being drawn.
+pub(crate) fn drawing_error(path: &Path, e: impl std::fmt::Display) -> Error {
+    Error::io(path, std::io::Error::other(e.to_string()))
+}
+
+fn save_png(path: &Path, size: (u32, u32), draw: impl FnOnce(&Area) -> DrawResult) -> Result<()> {
+    register_font();
+    let tmp = temporary(path, "png");
     let drawn = (|| -> DrawResult {
         let root = BitMapBackend::new(&tmp, size).into_drawing_area();
         root.fill(&WHITE)?;
@@ -296,7 +366,7 @@ fn save_png(path: &Path, size: (u32, u32), draw: impl FnOnce(&Area) -> DrawResul
         root.present()?;
         Ok(())
     })();
-    drawn.map_err(|e| Error::io(&tmp, std::io::Error::other(e.to_string())))?;
+    drawn.map_err(|e| drawing_error(&tmp, e))?;
     std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
 }
 

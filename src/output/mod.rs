@@ -1,9 +1,12 @@
 //! Output files (CASE_FORMAT.md, Outputs): final.csv, summary.json, VTK snapshots and the
-//! ParaView series, profile.csv, PNG pictures. Every file is written atomically: to a temporary name in the
-//! same folder, then renamed, so a crash never leaves a half-written file.
+//! ParaView series, profile.csv, PNG pictures, animation.gif. Every file is written
+//! atomically: to a temporary name in the same folder, then renamed, so a crash never leaves a
+//! half-written file.
 
+pub mod animation;
 pub mod chart;
 pub mod csv;
+pub mod gif_file;
 pub mod plot;
 pub mod summary;
 pub mod vtk;

@@ -122,6 +122,9 @@ fn heat_png(
         min: [case.domain.min[0], case.domain.min[1]],
         max: [case.domain.max[0], case.domain.max[1]],
         log,
+        range: None,
+        grey: &[],
+        dots: false,
     };
     chart::field(path, FIELD_SIZE, &field)
 }
