@@ -277,6 +277,7 @@ fn run_in<const D: usize>(
             sim.time,
             &record.profile_points,
         )?;
+        crate::output::animation::draw_animation(&dir, case, &record.snapshots)?;
         observe::draw(&dir, case, &record.observers)?;
     }
     let particles = &sim.particles;
@@ -330,7 +331,7 @@ fn write_snapshot<const D: usize>(
     snapshots: &mut Vec<(f64, String)>,
 ) -> Result<()> {
     let file = format!("{}_{:06}.vtu", case.name, snapshots.len());
-    write_atomic(&dir.join(&file), vtk::particles_vtu(particles).as_bytes())?;
+    write_atomic(&dir.join(&file), &vtk::particles_vtu(particles))?;
     snapshots.push((time, file));
     Ok(())
 }
