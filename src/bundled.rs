@@ -28,6 +28,7 @@ pub const CASES: &[Bundled] = bundled![
     "heat-torus",
     "still-tank",
     "dam-break",
+    "dam-break-dsph",
 ];
 
 /// Where a bundled case's files are looked up: the name stands for `ASSETS`, compiled in, so

@@ -261,6 +261,13 @@ impl<const D: usize> NeighborList<D> {
         NeighborList::new(support, skin, lo, hi, periodic, rows)
     }
 
+    /// Lists for the first `rows` particles from the next build on: where particles were
+    /// removed (or, later, created).
+    pub fn set_rows(&mut self, rows: usize) {
+        self.rows = rows;
+        self.blocks.resize(rows.div_ceil(BLOCK), Rows::default());
+    }
+
     /// Rebuilds every list from the current positions, each sorted by `id`. Reuses the lists'
     /// storage, so after the first build it allocates only where a list outgrows its capacity.
     pub fn build(&mut self, x: &[Vector<D>], id: &[usize]) {

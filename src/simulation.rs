@@ -693,7 +693,13 @@ impl<const D: usize> Simulation<D> {
             })
             .reduce(StepExtremes::default, StepExtremes::combine);
         // Residual max|dv/dt| tau / max|v|, tau = L^2 / nu
-        let tau = self.case.smallest_extent().powi(2) / self.case.material.kinematic_viscosity;
+        // (an inviscid fluid: the acoustic time L / c0)
+        let (length, m) = (self.case.smallest_extent(), &self.case.material);
+        let tau = if m.kinematic_viscosity > 0.0 {
+            length * length / m.kinematic_viscosity
+        } else {
+            length / m.sound_speed
+        };
         self.residual = scaled_residual(
             after.max_acceleration2.sqrt() * tau,
             after.max_speed2.sqrt(),
@@ -743,6 +749,7 @@ impl<const D: usize> Simulation<D> {
         crate::fields::retain(&mut self.fell_back, gone);
         crate::fields::retain(&mut self.records, gone);
         self.cell_order.order.clear();
+        self.neighbors.set_rows(self.particles.len());
         self.rebuild_lists();
     }
 
@@ -905,16 +912,20 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// The wall particles' records from their current positions and velocities, with the
-    /// pressures of the last extrapolation: what the continuity pass reads of them.
+    /// pressures of the last extrapolation and their densities (the density is
+    /// double-buffered, the pressure is not: the current buffer's wall densities are a step
+    /// older than the pressures): what the continuity pass reads of them.
     fn refresh_wall_records(&mut self) {
         let p = &self.particles;
         let n = p.n_material;
+        let eos = &self.eos;
         self.records[n..]
             .par_iter_mut()
             .enumerate()
             .for_each(|(w, r)| {
                 let j = n + w;
-                *r = fluid::FluidRecord::fluid(p.x[j], p.v[j], p.mass[j], p.rho[j], p.p[j]);
+                let rho = eos.density(p.p[j]);
+                *r = fluid::FluidRecord::fluid(p.x[j], p.v[j], p.mass[j], rho, p.p[j]);
             });
     }
 
@@ -980,7 +991,12 @@ impl<const D: usize> Simulation<D> {
     fn restore_previous(&mut self) {
         self.particles.swap_rollback(&mut self.previous);
         if self.case.physics == Physics::Fluid {
-            fluid::update_pressure(&mut self.particles, &self.eos);
+            // The walls' too: the refused step extrapolated theirs from its bad state.
+            let p = &mut self.particles;
+            let eos = &self.eos;
+            p.p.par_iter_mut()
+                .zip(&p.rho)
+                .for_each(|(p, &rho)| *p = eos.pressure(rho));
         }
     }
 

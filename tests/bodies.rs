@@ -377,12 +377,12 @@ fn taylor_couette_matches_its_profile_and_torque() {
     let s = run_bundled_case("taylor-couette", dir.path());
     let (l2, max) = errors(&s);
     assert!(l2 <= 0.02 && max <= 0.04, "L2 {l2:e} max {max:e}");
-    assert_rotor_torque_within_3_percent(&s);
+    assert_rotor_torque_within_3_percent(dir.path());
 }
 
 /// Taylor-Couette as above with Morris, Fox & Zhu 1997's fictitious wall velocity per pair
-/// (`particles.wall_velocity = "morris"`): measured L2 0.74 %, max 1.05 %, torque -1.025
-/// against -1.047 (the mirror rule: 0.81 %, 1.15 %, -1.045; docs/walls.md).
+/// (`particles.wall_velocity = "morris"`): measured L2 0.74 %, max 1.07 %, mean torque
+/// -1.025 against -1.047 (the mirror rule: 0.81 %, 1.15 %, -1.027; docs/walls.md).
 #[test]
 fn taylor_couette_with_morris_wall_velocities_matches_its_profile_and_torque() {
     let dir = tempfile::tempdir().unwrap();
@@ -393,18 +393,33 @@ fn taylor_couette_with_morris_wall_velocities_matches_its_profile_and_torque() {
     );
     let (l2, max) = errors(&s);
     assert!(l2 <= 0.01 && max <= 0.015, "L2 {l2:e} max {max:e}");
-    assert_rotor_torque_within_3_percent(&s);
+    assert_rotor_torque_within_3_percent(dir.path());
 }
 
-/// The bundled Taylor-Couette's last torque sample on the rotor against -4 pi mu B (mu = 0.25,
+/// The bundled Taylor-Couette's torque on the rotor, the mean of its samples over the
+/// settled last third of the run (t >= 2 s; one sample scatters by about 3 % about it, with
+/// the disorder of the fluid next to the turning wall), against -4 pi mu B (mu = 0.25,
 /// B = w1 r1^2 r2^2 / (r2^2 - r1^2) = 1/3).
-fn assert_rotor_torque_within_3_percent(s: &sph::output::summary::Summary) {
+fn assert_rotor_torque_within_3_percent(dir: &std::path::Path) {
     let (mu, b) = (1.0 * 0.25, 0.25 / 0.75);
     let exact = -4.0 * std::f64::consts::PI * mu * b;
-    let torque = s.observers["torque"].last["tz"];
+    let text = std::fs::read_to_string(dir.join("observers/torque.csv")).unwrap();
+    let settled: Vec<f64> = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            l.split(',')
+                .map(|c| c.parse::<f64>().unwrap())
+                .collect::<Vec<_>>()
+        })
+        .filter(|row| row[0] >= 2.0)
+        .map(|row| row[3])
+        .collect();
+    let torque = settled.iter().sum::<f64>() / settled.len() as f64;
     assert!(
         (torque / exact - 1.0).abs() <= 0.03,
-        "torque {torque} against {exact}"
+        "mean torque {torque} over {} samples against {exact}",
+        settled.len()
     );
 }
 

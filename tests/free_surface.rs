@@ -192,12 +192,13 @@ fn the_dam_break_runs_like_martin_and_moyce_converged_and_without_gaining_energy
     let fine_dir = tempfile::tempdir().unwrap();
     let fine = common::run_bundled_in("dam-break", &["output.plots=false"], fine_dir.path());
     let coarse_dir = tempfile::tempdir().unwrap();
-    let coarse = common::run_bundled_in(
+    let coarse_run = common::run_bundled_in(
         "dam-break",
         &["output.plots=false", "particles.dx=0.04", "time.end=0.8"],
         coarse_dir.path(),
     );
     assert!(fine.time * scale >= 8.0);
+    assert_eq!(coarse_run.particles.lost, 0);
     assert!(
         (fine.particles.lost as f64) < 0.01 * fine.particles.material as f64,
         "lost {} of {}",
@@ -236,4 +237,95 @@ fn the_dam_break_runs_like_martin_and_moyce_converged_and_without_gaining_energy
         highest <= 1.005 * start,
         "energy rose to {highest} from {start}"
     );
+}
+
+/// Water on a ledge open at its right end: it runs off and falls out of the domain.
+fn spill(sets: &[&str]) -> Case {
+    let text = r#"name = "spill"
+[particles]
+dx = 0.01
+max_lost = 0.5
+[material]
+density = 1000.0
+kinematic_viscosity = 1e-6
+sound_speed = 14.0
+equation_of_state = "tait"
+[forces]
+gravity = [0.0, -9.81]
+[[body]]
+name = "water"
+kind = "fluid"
+shape = { type = "box", min = [0.0, 0.0], max = [0.2, 0.2] }
+[[body]]
+name = "ledge"
+kind = "wall"
+container = true
+open = ["top", "right"]
+shape = { type = "box", min = [0.0, 0.0], max = [0.3, 0.25] }
+[time]
+end = 0.4
+[output]
+interval = 0.1
+vtk = false
+plots = false
+"#;
+    let sets: Vec<sph::case::Override> = sets
+        .iter()
+        .map(|s| sph::case::Override::parse(s).unwrap())
+        .collect();
+    Case::parse(text, "spill.toml", &sets).unwrap()
+}
+
+/// Particles that leave are removed and counted; past `particles.max_lost` the run fails
+/// naming the limit; a run that has lost particles restarts to the bit.
+#[test]
+fn particles_that_leave_are_removed_counted_limited_and_restart_to_the_bit() {
+    let straight = tempfile::tempdir().unwrap();
+    let s = run_in(
+        &spill(&["output.checkpoint_interval=0.25"]),
+        straight.path(),
+    );
+    let final_csv = std::fs::read_to_string(straight.path().join("final.csv")).unwrap();
+    let fluid_rows = final_csv.lines().filter(|l| l.contains(",fluid,")).count();
+    assert!(s.particles.lost > 20, "lost {}", s.particles.lost);
+    assert_eq!(fluid_rows, 400 - s.particles.lost);
+    assert_eq!(s.particles.material, fluid_rows);
+
+    // Stopped at 0.3 (an output time of both runs, so that both take the same steps), with
+    // its checkpoint from past 0.25, when particles were already lost; then resumed.
+    let first = tempfile::tempdir().unwrap();
+    run_in(
+        &spill(&["output.checkpoint_interval=0.25", "time.end=0.3"]),
+        first.path(),
+    );
+    let c = sph::checkpoint::Checkpoint::read(first.path()).unwrap();
+    assert!(!c.state.lost.is_empty(), "lost by the checkpoint");
+    let end = sph::case::Override::parse("time.end=0.4").unwrap();
+    let options = RunOptions {
+        quiet: true,
+        ..RunOptions::default()
+    };
+    sph::resume(first.path(), &[end], &options).unwrap();
+    for name in ["final.csv", "observers"] {
+        let (a, b) = (straight.path().join(name), first.path().join(name));
+        if a.is_file() {
+            assert!(
+                std::fs::read(&a).unwrap() == std::fs::read(&b).unwrap(),
+                "{name} differs after the restart"
+            );
+        }
+    }
+
+    // A tighter limit fails the run with exit 1, naming the key.
+    let e = sph::run(
+        &spill(&["particles.max_lost=0.01"]),
+        &RunOptions {
+            out_dir: Some(tempfile::tempdir().unwrap().path().to_path_buf()),
+            quiet: true,
+            ..RunOptions::default()
+        },
+    )
+    .unwrap_err();
+    assert_eq!(e.exit_code(), 1);
+    assert!(e.to_string().contains("particles.max_lost = 0.01"), "{e}");
 }

@@ -427,6 +427,14 @@ impl Case {
             0.02,
         )?;
         let max_lost = by_rule(p.max_lost, "particles.max_lost", 0.01)?;
+        if physics == Physics::Fluid
+            && material.kinematic_viscosity == 0.0
+            && artificial_viscosity == 0.0
+        {
+            return Err(Error::input(
+                "material.kinematic_viscosity = 0 (inviscid) needs particles.artificial_viscosity > 0: nothing else would damp the flow",
+            ));
+        }
         if max_lost >= 1.0 {
             return Err(Error::input(format!(
                 "particles.max_lost = {max_lost}: expected a fraction of the fluid particles, 0 <= max_lost < 1"
@@ -798,7 +806,8 @@ fn check_material(m: &RawMaterial, physics: Physics, key: &str) -> Result<Materi
                 ))
             })?;
             positive(&format!("{key}.sound_speed"), c0)?;
-            positive(&format!("{key}.kinematic_viscosity"), m.kinematic_viscosity)?;
+            // 0: inviscid, the artificial viscosity alone (checked with the particles' keys)
+            non_negative(&format!("{key}.kinematic_viscosity"), m.kinematic_viscosity)?;
             c0
         }
         Physics::Heat => {

@@ -357,7 +357,10 @@ impl<const D: usize> FluidPairs<'_, D> {
                 };
                 let body_force = BodyForce(self.body_force);
                 if self.artificial_viscosity != 0.0 || self.pair_speed {
-                    let artificial = ArtificialViscosity(self.artificial_viscosity);
+                    let artificial = ArtificialViscosity {
+                        coefficient: self.artificial_viscosity,
+                        fluid_records: n,
+                    };
                     let speed = SignalSpeed(self.kernel.h);
                     if self.dynamic_viscosity == 0.0 {
                         let terms = (PressureGradient, artificial, speed, body_force);
