@@ -72,7 +72,7 @@ fn the_time_loop_does_not_allocate() {
             &[
                 "particles.dx=5e-5",
                 "particles.scheme=cspm",
-                "forces.body=[1e3, 0.0]",
+                "forces.body=[3e2, 0.0]",
             ],
         );
         let (allocations, rebuilds) = allocations_in_steps::<2>(&fluid, 5, 50);

@@ -537,9 +537,9 @@ mod tests {
                             / (r2 + eta2)
                             * vj;
                     }
-                    // Monaghan 1992
+                    // Monaghan 1992, over fluid pairs
                     let mu_ij = dot(&vij, &rij) / (r2 + eta2);
-                    if mu_ij < 0.0 {
+                    if mu_ij < 0.0 && j < n {
                         let pi_ij = -f.alpha_c0_h * mu_ij / (0.5 * (rhoi + p.rho[j]));
                         for k in 0..D {
                             artificial[k] -= p.mass[j] * pi_ij * grad[k];
