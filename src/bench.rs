@@ -62,6 +62,18 @@ pub fn benches(quick: bool) -> Vec<Bench> {
             "domain.max=[1e-3, 1e-3, 1e-3]".into(),
         ],
     });
+    // Free surface in 3D: the bundled dam break with its post (1.7e5 particles; quick: dx
+    // doubled, 2.5e4).
+    out.push(Bench {
+        name: "dam-break-3d".into(),
+        case: "dam-break-3d",
+        dim: 3,
+        overrides: if quick {
+            vec!["particles.dx=0.02".into()]
+        } else {
+            Vec::new()
+        },
+    });
     out
 }
 
@@ -131,6 +143,7 @@ pub fn run_bench(bench: &Bench, particle_steps: f64) -> Result<BenchResult> {
 fn measure<const D: usize>(bench: &Bench, case: &Case, particle_steps: f64) -> Result<BenchResult> {
     let mark = memory::mark();
     let mut sim = Simulation::<D>::new(case)?;
+    // An adaptive case's first step throughout: the throughput is what is measured.
     let (dt, _) = chosen_dt(case);
     let n = sim.particles.len();
     let steps = ((particle_steps / n as f64).ceil() as u64).max(5);

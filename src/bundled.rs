@@ -29,6 +29,7 @@ pub const CASES: &[Bundled] = bundled![
     "still-tank",
     "dam-break",
     "dam-break-dsph",
+    "dam-break-3d",
 ];
 
 /// Where a bundled case's files are looked up: the name stands for `ASSETS`, compiled in, so

@@ -39,6 +39,7 @@ pub mod output;
 pub mod particles;
 pub mod physics;
 pub mod progress;
+pub mod reference;
 pub mod reorder;
 pub mod run;
 pub mod simulation;

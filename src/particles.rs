@@ -46,6 +46,12 @@ crate::fields::particle_fields! {
     /// Fluid with `particles.shifting`: the displacement dr of the last step
     /// (src/physics/shifting.rs), 0 for boundary particles.
     shift: Vector<D> => "shift" ["shift_x", "shift_y", "shift_z"] [Output, Optional],
+    /// Free-surface flow: Marrone et al. 2010's lambda, the smallest eigenvalue of
+    /// sum_j V_j r_ji (x) grad_i W_ij (src/physics/free_surface.rs), at the last output; 1 for
+    /// boundary particles.
+    lambda: f64 => "lambda" ["lambda"] [Output, Optional],
+    /// Free-surface flow: 1 for a particle of the free surface (lambda < 0.75), else 0.
+    free_surface: f64 => "free_surface" ["free_surface"] [Output, Optional],
 }
 
 impl<const D: usize> Particles<D> {
@@ -311,6 +317,8 @@ mod tests {
                 "density_rate" => !last_good.density_rate.is_empty(),
                 "temperature_rate" => !last_good.temperature_rate.is_empty(),
                 "shift" => !last_good.shift.is_empty(),
+                "lambda" => !last_good.lambda.is_empty(),
+                "free_surface" => !last_good.free_surface.is_empty(),
                 other => panic!("a field this test does not know: {other}"),
             };
             assert_eq!(copied, info.has(Role::Rollback), "{}", info.name);

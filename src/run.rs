@@ -135,6 +135,7 @@ fn run_in<const D: usize>(
             observe::sample(&sim, &mut r.observers, false);
             // A steady solve has one state to write, the solution, at t = 0.
             if case.output.vtk && case.time.method == TimeMethod::Explicit {
+                sim.mark_free_surface();
                 write_snapshot(&dir, case, &sim.particles, 0.0, &mut r.snapshots)?;
             }
             r
@@ -173,6 +174,7 @@ fn run_in<const D: usize>(
                     let target = schedule.advance();
                     sim.time = target;
                     if is_multiple(target, case.output.interval) && case.output.vtk {
+                        sim.mark_free_surface();
                         write_snapshot(&dir, case, &sim.particles, target, &mut record.snapshots)?;
                     }
                     if let Some(exact) = &exact
@@ -248,6 +250,7 @@ fn run_in<const D: usize>(
             final_errors(&sim.particles, case, exact, sim.time)
         })
     });
+    sim.mark_free_surface();
     write_atomic(
         &dir.join("final.csv"),
         csv::particles_csv(&sim.particles, &sim.body_names()).as_bytes(),

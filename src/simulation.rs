@@ -217,6 +217,10 @@ impl<const D: usize> Simulation<D> {
         if case.shifting > 0.0 {
             particles.shift = vec![[0.0; D]; particles.len()];
         }
+        if case.free_surface {
+            particles.lambda = vec![1.0; particles.len()];
+            particles.free_surface = vec![0.0; particles.len()];
+        }
         let n = particles.len();
         let n_material = particles.n_material;
         let previous = particles.rollback_copy();
@@ -1079,6 +1083,27 @@ impl<const D: usize> Simulation<D> {
             format!("x = {x:?} left the domain through axis {axis}"),
             "reduce time.dt or time.cfl, or check the wall boundaries",
         )
+    }
+
+    /// A free-surface flow's `lambda` and `free_surface` fields at the current state
+    /// (src/physics/free_surface.rs), for the outputs; nothing for other cases.
+    pub fn mark_free_surface(&mut self) {
+        if self.particles.lambda.is_empty() {
+            return;
+        }
+        let n = self.particles.n_material;
+        let p = &mut self.particles;
+        crate::physics::free_surface::lambdas(
+            &p.x,
+            &p.mass,
+            &p.rho,
+            &self.neighbors,
+            &self.kernel,
+            &mut p.lambda[..n],
+        );
+        for (flag, &lambda) in p.free_surface.iter_mut().zip(&p.lambda) {
+            *flag = (lambda < crate::physics::free_surface::THRESHOLD) as u8 as f64;
+        }
     }
 
     /// The step of Monaghan & Kos 1999 from the current rates (`time.adaptive`),

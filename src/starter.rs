@@ -584,12 +584,23 @@ const TABLES: &[Table] = &[
                 Set("[0.5, 0.5]"),
                 "force: torque centre; default the wall's",
             ),
-            key("axis", Set("0"), Set("0"), "front: reserved, not built yet"),
+            key(
+                "axis",
+                Set("0"),
+                Set("0"),
+                "front: the axis of the front, 0 (x) 1 (y) 2 (z)",
+            ),
+            key(
+                "reference",
+                Off("\"martin-moyce\""),
+                Off("\"martin-moyce\""),
+                "front: the experiment drawn beside it (needs length = the column width)",
+            ),
             key(
                 "length",
                 Set("1.0"),
                 Set("1.0"),
-                "nusselt: reserved, not built yet",
+                "front with reference: the column width; nusselt: reserved",
             ),
             key(
                 "delta_t",

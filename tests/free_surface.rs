@@ -160,20 +160,6 @@ fn the_hydrostatic_start_puts_the_surface_half_a_spacing_above_the_highest_parti
     }
 }
 
-/// Martin & Moyce 1952, n^2 = 2: (T, Z) with T = t sqrt(2 g / a), Z = x / a (DESIGN.md).
-const MARTIN_MOYCE: [(f64, f64); 10] = [
-    (0.832, 1.217),
-    (1.219, 1.474),
-    (1.997, 2.292),
-    (2.547, 2.995),
-    (3.345, 4.134),
-    (4.034, 4.944),
-    (4.418, 5.881),
-    (5.091, 6.980),
-    (5.685, 7.945),
-    (6.306, 8.966),
-];
-
 /// The front observer's x at time t, linear between its samples.
 fn front_at(rows: &[Row], t: f64) -> f64 {
     let k = rows.iter().position(|r| num(r, "t") >= t).expect("sampled");
@@ -207,7 +193,10 @@ fn the_dam_break_runs_like_martin_and_moyce_converged_and_without_gaining_energy
     );
     let fronts = read_csv(&fine_dir.path().join("observers/front.csv"));
     let coarse_fronts = read_csv(&coarse_dir.path().join("observers/front.csv"));
-    for (t_scaled, z) in MARTIN_MOYCE.iter().filter(|(t, _)| (1.0..=3.5).contains(t)) {
+    for (t_scaled, z) in sph::reference::MARTIN_MOYCE
+        .iter()
+        .filter(|(t, _)| (1.0..=3.5).contains(t))
+    {
         let t = t_scaled / scale;
         let (front, coarse_front) = (front_at(&fronts, t), front_at(&coarse_fronts, t));
         eprintln!(
@@ -328,4 +317,62 @@ fn particles_that_leave_are_removed_counted_limited_and_restart_to_the_bit() {
     .unwrap_err();
     assert_eq!(e.exit_code(), 1);
     assert!(e.to_string().contains("particles.max_lost = 0.01"), "{e}");
+}
+
+/// Marrone et al. 2010's lambda finds the free surface of a tank at rest: its top row, and
+/// nothing along the walls or inside; final.csv carries `lambda` and `free_surface`.
+#[test]
+fn the_free_surface_particles_are_the_top_row() {
+    let case = still_tank(1.0, 1.0, 20, "tait");
+    let mut sim = sph::Simulation::<2>::new(&case).unwrap();
+    sim.mark_free_surface();
+    let p = &sim.particles;
+    let dx = 0.05;
+    let (mut top, mut flagged_top) = (0, 0);
+    for i in 0..p.n_material {
+        let in_top_row = p.x[i][1] > 1.0 - dx;
+        let flagged = p.free_surface[i] == 1.0;
+        assert!(
+            !flagged || in_top_row,
+            "particle at {:?} flagged, lambda {}",
+            p.x[i],
+            p.lambda[i]
+        );
+        if in_top_row {
+            top += 1;
+            flagged_top += flagged as usize;
+        } else if p.x[i][1] < 1.0 - 2.0 * dx {
+            assert!(p.lambda[i] > 0.9, "lambda {} at {:?}", p.lambda[i], p.x[i]);
+        }
+    }
+    assert_eq!(flagged_top, top, "the whole top row");
+    let dir = tempfile::tempdir().unwrap();
+    run_in(
+        &Case::parse(
+            &case.source.text,
+            "tank.toml",
+            &[sph::Override::parse("time.end=0.01").unwrap()],
+        )
+        .unwrap(),
+        dir.path(),
+    );
+    let rows = read_csv(&dir.path().join("final.csv"));
+    let surface = rows.iter().filter(|r| r["free_surface"] == "1.0").count();
+    assert_eq!(surface, top);
+}
+
+/// The bundled 3D dam break with its post, coarse (dx doubled, 2.5e4 particles), through the
+/// first 0.1 s of the collapse: nothing lost, the front on its way, the density within 3 %.
+/// (At its own 1.7e5 particles it is `sph bench`'s dam-break-3d.)
+#[test]
+fn the_3d_dam_break_with_its_post_runs() {
+    let s = common::run_bundled(
+        "dam-break-3d",
+        &["particles.dx=0.02", "time.end=0.1", "output.plots=false"],
+    );
+    assert_eq!(s.dimension, 3);
+    assert_eq!(s.particles.lost, 0);
+    let front = s.observers["front"].last["front"];
+    assert!(front > 0.45, "front {front}");
+    assert!(s.max_density_deviation.unwrap() < 0.03);
 }

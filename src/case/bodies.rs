@@ -124,6 +124,8 @@ pub struct RawObserver {
     pub axis: Option<usize>,
     pub length: Option<f64>,
     pub delta_t: Option<f64>,
+    /// front: `"martin-moyce"`, the experiment drawn beside the front on observers.png.
+    pub reference: Option<String>,
 }
 
 /// How a wall treats heat.
@@ -242,10 +244,22 @@ pub enum ObserverKind {
     Force { body: usize, center: Vec<f64> },
     /// Kinetic and potential energy of the fluid.
     Energy,
-    /// The largest coordinate of any fluid particle along `axis`: a surge front.
-    Front { axis: usize },
+    /// The largest coordinate of any fluid particle along `axis`: a surge front; with the
+    /// experiment to draw beside it on observers.png.
+    Front {
+        axis: usize,
+        reference: Option<FrontReference>,
+    },
     /// The height of the free surface above `at`, along -gravity.
     Height { at: Vec<f64> },
+}
+
+/// An experiment a front observer is drawn with (`observer.reference`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum FrontReference {
+    /// Martin & Moyce 1952 (src/reference.rs), for a column of this width with its back wall
+    /// at coordinate 0 (`observer.length`).
+    MartinMoyce { width: f64 },
 }
 
 /// The quantities a point or line observer can sample.
@@ -585,7 +599,24 @@ pub fn check_observers(
                         if dim == 3 { ", y or z" } else { " or y" }
                     )));
                 }
-                ObserverKind::Front { axis }
+                let reference = match o.reference.as_deref() {
+                    None => None,
+                    Some("martin-moyce") => {
+                        let width = o.length.unwrap_or(0.0);
+                        if !(width > 0.0 && width.is_finite()) {
+                            return Err(Error::input(format!(
+                                "{label}: reference = \"martin-moyce\" needs `length` > 0, the width of the column (its back wall at coordinate 0)"
+                            )));
+                        }
+                        Some(FrontReference::MartinMoyce { width })
+                    }
+                    Some(other) => {
+                        return Err(Error::input(format!(
+                            "{label}: reference = \"{other}\": expected \"martin-moyce\""
+                        )));
+                    }
+                };
+                ObserverKind::Front { axis, reference }
             }
             RawObserverKind::Height => ObserverKind::Height {
                 at: inside("at", &o.at)?,

@@ -8,7 +8,7 @@ pub mod schema;
 
 use std::path::{Path, PathBuf};
 
-pub use bodies::{Body, BodyKind, Initial, Observer, ObserverKind, Thermal, Wall};
+pub use bodies::{Body, BodyKind, FrontReference, Initial, Observer, ObserverKind, Thermal, Wall};
 pub use overrides::Override;
 pub use schema::{
     DensityDiffusionModel, EquationOfState, Physics, Scheme, Solution, TimeMethod, WallVelocity,

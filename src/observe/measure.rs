@@ -41,7 +41,7 @@ pub fn measure<const D: usize>(sim: &Simulation<D>, o: &Observer) -> Vec<Vec<f64
         }
         ObserverKind::Force { body, center } => vec![force(sim, *body, &from_slice(center))],
         ObserverKind::Energy => vec![energy(&sim.particles, &from_slice(&sim.case.gravity))],
-        ObserverKind::Front { axis } => vec![vec![front(&sim.particles, *axis)]],
+        ObserverKind::Front { axis, .. } => vec![vec![front(&sim.particles, *axis)]],
         ObserverKind::Height { at } => vec![vec![height(sim, &from_slice(at))]],
     }
 }

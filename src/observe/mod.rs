@@ -14,7 +14,7 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use crate::case::{Case, Observer, ObserverKind};
+use crate::case::{Case, FrontReference, Observer, ObserverKind};
 use crate::error::Result;
 use crate::output::{chart, create_dir, write_atomic};
 use crate::simulation::Simulation;
@@ -158,12 +158,25 @@ pub fn draw(dir: &Path, case: &Case, series: &[Series]) -> Result<()> {
                 ),
                 _ => (s.rows.iter().collect(), 1),
             };
-            let lines = (first_column..=names.len())
+            let mut lines: Vec<chart::Line> = (first_column..=names.len())
                 .map(|c| chart::Line {
                     label: names[c - 1].clone(),
                     points: rows.iter().map(|r| (r[0], r[c])).collect(),
+                    markers: false,
                 })
                 .collect();
+            if let ObserverKind::Front {
+                reference: Some(FrontReference::MartinMoyce { width }),
+                ..
+            } = &o.kind
+            {
+                let g = case.gravity.iter().map(|g| g * g).sum::<f64>().sqrt();
+                lines.push(chart::Line {
+                    label: "Martin & Moyce 1952".to_string(),
+                    points: crate::reference::martin_moyce_front(*width, g),
+                    markers: true,
+                });
+            }
             chart::Panel {
                 title: format!("{} ({})", o.name, kind_name(&o.kind)),
                 lines,

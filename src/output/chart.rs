@@ -418,6 +418,8 @@ fn tick(v: f64, span: f64) -> String {
 pub struct Line {
     pub label: String,
     pub points: Vec<(f64, f64)>,
+    /// Drawn as dots (reference data) instead of a line.
+    pub markers: bool,
 }
 
 /// A titled chart of lines against t.
@@ -457,12 +459,19 @@ pub fn panels(path: &Path, panels: &[Panel]) -> Result<()> {
                     .iter()
                     .copied()
                     .filter(|p| p.0.is_finite() && p.1.is_finite());
-                chart
-                    .draw_series(LineSeries::new(points, c.stroke_width(2)))?
-                    .label(&line.label)
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x - 8, y), (x + 8, y)], c.stroke_width(2))
-                    });
+                if line.markers {
+                    chart
+                        .draw_series(points.map(|p| Circle::new(p, 4, c.filled())))?
+                        .label(&line.label)
+                        .legend(move |(x, y)| Circle::new((x, y), 4, c.filled()));
+                } else {
+                    chart
+                        .draw_series(LineSeries::new(points, c.stroke_width(2)))?
+                        .label(&line.label)
+                        .legend(move |(x, y)| {
+                            PathElement::new(vec![(x - 8, y), (x + 8, y)], c.stroke_width(2))
+                        });
+                }
             }
             chart
                 .configure_series_labels()
@@ -501,6 +510,7 @@ mod tests {
                 lines: vec![Line {
                     label: "T".into(),
                     points: vec![(0.0, f64::NAN)],
+                    markers: false,
                 }],
             },
             Panel {
@@ -508,6 +518,7 @@ mod tests {
                 lines: vec![Line {
                     label: "p".into(),
                     points: vec![(0.0, 2.0)],
+                    markers: true,
                 }],
             },
         ];

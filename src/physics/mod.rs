@@ -2,6 +2,7 @@
 
 pub mod eos;
 pub mod fluid;
+pub mod free_surface;
 pub mod heat;
 pub mod shifting;
 pub mod terms;
