@@ -240,6 +240,8 @@ mod tests {
             p.push(kind, [i as f64, 0.0], 1.0, 1.0, 0.0);
         }
         p.shift = vec![[0.0; 2]; 5];
+        p.lambda = vec![0.0; 5];
+        p.free_surface = vec![0.0; 5];
         p.visit_fields_mut(&mut Tag(p.id.clone()));
         p
     }
@@ -342,7 +344,19 @@ mod tests {
         let names: Vec<&str> = columns.iter().flat_map(|c| c.names()).copied().collect();
         assert_eq!(
             names,
-            ["x", "y", "vx", "vy", "rho", "p", "T", "shift_x", "shift_y"]
+            [
+                "x",
+                "y",
+                "vx",
+                "vy",
+                "rho",
+                "p",
+                "T",
+                "shift_x",
+                "shift_y",
+                "lambda",
+                "free_surface"
+            ]
         );
     }
 }

@@ -5,7 +5,7 @@
 //! the scheme and the kernel, so that a term a case does not use costs nothing.
 //!
 //! A new term is a file here: a struct with its parameters, its `PairTerm` impl with the
-//! paper's formula above `add`, and its place in `FluidPairs::rates`'s term list. What every
+//! paper's formula above `add`, and its place in a pass's term list (`FluidPairs`). What every
 //! pair needs (r_ij, grad W, V_j, v_ij) is computed once in `Pair` and shared.
 
 use crate::kernel::{Kernel, SmoothingKernel};
