@@ -16,7 +16,9 @@ use crate::particles::{Kind, Particles};
 use crate::physics::eos::Eos;
 use crate::physics::fluid;
 use crate::physics::heat::ConductionOperator;
-use crate::physics::terms::{DensityDiffusion, Diffusion, HydrostaticDensityDiffusion};
+use crate::physics::terms::{
+    DensityDiffusion, Diffusion, HydrostaticDensityDiffusion, RenormalisedDensityDiffusion,
+};
 use crate::reorder::Permutation;
 use crate::vector::{Vector, from_slice};
 
@@ -102,6 +104,8 @@ pub struct Simulation<const D: usize> {
     wall_records: Vec<fluid::WallRecord<D>>,
     /// Fluid: which particles' FPM matrix fell back in the last evaluation.
     fell_back: Vec<bool>,
+    /// Fluid with delta-SPH's diffusion: the renormalised density gradients of the step.
+    density_gradients: Vec<Vector<D>>,
     /// Fluid: the cell order of the material particles and its scratch (`rebuild_lists`).
     cell_order: Permutation,
     /// FPM fallbacks to the decoupled gradient: particles (heat) or particle-steps (fluid).
@@ -233,6 +237,7 @@ impl<const D: usize> Simulation<D> {
             records: Vec::new(),
             wall_records: Vec::new(),
             fell_back: vec![false; n],
+            density_gradients: Vec::new(),
             cell_order: Permutation::default(),
             scheme_fallbacks: 0,
             previous,
@@ -887,7 +892,13 @@ impl<const D: usize> Simulation<D> {
                     fluid_records: self.particles.n_material,
                 })
             }
-            (_, DensityDiffusionModel::Antuono) => unreachable!("refused by the case"),
+            (delta, DensityDiffusionModel::Antuono) => {
+                Diffusion::Antuono(RenormalisedDensityDiffusion {
+                    coefficient: delta * h * c0,
+                    gradients: &self.density_gradients,
+                    fluid_records: self.particles.n_material,
+                })
+            }
         };
         fluid::FluidPairs {
             records: &self.records,
@@ -937,6 +948,24 @@ impl<const D: usize> Simulation<D> {
     /// current records and lists.
     fn density_rates(&mut self) {
         let n = self.particles.n_material;
+        if self.case.density_diffusion > 0.0
+            && self.case.density_diffusion_model == DensityDiffusionModel::Antuono
+        {
+            let mut gradients = std::mem::take(&mut self.density_gradients);
+            gradients.resize(n, [0.0; D]);
+            let (p, eos) = (&self.particles, &self.eos);
+            // the walls' densities from their pressures (`refresh_wall_records`)
+            let rho = |j: usize| if j < n { p.rho[j] } else { eos.density(p.p[j]) };
+            crate::physics::terms::renormalised_density_gradients(
+                &p.x,
+                &p.mass,
+                rho,
+                &self.neighbors,
+                &self.kernel,
+                &mut gradients,
+            );
+            self.density_gradients = gradients;
+        }
         let mut rates = std::mem::take(&mut self.particles.density_rate);
         self.fluid_pairs().density_rates(&mut rates[..n]);
         self.particles.density_rate = rates;

@@ -152,7 +152,7 @@ const TABLES: &[Table] = &[
                 "density_diffusion_model",
                 Off("\"molteni\""),
                 Off("\"molteni\""),
-                "fluid: \"molteni\" | \"fourtakas\" (gravity: the default); \"antuono\" reserved",
+                "fluid: \"molteni\" | \"fourtakas\" (gravity: the default) | \"antuono\" (delta-SPH)",
             ),
             key(
                 "artificial_viscosity",

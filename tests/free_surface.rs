@@ -376,3 +376,22 @@ fn the_3d_dam_break_with_its_post_runs() {
     assert!(front > 0.45, "front {front}");
     assert!(s.max_density_deviation.unwrap() < 0.03);
 }
+
+/// delta-SPH's diffusion (Antuono et al. 2010, renormalised gradients) keeps still water
+/// still too: measured 20 deep, p 0.9-1.4 % RMS (Fourtakas's, the default: 0.6 %), speeds 0.4 %
+/// of sqrt(g H).
+#[test]
+fn delta_sph_diffusion_keeps_still_water_still() {
+    let mut case = still_tank(1.0, 2.0, 20, "tait");
+    case.density_diffusion_model = sph::case::DensityDiffusionModel::Antuono;
+    let dir = tempfile::tempdir().unwrap();
+    let s = run_in(&case, dir.path());
+    assert_eq!(s.particles.lost, 0);
+    let (p_error, speed) = still_water_errors(dir.path(), 1.0, 0.05);
+    eprintln!(
+        "antuono: p RMS {p_error:.4}, speed / sqrt(gH) {:.5}",
+        speed / G.sqrt()
+    );
+    assert!(p_error <= 0.02, "p RMS {p_error}");
+    assert!(speed <= 0.01 * G.sqrt(), "largest speed {speed}");
+}

@@ -413,12 +413,7 @@ impl Case {
         });
         if density_diffusion_model == DensityDiffusionModel::Fourtakas && !free_surface {
             return Err(Error::input(
-                "particles.density_diffusion_model = \"fourtakas\" takes out the hydrostatic part of gravity: it needs forces.gravity (use \"molteni\" without)",
-            ));
-        }
-        if density_diffusion_model == DensityDiffusionModel::Antuono && density_diffusion > 0.0 {
-            return Err(Error::input(
-                "particles.density_diffusion_model = \"antuono\": delta-SPH's renormalised gradients are not built yet (use \"molteni\" or \"fourtakas\")",
+                "particles.density_diffusion_model = \"fourtakas\" takes out the hydrostatic part of gravity: it needs forces.gravity (use \"molteni\" or \"antuono\" without)",
             ));
         }
         let artificial_viscosity = by_rule(

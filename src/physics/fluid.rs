@@ -285,7 +285,7 @@ pub struct FluidPairs<'a, const D: usize> {
     pub body_force: Vector<D>,
     pub scheme: Scheme,
     /// The density diffusion added to the continuity equation.
-    pub diffusion: Diffusion<D>,
+    pub diffusion: Diffusion<'a, D>,
     /// alpha c0 h of Monaghan 1992's artificial viscosity (0: none).
     pub artificial_viscosity: f64,
     /// Measure the pair speed of Monaghan & Kos's adaptive step (`SignalSpeed`).
@@ -327,6 +327,7 @@ impl<const D: usize> FluidPairs<'_, D> {
                     Diffusion::None => self.particle_rates(i, &$shape, &Continuity),
                     Diffusion::Molteni(d) => self.particle_rates(i, &$shape, &(Continuity, d)),
                     Diffusion::Fourtakas(d) => self.particle_rates(i, &$shape, &(Continuity, d)),
+                    Diffusion::Antuono(d) => self.particle_rates(i, &$shape, &(Continuity, d)),
                 }
             };
         }
@@ -401,7 +402,7 @@ impl<const D: usize> FluidPairs<'_, D> {
         shape: &K,
         terms: &T,
     ) -> Rates<D> {
-        let me = Particle::of(&self.records[i]);
+        let me = Particle::of(i, &self.records[i]);
         let eta2 = F64x4::splat(super::eta2(self.kernel.h));
         let mut sums = terms.start(&me);
         for (j, other, rij) in self.neighbors.lanes(self.records, |r| &r.x, i) {

@@ -91,8 +91,133 @@ impl<const D: usize> PairTerm<D> for HydrostaticDensityDiffusion<D> {
 
 /// The density diffusion of a case, for the continuity pass (`FluidPairs::density_rates`),
 /// which compiles a pass for each.
-pub enum Diffusion<const D: usize> {
+pub enum Diffusion<'a, const D: usize> {
     None,
     Molteni(DensityDiffusion),
     Fourtakas(HydrostaticDensityDiffusion<D>),
+    Antuono(RenormalisedDensityDiffusion<'a, D>),
+}
+
+/// Antuono, Colagrossi, Marrone & Molteni 2010 (delta-SPH): Molteni's 2 (rho_j - rho_i)
+/// less (<grad rho>_i + <grad rho>_j) . r_ji, the renormalised gradients
+/// <grad rho>_i = sum_j V_j (rho_j - rho_i) L_i^T grad_i W_ij of a pass before
+/// (`renormalised_density_gradients`), so that a linear density field (still water) diffuses
+/// nothing; over fluid pairs, as the hydrostatic form.
+pub struct RenormalisedDensityDiffusion<'a, const D: usize> {
+    /// delta h c0
+    pub coefficient: f64,
+    /// <grad rho> of every fluid particle.
+    pub gradients: &'a [Vector<D>],
+    /// n: the records before the walls' are the fluid's.
+    pub fluid_records: usize,
+}
+
+impl<const D: usize> PairTerm<D> for RenormalisedDensityDiffusion<'_, D> {
+    /// sum_j (2 (rho_j - rho_i) + (<grad rho>_i + <grad rho>_j) . r_ij) V_j F_ij over fluid j,
+    /// and <grad rho>_i in lanes
+    type Sum = (F64x4, [F64x4; D]);
+
+    #[inline(always)]
+    fn start(&self, i: &Particle<D>) -> Self::Sum {
+        let g_i = self.gradients[i.index];
+        (F64x4::splat(0.0), g_i.map(F64x4::splat))
+    }
+
+    #[inline(always)]
+    fn add(&self, (sum, g_i): &mut Self::Sum, i: &Particle<D>, pair: &Pair<'_, D>) {
+        let n = self.fluid_records;
+        let mj = lanes(&pair.other, |o| o.mass);
+        // <grad rho>_i + <grad rho>_j per lane (a wall neighbour takes no part: masked below)
+        let both: [F64x4; D] = std::array::from_fn(|k| {
+            g_i[k]
+                + F64x4::from_fn(|l| {
+                    let j = pair.j[l];
+                    if j < n { self.gradients[j][k] } else { 0.0 }
+                })
+        });
+        let two = F64x4::splat(2.0);
+        let term = (two * F64x4::splat(-i.rho).mul_add(pair.volume, mj)
+            + pair.volume * dot(&both, &pair.rij))
+            * pair.f_ij;
+        *sum += if pair.j.iter().all(|&j| j < n) {
+            term
+        } else {
+            term * F64x4::from_fn(|l| (pair.j[l] < n) as u8 as f64)
+        };
+    }
+
+    #[inline(always)]
+    fn finish(&self, (sum, _): Self::Sum, _: &Particle<D>, rates: &mut Rates<D>) {
+        rates.density_rate -= self.coefficient * sum.sum();
+    }
+}
+
+/// <grad rho>_i = sum_j V_j (rho_j - rho_i) L_i^T grad_i W_ij for the first `out.len()`
+/// particles (the fluid), L_i = (sum_j V_j (x_j - x_i) (x) grad_i W_ij)^-1 (Bonet & Lok 1999;
+/// the plain sum where the matrix is singular), over every neighbour, walls included;
+/// `rho(j)` is particle j's density.
+pub fn renormalised_density_gradients<const D: usize>(
+    x: &[Vector<D>],
+    mass: &[f64],
+    rho: impl Fn(usize) -> f64 + Sync,
+    neighbors: &crate::neighbors::NeighborList<D>,
+    kernel: &crate::kernel::SmoothingKernel,
+    out: &mut [Vector<D>],
+) {
+    use rayon::prelude::*;
+    out.par_iter_mut().enumerate().for_each(|(i, g)| {
+        let rho_i = rho(i);
+        let (mut m, mut sum) = ([[0.0; D]; D], [0.0; D]);
+        neighbors.for_each_neighbor(x, i, |j, rij, r2| {
+            if r2 == 0.0 {
+                return;
+            }
+            let r = r2.sqrt();
+            let volume = mass[j] / rho(j);
+            let dw = kernel.dw_dr(r) / r;
+            for a in 0..D {
+                let grad_a = rij[a] * dw;
+                sum[a] += volume * (rho(j) - rho_i) * grad_a;
+                for b in 0..D {
+                    // (x_j - x_i)_a grad_b
+                    m[a][b] -= volume * rij[a] * rij[b] * dw;
+                }
+            }
+        });
+        // grad rho = L^T sum with L = M^-1 (M symmetric here: grad W lies along r_ij)
+        *g = match invert(&m) {
+            Some(l) => std::array::from_fn(|a| (0..D).map(|b| l[b][a] * sum[b]).sum()),
+            None => sum,
+        };
+    });
+}
+
+/// The inverse of a 2x2 or 3x3 matrix; None where it is (nearly) singular.
+fn invert<const D: usize>(m: &[[f64; D]; D]) -> Option<[[f64; D]; D]> {
+    let mut inv = [[0.0; D]; D];
+    let det = if D == 2 {
+        let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+        inv[0][0] = m[1][1];
+        inv[0][1] = -m[0][1];
+        inv[1][0] = -m[1][0];
+        inv[1][1] = m[0][0];
+        det
+    } else {
+        let c = |r: usize, k: usize| {
+            let (r1, r2) = ((r + 1) % 3, (r + 2) % 3);
+            let (k1, k2) = ((k + 1) % 3, (k + 2) % 3);
+            m[r1][k1] * m[r2][k2] - m[r1][k2] * m[r2][k1]
+        };
+        for r in 0..3 {
+            for k in 0..3 {
+                inv[k][r] = c(r, k);
+            }
+        }
+        m[0][0] * c(0, 0) + m[0][1] * c(0, 1) + m[0][2] * c(0, 2)
+    };
+    let scale = m.iter().flatten().map(|v| v.abs()).fold(0.0, f64::max);
+    if det.abs() <= 1e-12 * scale.powi(D as i32) {
+        return None;
+    }
+    Some(inv.map(|row| row.map(|v| v / det)))
 }

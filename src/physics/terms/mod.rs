@@ -24,13 +24,18 @@ pub mod viscosity;
 pub use artificial_viscosity::ArtificialViscosity;
 pub use body_force::BodyForce;
 pub use continuity::Continuity;
-pub use density_diffusion::{DensityDiffusion, Diffusion, HydrostaticDensityDiffusion};
+pub use density_diffusion::{
+    DensityDiffusion, Diffusion, HydrostaticDensityDiffusion, RenormalisedDensityDiffusion,
+    renormalised_density_gradients,
+};
 pub use pressure::PressureGradient;
 pub use signal_speed::SignalSpeed;
 pub use viscosity::Viscosity;
 
 /// Particle i, whose rates the pass sums.
 pub struct Particle<const D: usize> {
+    /// Its index among the records.
+    pub index: usize,
     pub record: FluidRecord<D>,
     /// v_i in every lane.
     pub v: [F64x4; D],
@@ -39,8 +44,9 @@ pub struct Particle<const D: usize> {
 
 impl<const D: usize> Particle<D> {
     #[inline(always)]
-    pub fn of(record: &FluidRecord<D>) -> Self {
+    pub fn of(index: usize, record: &FluidRecord<D>) -> Self {
         Particle {
+            index,
             record: *record,
             v: record.v.map(F64x4::splat),
             rho: record.mass / record.volume,
