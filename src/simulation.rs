@@ -585,7 +585,9 @@ impl<const D: usize> Simulation<D> {
         let half = 0.5 * dt;
         let prev = &mut self.previous;
         // Boundary particles and the temperature do not change in a fluid step (the walls'
-        // velocities are set again before they are read): both buffers hold them.
+        // velocities are set again before they are read): both buffers hold them, but for
+        // the walls' densities, which the last step's extrapolation wrote into the buffer that
+        // is now the last good one.
         self.particles.swap_rollback(prev);
         let Particles {
             x,
@@ -596,6 +598,7 @@ impl<const D: usize> Simulation<D> {
             acceleration: a,
             ..
         } = &mut self.particles;
+        rho[n..].copy_from_slice(&prev.rho[n..]);
         let a = &*a;
         let domain = &self.case.domain;
         let periodic: [bool; D] = std::array::from_fn(|k| self.case.is_periodic(k));
@@ -757,7 +760,6 @@ impl<const D: usize> Simulation<D> {
         self.previous.remove_material_fields(gone);
         crate::fields::retain(&mut self.fell_back, gone);
         crate::fields::retain(&mut self.records, gone);
-        self.cell_order.order.clear();
         self.neighbors.set_rows(self.particles.len());
         self.rebuild_lists();
     }
@@ -927,20 +929,17 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// The wall particles' records from their current positions and velocities, with the
-    /// pressures of the last extrapolation and their densities (the density is
-    /// double-buffered, the pressure is not: the current buffer's wall densities are a step
-    /// older than the pressures): what the continuity pass reads of them.
+    /// pressures and densities of the last extrapolation: what the continuity pass reads of
+    /// them.
     fn refresh_wall_records(&mut self) {
         let p = &self.particles;
         let n = p.n_material;
-        let eos = &self.eos;
         self.records[n..]
             .par_iter_mut()
             .enumerate()
             .for_each(|(w, r)| {
                 let j = n + w;
-                let rho = eos.density(p.p[j]);
-                *r = fluid::FluidRecord::fluid(p.x[j], p.v[j], p.mass[j], rho, p.p[j]);
+                *r = fluid::FluidRecord::fluid(p.x[j], p.v[j], p.mass[j], p.rho[j], p.p[j]);
             });
     }
 
@@ -953,13 +952,11 @@ impl<const D: usize> Simulation<D> {
         {
             let mut gradients = std::mem::take(&mut self.density_gradients);
             gradients.resize(n, [0.0; D]);
-            let (p, eos) = (&self.particles, &self.eos);
-            // the walls' densities from their pressures (`refresh_wall_records`)
-            let rho = |j: usize| if j < n { p.rho[j] } else { eos.density(p.p[j]) };
+            let p = &self.particles;
             crate::physics::terms::renormalised_density_gradients(
                 &p.x,
                 &p.mass,
-                rho,
+                &p.rho,
                 &self.neighbors,
                 &self.kernel,
                 &mut gradients,

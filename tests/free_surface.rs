@@ -53,15 +53,6 @@ fn still_water_errors(dir: &Path, depth: f64, dx: f64) -> (f64, f64) {
     ((error2 / exact2).sqrt(), speed)
 }
 
-fn run_in(case: &Case, dir: &Path) -> sph::output::summary::Summary {
-    let options = RunOptions {
-        out_dir: Some(dir.to_path_buf()),
-        quiet: true,
-        ..RunOptions::default()
-    };
-    sph::run(case, &options).unwrap()
-}
-
 /// The bundled still tank, 40 particles deep, at t = 6.5 s >= 20 sqrt(H / g) = 6.39 s: the
 /// pressure within 1 % RMS of hydrostatic, nothing faster than 1 % of sqrt(g H), nothing lost.
 #[test]
@@ -126,7 +117,7 @@ fn still_water_of_other_depths_widths_and_resolutions_stays_still() {
     ] {
         let case = still_tank(depth, width, rows, eos);
         let dir = tempfile::tempdir().unwrap();
-        let s = run_in(&case, dir.path());
+        let s = common::run_in_dir(&case, dir.path()).unwrap();
         assert_eq!(s.particles.lost, 0);
         let (p_error, speed) = still_water_errors(dir.path(), depth, depth / rows as f64);
         let what = format!("depth {depth} width {width}, {rows} deep, {eos}");
@@ -270,10 +261,11 @@ plots = false
 #[test]
 fn particles_that_leave_are_removed_counted_limited_and_restart_to_the_bit() {
     let straight = tempfile::tempdir().unwrap();
-    let s = run_in(
+    let s = common::run_in_dir(
         &spill(&["output.checkpoint_interval=0.25"]),
         straight.path(),
-    );
+    )
+    .unwrap();
     let final_csv = std::fs::read_to_string(straight.path().join("final.csv")).unwrap();
     let fluid_rows = final_csv.lines().filter(|l| l.contains(",fluid,")).count();
     assert!(s.particles.lost > 20, "lost {}", s.particles.lost);
@@ -283,10 +275,11 @@ fn particles_that_leave_are_removed_counted_limited_and_restart_to_the_bit() {
     // Stopped at 0.3 (an output time of both runs, so that both take the same steps), with
     // its checkpoint from past 0.25, when particles were already lost; then resumed.
     let first = tempfile::tempdir().unwrap();
-    run_in(
+    common::run_in_dir(
         &spill(&["output.checkpoint_interval=0.25", "time.end=0.3"]),
         first.path(),
-    );
+    )
+    .unwrap();
     let c = sph::checkpoint::Checkpoint::read(first.path()).unwrap();
     assert!(!c.state.lost.is_empty(), "lost by the checkpoint");
     let end = sph::case::Override::parse("time.end=0.4").unwrap();
@@ -347,7 +340,7 @@ fn the_free_surface_particles_are_the_top_row() {
     }
     assert_eq!(flagged_top, top, "the whole top row");
     let dir = tempfile::tempdir().unwrap();
-    run_in(
+    common::run_in_dir(
         &Case::parse(
             &case.source.text,
             "tank.toml",
@@ -355,7 +348,8 @@ fn the_free_surface_particles_are_the_top_row() {
         )
         .unwrap(),
         dir.path(),
-    );
+    )
+    .unwrap();
     let rows = read_csv(&dir.path().join("final.csv"));
     let surface = rows.iter().filter(|r| r["free_surface"] == "1.0").count();
     assert_eq!(surface, top);
@@ -385,7 +379,7 @@ fn delta_sph_diffusion_keeps_still_water_still() {
     let mut case = still_tank(1.0, 2.0, 20, "tait");
     case.density_diffusion_model = sph::case::DensityDiffusionModel::Antuono;
     let dir = tempfile::tempdir().unwrap();
-    let s = run_in(&case, dir.path());
+    let s = common::run_in_dir(&case, dir.path()).unwrap();
     assert_eq!(s.particles.lost, 0);
     let (p_error, speed) = still_water_errors(dir.path(), 1.0, 0.05);
     eprintln!(

@@ -9,7 +9,7 @@
 //! DualSPHysics's, whose single layer of wall particles feels less of it; without, 1.6-1.8 %
 //! ahead.)
 
-use super::{Pair, PairTerm, Particle, Rates, dot, lanes};
+use super::{Pair, PairTerm, Particle, Rates, dot, fluid_lanes, lanes};
 use crate::lanes::{F64x4, Real};
 
 /// alpha c0 h (`particles.artificial_viscosity` is alpha), and n: the records before the
@@ -34,11 +34,11 @@ impl<const D: usize> PairTerm<D> for ArtificialViscosity {
         let mj = lanes(&pair.other, |o| o.mass);
         let rho_j = mj / pair.volume;
         // m_j mu_ij / rho_bar_ij = 2 m_j mu_ij / (rho_i + rho_j)
-        let mut factor = F64x4::splat(2.0) * mj * approach / (F64x4::splat(i.rho) + rho_j);
-        let n = self.fluid_records;
-        if !pair.j.iter().all(|&j| j < n) {
-            factor *= F64x4::from_fn(|l| (pair.j[l] < n) as u8 as f64);
-        }
+        let factor = fluid_lanes(
+            pair,
+            self.fluid_records,
+            F64x4::splat(2.0) * mj * approach / (F64x4::splat(i.rho) + rho_j),
+        );
         for k in 0..D {
             sum[k] = factor.mul_add(pair.grad_w[k], sum[k]);
         }

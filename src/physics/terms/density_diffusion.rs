@@ -6,7 +6,7 @@
 //!   hydrostatic part rho_ji^H, over fluid-fluid pairs only, so that still water under
 //!   gravity stays still (`HydrostaticDensityDiffusion`).
 
-use super::{Pair, PairTerm, Particle, Rates, dot, lanes};
+use super::{Pair, PairTerm, Particle, Rates, dot, fluid_lanes, lanes};
 use crate::lanes::{F64x4, Real};
 use crate::physics::eos::Eos;
 use crate::vector::Vector;
@@ -73,14 +73,8 @@ impl<const D: usize> PairTerm<D> for HydrostaticDensityDiffusion<D> {
         let excess = pair
             .volume
             .mul_add(dot(g_scaled, &pair.rij) - F64x4::splat(i.rho), mj);
-        let n = self.fluid_records;
-        let term = if pair.j.iter().all(|&j| j < n) {
-            excess * pair.f_ij
-        } else {
-            // walls take no part
-            excess * pair.f_ij * F64x4::from_fn(|l| (pair.j[l] < n) as u8 as f64)
-        };
-        *difference += term;
+        // walls take no part
+        *difference += fluid_lanes(pair, self.fluid_records, excess * pair.f_ij);
     }
 
     #[inline(always)]
@@ -139,11 +133,7 @@ impl<const D: usize> PairTerm<D> for RenormalisedDensityDiffusion<'_, D> {
         let term = (two * F64x4::splat(-i.rho).mul_add(pair.volume, mj)
             + pair.volume * dot(&both, &pair.rij))
             * pair.f_ij;
-        *sum += if pair.j.iter().all(|&j| j < n) {
-            term
-        } else {
-            term * F64x4::from_fn(|l| (pair.j[l] < n) as u8 as f64)
-        };
+        *sum += fluid_lanes(pair, n, term);
     }
 
     #[inline(always)]
@@ -154,30 +144,29 @@ impl<const D: usize> PairTerm<D> for RenormalisedDensityDiffusion<'_, D> {
 
 /// <grad rho>_i = sum_j V_j (rho_j - rho_i) L_i^T grad_i W_ij for the first `out.len()`
 /// particles (the fluid), L_i = (sum_j V_j (x_j - x_i) (x) grad_i W_ij)^-1 (Bonet & Lok 1999;
-/// the plain sum where the matrix is singular), over every neighbour, walls included;
-/// `rho(j)` is particle j's density.
+/// the plain sum where the matrix is singular), over every neighbour, walls included.
 pub fn renormalised_density_gradients<const D: usize>(
     x: &[Vector<D>],
     mass: &[f64],
-    rho: impl Fn(usize) -> f64 + Sync,
+    rho: &[f64],
     neighbors: &crate::neighbors::NeighborList<D>,
     kernel: &crate::kernel::SmoothingKernel,
     out: &mut [Vector<D>],
 ) {
     use rayon::prelude::*;
     out.par_iter_mut().enumerate().for_each(|(i, g)| {
-        let rho_i = rho(i);
+        let rho_i = rho[i];
         let (mut m, mut sum) = ([[0.0; D]; D], [0.0; D]);
         neighbors.for_each_neighbor(x, i, |j, rij, r2| {
             if r2 == 0.0 {
                 return;
             }
             let r = r2.sqrt();
-            let volume = mass[j] / rho(j);
+            let volume = mass[j] / rho[j];
             let dw = kernel.dw_dr(r) / r;
             for a in 0..D {
                 let grad_a = rij[a] * dw;
-                sum[a] += volume * (rho(j) - rho_i) * grad_a;
+                sum[a] += volume * (rho[j] - rho_i) * grad_a;
                 for b in 0..D {
                     // (x_j - x_i)_a grad_b
                     m[a][b] -= volume * rij[a] * rij[b] * dw;

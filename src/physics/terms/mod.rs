@@ -196,6 +196,21 @@ pub fn lanes<const D: usize>(
     F64x4::from_fn(|l| field(other[l]))
 }
 
+/// `value` in the lanes whose neighbour is a fluid particle (index below `fluid_records`),
+/// 0 in those of wall particles: for the terms that walls take no part in.
+#[inline(always)]
+pub fn fluid_lanes<const D: usize>(
+    pair: &Pair<'_, D>,
+    fluid_records: usize,
+    value: F64x4,
+) -> F64x4 {
+    if pair.j.iter().all(|&j| j < fluid_records) {
+        value
+    } else {
+        value * F64x4::from_fn(|l| (pair.j[l] < fluid_records) as u8 as f64)
+    }
+}
+
 /// a . b, lane-wise, by multiply-adds.
 #[inline(always)]
 pub fn dot<const D: usize>(a: &[F64x4; D], b: &[F64x4; D]) -> F64x4 {
