@@ -46,6 +46,10 @@ crate::fields::particle_fields! {
     /// Fluid with `particles.shifting`: the displacement dr of the last step
     /// (src/physics/shifting.rs), 0 for boundary particles.
     shift: Vector<D> => "shift" ["shift_x", "shift_y", "shift_z"] [Output, Optional],
+    /// Fluid with `particles.transport_velocity`: a~, the background pressure's push of the
+    /// transport velocity at the current state (src/physics/terms/transport_velocity.rs),
+    /// which the next step's drift uses.
+    transport_acceleration: Vector<D> => "transport_acceleration" ["atx", "aty", "atz"] [Optional],
     /// Free-surface flow: Marrone et al. 2010's lambda, the smallest eigenvalue of
     /// sum_j V_j r_ji (x) grad_i W_ij (src/physics/free_surface.rs), at the last output; 1 for
     /// boundary particles.
@@ -240,6 +244,7 @@ mod tests {
             p.push(kind, [i as f64, 0.0], 1.0, 1.0, 0.0);
         }
         p.shift = vec![[0.0; 2]; 5];
+        p.transport_acceleration = vec![[0.0; 2]; 5];
         p.lambda = vec![0.0; 5];
         p.free_surface = vec![0.0; 5];
         p.visit_fields_mut(&mut Tag(p.id.clone()));
@@ -319,6 +324,7 @@ mod tests {
                 "density_rate" => !last_good.density_rate.is_empty(),
                 "temperature_rate" => !last_good.temperature_rate.is_empty(),
                 "shift" => !last_good.shift.is_empty(),
+                "transport_acceleration" => !last_good.transport_acceleration.is_empty(),
                 "lambda" => !last_good.lambda.is_empty(),
                 "free_surface" => !last_good.free_surface.is_empty(),
                 other => panic!("a field this test does not know: {other}"),

@@ -7,7 +7,7 @@ use crate::approx::{Correction, Moments};
 use crate::body::fill::{self, Filled};
 use crate::body::wall::{self, SurfaceWalls};
 use crate::boundary::{self, GhostRules, WallParticle};
-use crate::case::{Case, DensityDiffusionModel, Physics, Scheme, geometry};
+use crate::case::{Case, DensityDiffusionModel, Disorder, Physics, Scheme, geometry};
 use crate::error::{Error, Result};
 use crate::fields::SavedField;
 use crate::kernel::SmoothingKernel;
@@ -18,6 +18,7 @@ use crate::physics::fluid;
 use crate::physics::heat::ConductionOperator;
 use crate::physics::terms::{
     DensityDiffusion, Diffusion, HydrostaticDensityDiffusion, RenormalisedDensityDiffusion,
+    TransportVelocity,
 };
 use crate::reorder::Permutation;
 use crate::vector::{Vector, from_slice};
@@ -106,6 +107,9 @@ pub struct Simulation<const D: usize> {
     fell_back: Vec<bool>,
     /// Fluid with delta-SPH's diffusion: the renormalised density gradients of the step.
     density_gradients: Vec<Vector<D>>,
+    /// Fluid with a disorder remedy: the transport velocity's v~ - v over the step in
+    /// progress, or shifting's concentration gradients at the end of the step.
+    remedy: Vec<Vector<D>>,
     /// Fluid: the cell order of the material particles and its scratch (`rebuild_lists`).
     cell_order: Permutation,
     /// FPM fallbacks to the decoupled gradient: particles (heat) or particle-steps (fluid).
@@ -218,8 +222,12 @@ impl<const D: usize> Simulation<D> {
         {
             *rules = wall::mirror_rules(case, &particles, &surfaces, &neighbors, &kernel);
         }
-        if case.shifting > 0.0 {
-            particles.shift = vec![[0.0; D]; particles.len()];
+        match case.disorder {
+            Disorder::None => {}
+            Disorder::Shifting(_) => particles.shift = vec![[0.0; D]; particles.len()],
+            Disorder::TransportVelocity(_) => {
+                particles.transport_acceleration = vec![[0.0; D]; particles.len()]
+            }
         }
         if case.free_surface {
             particles.lambda = vec![1.0; particles.len()];
@@ -238,6 +246,7 @@ impl<const D: usize> Simulation<D> {
             wall_records: Vec::new(),
             fell_back: vec![false; n],
             density_gradients: Vec::new(),
+            remedy: Vec::new(),
             cell_order: Permutation::default(),
             scheme_fallbacks: 0,
             previous,
@@ -596,10 +605,13 @@ impl<const D: usize> Simulation<D> {
             p: pressure,
             mass,
             acceleration: a,
+            transport_acceleration: transport,
             ..
         } = &mut self.particles;
         rho[n..].copy_from_slice(&prev.rho[n..]);
-        let a = &*a;
+        // The transport velocity v~' = v' + dt/2 a~ moves the particles (Adami, Hu & Adams
+        // 2013; `TransportVelocity`), and the continuity pass sees them at it.
+        let (a, transport) = (&*a, &*transport);
         let domain = &self.case.domain;
         let periodic: [bool; D] = std::array::from_fn(|k| self.case.is_periodic(k));
         let neighbors = &self.neighbors;
@@ -612,8 +624,12 @@ impl<const D: usize> Simulation<D> {
             .enumerate()
             .map(|(i, (((v, x), rho), record))| {
                 *v = std::array::from_fn(|k| prev.v[i][k] + half * a[i][k]);
+                let moves_with = match transport.get(i) {
+                    Some(t) => std::array::from_fn(|k| v[k] + half * t[k]),
+                    None => *v,
+                };
                 *x = std::array::from_fn(|k| {
-                    let mut xk = prev.x[i][k] + dt * v[k];
+                    let mut xk = prev.x[i][k] + dt * moves_with[k];
                     if periodic[k] {
                         let length = domain.max[k] - domain.min[k];
                         if xk >= domain.max[k] {
@@ -627,7 +643,7 @@ impl<const D: usize> Simulation<D> {
                 // rho (and p, which is not double-buffered) of the last good state, until the
                 // continuity pass moves them
                 *rho = prev.rho[i];
-                *record = fluid::FluidRecord::fluid(*x, *v, mass[i], *rho, pressure[i]);
+                *record = fluid::FluidRecord::fluid(*x, moves_with, mass[i], *rho, pressure[i]);
                 neighbors.has_moved_too_far(i, x)
             })
             .reduce(|| false, |a, b| a | b);
@@ -649,12 +665,14 @@ impl<const D: usize> Simulation<D> {
         self.refresh_wall_records();
         self.density_rates();
         let Particles {
+            v,
             rho,
             p: pressure,
             density_rate: drho,
+            transport_acceleration: transport,
             ..
         } = &mut self.particles;
-        let (eos, drho, prev) = (&self.eos, &*drho, &self.previous);
+        let (eos, v, drho, prev) = (&self.eos, &*v, &*drho, &self.previous);
         rho[..n]
             .par_iter_mut()
             .zip(pressure[..n].par_iter_mut())
@@ -663,9 +681,16 @@ impl<const D: usize> Simulation<D> {
             .for_each(|(i, ((rho, pressure), record))| {
                 *rho = prev.rho[i] + dt * drho[i];
                 *pressure = eos.pressure(*rho);
-                *record =
-                    fluid::FluidRecord::fluid(record.x, record.v, record.mass, *rho, *pressure);
+                *record = fluid::FluidRecord::fluid(record.x, v[i], record.mass, *rho, *pressure);
             });
+        if !transport.is_empty() {
+            // v~' - v' = dt/2 a~, in the order the lists' rebuild may have changed
+            self.remedy.resize(n, [0.0; D]);
+            self.remedy
+                .par_iter_mut()
+                .zip(&transport[..n])
+                .for_each(|(dv, t)| *dv = t.map(|t| half * t));
+        }
         self.accelerations();
         let rho0 = self.eos.rho0;
         let escape = self.escape_bounds();
@@ -730,11 +755,12 @@ impl<const D: usize> Simulation<D> {
             self.max_acceleration = after.max_acceleration2.sqrt();
             self.max_density_deviation =
                 self.max_density_deviation.max(after.max_density_deviation);
+            // (before any removal, which reorders the particles the gradients are of)
+            if let Disorder::Shifting(a) = self.case.disorder {
+                self.shift_particles(a, dt);
+            }
             if after.escaped > 0 {
                 self.remove_escaped(&escape);
-            }
-            if self.case.shifting > 0.0 {
-                self.shift_particles(dt);
             }
         }
         after.first_bad.map(|(_, i)| i)
@@ -764,19 +790,19 @@ impl<const D: usize> Simulation<D> {
         self.rebuild_lists();
     }
 
-    /// Particle shifting (src/physics/shifting.rs) after a good step of `dt`, positions wrapped
-    /// across the periodic sides.
-    fn shift_particles(&mut self, dt: f64) {
+    /// Particle shifting (src/physics/shifting.rs, coefficient `a`) after a good step of
+    /// `dt`, from the concentration gradients of its momentum pass, positions wrapped across
+    /// the periodic sides.
+    fn shift_particles(&mut self, a: f64, dt: f64) {
         let n = self.particles.n_material;
+        let p = &mut self.particles;
         crate::physics::shifting::shifts(
-            &self.records,
-            &self.particles.x,
-            &self.neighbors,
-            &self.kernel,
-            self.case.shifting,
-            self.case.dx,
+            &self.remedy[..n],
+            &p.v[..n],
+            self.kernel.h,
+            a,
             dt,
-            &mut self.particles.shift[..n],
+            &mut p.shift[..n],
         );
         let domain = &self.case.domain;
         let periodic: [bool; D] = std::array::from_fn(|k| self.case.is_periodic(k));
@@ -913,6 +939,18 @@ impl<const D: usize> Simulation<D> {
             diffusion,
             artificial_viscosity: case.artificial_viscosity * c0 * h,
             pair_speed: case.time.adaptive,
+            remedy: match case.disorder {
+                Disorder::None => fluid::Remedy::None,
+                Disorder::Shifting(_) => fluid::Remedy::Shifting {
+                    inverse_w_dx: 1.0 / self.kernel.w(case.dx),
+                },
+                Disorder::TransportVelocity(background_pressure) => {
+                    fluid::Remedy::TransportVelocity(TransportVelocity {
+                        background_pressure,
+                        transport: &self.remedy,
+                    })
+                }
+            },
         }
     }
 
@@ -1007,11 +1045,31 @@ impl<const D: usize> Simulation<D> {
         let n = self.particles.n_material;
         let mut acceleration = std::mem::take(&mut self.particles.acceleration);
         let mut fell_back = std::mem::take(&mut self.fell_back);
-        self.pair_speed = self
-            .fluid_pairs()
-            .accelerations(&mut acceleration[..n], &mut fell_back[..n]);
+        // What the remedy's sums go to: a~ (a field), or shifting's gradients (scratch).
+        let mut remedy_out = match self.case.disorder {
+            Disorder::None => Vec::new(),
+            Disorder::Shifting(_) => {
+                let mut gradients = std::mem::take(&mut self.remedy);
+                gradients.resize(n, [0.0; D]);
+                gradients
+            }
+            Disorder::TransportVelocity(_) => {
+                self.remedy.resize(n, [0.0; D]);
+                std::mem::take(&mut self.particles.transport_acceleration)
+            }
+        };
+        self.pair_speed = self.fluid_pairs().accelerations(
+            &mut acceleration[..n],
+            &mut fell_back[..n],
+            &mut remedy_out,
+        );
         self.particles.acceleration = acceleration;
         self.fell_back = fell_back;
+        match self.case.disorder {
+            Disorder::None => {}
+            Disorder::Shifting(_) => self.remedy = remedy_out,
+            Disorder::TransportVelocity(_) => self.particles.transport_acceleration = remedy_out,
+        }
         if self.case.scheme == Scheme::Fpm {
             self.scheme_fallbacks += self.fell_back.iter().filter(|f| **f).count() as u64;
         }

@@ -41,6 +41,18 @@ impl Aabb {
 }
 
 /// What happens at one side of the domain.
+/// `particles.shifting` / `particles.transport_velocity`: what keeps a fluid's particles
+/// ordered where shear would disorder them (docs/case-format.md).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Disorder {
+    None,
+    /// Particle shifting (Lind et al. 2012), coefficient A (src/physics/shifting.rs).
+    Shifting(f64),
+    /// The transport-velocity formulation (Adami, Hu & Adams 2013), background pressure p_b
+    /// (src/physics/terms/transport_velocity.rs).
+    TransportVelocity(f64),
+}
+
 #[derive(Debug, Clone, PartialEq)]
 pub enum Side {
     /// Heat: the temperature is held at `temperature` (mirrored ghosts, T_g = 2 T_w - T_i).
@@ -154,8 +166,8 @@ pub struct Case {
     pub artificial_viscosity: f64,
     /// Fluid: the fraction of the fluid particles that may leave the domain.
     pub max_lost: f64,
-    /// Fluid: A of the particle shifting of Lind et al. 2012 (0: none).
-    pub shifting: f64,
+    /// Fluid: what keeps the particles ordered in shear.
+    pub disorder: Disorder,
     /// One per side, in `SIDE_NAMES` order (4 in 2D, 6 in 3D).
     pub sides: Vec<Side>,
     pub material: Material,
@@ -280,7 +292,6 @@ impl Case {
                 p.jitter
             )));
         }
-        non_negative("particles.shifting", p.shifting)?;
         let h = h_ratio * p.dx;
         let support = kernel.support_factor() * h;
 
@@ -435,6 +446,8 @@ impl Case {
                 "particles.max_lost = {max_lost}: expected a fraction of the fluid particles, 0 <= max_lost < 1"
             )));
         }
+        let enclosed = with_bodies && physics == Physics::Fluid && !free_surface;
+        let disorder = check_disorder(p, &material, free_surface, enclosed)?;
         let initial = bodies::check_initial(&raw.initial, dim, &gravity, free_surface)?;
         if !with_bodies
             && (initial.velocity.is_some()
@@ -573,7 +586,7 @@ impl Case {
             density_diffusion_model,
             artificial_viscosity,
             max_lost,
-            shifting: p.shifting,
+            disorder,
             sides,
             material,
             body_force,
@@ -1262,4 +1275,48 @@ end = 1.0
         assert_eq!(edit_distance("kernal", "kernel"), 1);
         assert_eq!(edit_distance("", "abc"), 3);
     }
+}
+
+/// `particles.shifting`, `particles.transport_velocity` and `particles.background_pressure`:
+/// at most one remedy; by default the transport velocity for an `enclosed` flow (a fluid of
+/// bodies without gravity: docs/case-format.md has the rule), none otherwise.
+fn check_disorder(
+    p: &schema::RawParticles,
+    material: &Material,
+    free_surface: bool,
+    enclosed: bool,
+) -> Result<Disorder> {
+    if let Some(a) = p.shifting {
+        non_negative("particles.shifting", a)?;
+    }
+    if let Some(pb) = p.background_pressure {
+        positive("particles.background_pressure", pb)?;
+    }
+    let shifting = p.shifting.filter(|&a| a > 0.0);
+    let transport = p
+        .transport_velocity
+        .unwrap_or(enclosed && shifting.is_none());
+    if transport && shifting.is_some() {
+        return Err(Error::input(
+            "particles.shifting and particles.transport_velocity both keep the particles ordered: give one",
+        ));
+    }
+    if p.background_pressure.is_some() && !transport {
+        return Err(Error::input(
+            "particles.background_pressure is the transport velocity's: it needs particles.transport_velocity = true",
+        ));
+    }
+    if transport && free_surface {
+        return Err(Error::input(
+            "particles.transport_velocity = true pulls a free surface inwards (its background pressure acts where the fluid ends): it is for enclosed flows, without forces.gravity",
+        ));
+    }
+    Ok(if transport {
+        let rho0_c0_2 = material.density * material.sound_speed * material.sound_speed;
+        Disorder::TransportVelocity(p.background_pressure.unwrap_or(rho0_c0_2))
+    } else if let Some(a) = shifting {
+        Disorder::Shifting(a)
+    } else {
+        Disorder::None
+    })
 }

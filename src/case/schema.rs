@@ -216,9 +216,14 @@ pub struct RawParticles {
     /// Layers of boundary particles outside each non-periodic side; default: as many as the
     /// support radius needs, ceil(kappa h / dx).
     pub boundary_layers: Option<usize>,
-    /// Particle shifting coefficient A (Lind et al. 2012, Skillen et al. 2013; 0: none).
-    #[serde(default)]
-    pub shifting: f64,
+    /// Particle shifting coefficient A (Lind et al. 2012, Skillen et al. 2013; 0: none);
+    /// default: by the rule for enclosed flows (`Case::disorder`).
+    pub shifting: Option<f64>,
+    /// The transport-velocity formulation (Adami, Hu & Adams 2013); default: by the rule for
+    /// enclosed flows.
+    pub transport_velocity: Option<bool>,
+    /// Its background pressure p_b, Pa; default rho0 c0^2.
+    pub background_pressure: Option<f64>,
     /// The density diffusion coefficient delta (0: none); default: 0.1 for a free-surface
     /// flow, 0 otherwise (`Case::free_surface`).
     pub density_diffusion: Option<f64>,

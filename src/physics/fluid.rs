@@ -10,8 +10,8 @@ use rayon::prelude::*;
 
 use super::eos::Eos;
 use super::terms::{
-    ArtificialViscosity, BodyForce, Continuity, Diffusion, Pair, PairTerm, Particle,
-    PressureGradient, Rates, SignalSpeed, Viscosity,
+    ArtificialViscosity, BodyForce, ConcentrationGradient, Continuity, Diffusion, Pair, PairTerm,
+    Particle, PressureGradient, Rates, SignalSpeed, TransportVelocity, Viscosity,
 };
 use crate::body::fill::Surface;
 use crate::body::wall::SurfaceWalls;
@@ -290,6 +290,18 @@ pub struct FluidPairs<'a, const D: usize> {
     pub artificial_viscosity: f64,
     /// Measure the pair speed of Monaghan & Kos's adaptive step (`SignalSpeed`).
     pub pair_speed: bool,
+    /// What keeps the particles ordered, summed in the momentum pass.
+    pub remedy: Remedy<'a, D>,
+}
+
+/// The momentum pass's part of a disorder remedy (`particles.shifting`,
+/// `particles.transport_velocity`).
+pub enum Remedy<'a, const D: usize> {
+    None,
+    /// Particle shifting: the concentration gradient (`ConcentrationGradient`), 1 / W(dx).
+    Shifting { inverse_w_dx: f64 },
+    /// The transport velocity's background pressure and stress (`TransportVelocity`).
+    TransportVelocity(TransportVelocity<'a, D>),
 }
 
 impl<const D: usize> FluidPairs<'_, D> {
@@ -304,18 +316,43 @@ impl<const D: usize> FluidPairs<'_, D> {
     /// dv/dt of every fluid particle (the first `dvdt.len()` records), the momentum equation
     /// (Eq. 5 with the artificial viscosity), the second pass of a step; `fell_back[i]`
     /// reports an FPM particle that fell back to the decoupled gradient. Returns the largest
-    /// pair speed (`Rates::pair_speed`; 0 unless `pair_speed`).
-    pub fn accelerations(&self, dvdt: &mut [Vector<D>], fell_back: &mut [bool]) -> f64 {
+    /// pair speed (`Rates::pair_speed`; 0 unless `pair_speed`). With a `remedy`, its vector
+    /// goes to `remedy_out` (as long as `dvdt`): the concentration gradient for shifting, the
+    /// transport velocity's acceleration a~.
+    pub fn accelerations(
+        &self,
+        dvdt: &mut [Vector<D>],
+        fell_back: &mut [bool],
+        remedy_out: &mut [Vector<D>],
+    ) -> f64 {
         let n = dvdt.len();
-        dvdt.par_iter_mut()
-            .zip(fell_back.par_iter_mut())
-            .enumerate()
-            .map(|(i, (dvdt_i, fell_back_i))| {
-                let rates = self.acceleration_for(i, n);
-                (*dvdt_i, *fell_back_i) = (rates.acceleration, rates.fell_back);
-                rates.pair_speed
-            })
-            .reduce(|| 0.0, f64::max)
+        let rates = |i: usize, dvdt_i: &mut Vector<D>, fell_back_i: &mut bool| {
+            let rates = self.acceleration_for(i, n);
+            (*dvdt_i, *fell_back_i) = (rates.acceleration, rates.fell_back);
+            rates
+        };
+        match self.remedy {
+            Remedy::None => dvdt
+                .par_iter_mut()
+                .zip(fell_back.par_iter_mut())
+                .enumerate()
+                .map(|(i, (dvdt_i, fell_back_i))| rates(i, dvdt_i, fell_back_i).pair_speed)
+                .reduce(|| 0.0, f64::max),
+            _ => dvdt
+                .par_iter_mut()
+                .zip(fell_back.par_iter_mut())
+                .zip(remedy_out[..n].par_iter_mut())
+                .enumerate()
+                .map(|(i, ((dvdt_i, fell_back_i), out))| {
+                    let rates = rates(i, dvdt_i, fell_back_i);
+                    *out = match self.remedy {
+                        Remedy::Shifting { .. } => rates.concentration_gradient,
+                        _ => rates.transport_acceleration,
+                    };
+                    rates.pair_speed
+                })
+                .reduce(|| 0.0, f64::max),
+        }
     }
 
     /// The continuity pass compiled for each kernel shape and density diffusion.
@@ -346,6 +383,24 @@ impl<const D: usize> FluidPairs<'_, D> {
     /// laminar viscosity where mu = 0.
     #[inline(always)]
     fn acceleration_for(&self, i: usize, n: usize) -> Rates<D> {
+        macro_rules! with_remedy {
+            ($shape:expr, $terms:expr) => {
+                match &self.remedy {
+                    Remedy::None => self.particle_rates(i, &$shape, &$terms),
+                    Remedy::Shifting { inverse_w_dx } => {
+                        let concentration = ConcentrationGradient {
+                            kernel: self.kernel,
+                            shape: $shape,
+                            inverse_w_dx: *inverse_w_dx,
+                        };
+                        self.particle_rates(i, &$shape, &($terms, concentration))
+                    }
+                    Remedy::TransportVelocity(transport) => {
+                        self.particle_rates(i, &$shape, &($terms, transport))
+                    }
+                }
+            };
+        }
         macro_rules! with_terms {
             ($shape:expr, $scheme:expr) => {{
                 let viscosity = Viscosity::<_, D, { $scheme as u8 }> {
@@ -364,15 +419,13 @@ impl<const D: usize> FluidPairs<'_, D> {
                     };
                     let speed = SignalSpeed(self.kernel.h);
                     if self.dynamic_viscosity == 0.0 {
-                        let terms = (PressureGradient, artificial, speed, body_force);
-                        self.particle_rates(i, &$shape, &terms)
+                        with_remedy!($shape, (PressureGradient, artificial, speed, body_force))
                     } else {
                         let terms = (PressureGradient, viscosity, artificial, speed, body_force);
-                        self.particle_rates(i, &$shape, &terms)
+                        with_remedy!($shape, terms)
                     }
                 } else {
-                    let terms = (PressureGradient, viscosity, body_force);
-                    self.particle_rates(i, &$shape, &terms)
+                    with_remedy!($shape, (PressureGradient, viscosity, body_force))
                 }
             }};
         }
@@ -424,7 +477,7 @@ mod tests {
     use crate::case::geometry::{self, SplitMix64};
     use crate::case::{Case, Override, WallVelocity};
     use crate::particles::Kind;
-    use crate::physics::terms::{DensityDiffusion, HydrostaticDensityDiffusion};
+    use crate::physics::terms::{DensityDiffusion, HydrostaticDensityDiffusion, TransportVelocity};
 
     /// The wall particles of a fixture: the box walls of a v1 case or walls of any shape.
     enum Walls<const D: usize> {
@@ -732,9 +785,10 @@ mod tests {
                     diffusion,
                     artificial_viscosity: free.map_or(0.0, |f| f.alpha_c0_h),
                     pair_speed: free.is_some(),
+                    remedy: Remedy::None,
                 };
                 pairs.density_rates(&mut drhodt);
-                let pair_speed = pairs.accelerations(&mut dvdt, &mut fell_back);
+                let pair_speed = pairs.accelerations(&mut dvdt, &mut fell_back, &mut []);
                 let scale_a = dvdt
                     .iter()
                     .flat_map(|a| a.iter().map(|ak| ak.abs()))
@@ -781,6 +835,117 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// The disorder remedies' sums against their formulas, one neighbour at a time, on
+    /// jittered particles by a moving wall: shifting's concentration gradient (which adds
+    /// nothing to dv/dt), and the transport velocity's push a~ and the acceleration its stress
+    /// term adds (src/physics/terms/concentration.rs, transport_velocity.rs).
+    #[test]
+    fn remedy_sums_match_their_formulas() {
+        let set: Vec<Override> = ["particles.dx=5e-5", "particles.jitter=0.1"]
+            .iter()
+            .map(|s| Override::parse(s).unwrap())
+            .collect();
+        let case = Case::parse(Bundled::find("couette").unwrap().text, "couette", &set).unwrap();
+        let kernel = SmoothingKernel::new(case.kernel, case.h, 2);
+        let (p, _, neighbors, records, wall_records) = fixture::<2>(&case, &kernel);
+        let n = p.n_material;
+        // a made-up v~ - v (large, so that its stress term stands out of the rounding of
+        // the other terms)
+        let transport: Vec<Vector<2>> = (0..n)
+            .map(|i| [(i as f64).sin(), 2.0 * (0.7 * i as f64).cos()])
+            .collect();
+        let pairs = |remedy| FluidPairs {
+            records: &records,
+            wall_records: &wall_records,
+            neighbors: &neighbors,
+            kernel: &kernel,
+            dynamic_viscosity: 1e-3,
+            body_force: [0.0; 2],
+            scheme: Scheme::Sph,
+            diffusion: Diffusion::None,
+            artificial_viscosity: 0.0,
+            pair_speed: false,
+            remedy,
+        };
+        let rates = |remedy| {
+            let (mut dvdt, mut fell_back, mut out) =
+                (vec![[0.0; 2]; n], vec![false; n], vec![[0.0; 2]; n]);
+            pairs(remedy).accelerations(&mut dvdt, &mut fell_back, &mut out);
+            (dvdt, out)
+        };
+        let (plain, _) = rates(Remedy::None);
+        let w_dx = kernel.w(case.dx);
+        let (shifted, grad_c) = rates(Remedy::Shifting {
+            inverse_w_dx: 1.0 / w_dx,
+        });
+        let background_pressure = 0.7;
+        let (transported, a_tilde) = rates(Remedy::TransportVelocity(TransportVelocity {
+            background_pressure,
+            transport: &transport,
+        }));
+        let scale = |v: &[Vector<2>]| v.iter().flatten().fold(0.0, |m: f64, c| m.max(c.abs()));
+        let (mut reference_c, mut reference_a, mut reference_stress) =
+            (Vec::new(), Vec::new(), Vec::new());
+        for i in 0..n {
+            let (mi, vi) = (p.mass[i], p.mass[i] / p.rho[i]);
+            let (mut c, mut background, mut stress) = ([0.0; 2], [0.0; 2], [0.0; 2]);
+            neighbors.for_each_neighbor(&p.x, i, |j, rij, r2| {
+                let r = r2.sqrt();
+                let grad: Vector<2> = std::array::from_fn(|k| rij[k] * kernel.dw_dr(r) / r);
+                let vj = records[j].volume;
+                let ratio = kernel.w(r) / w_dx;
+                // Lind et al. 2012 with Monaghan 2000's factor
+                let volumes2 = vi * vi + vj * vj;
+                // A = rho v (x) (v~ - v), 0 at walls; (A . grad W)_a = rho v_a (dv . grad W)
+                let a_dot = |k: usize| {
+                    if k < n {
+                        p.rho[k] * dot(&transport[k], &grad)
+                    } else {
+                        0.0
+                    }
+                };
+                for a in 0..2 {
+                    c[a] += vj * (1.0 + 0.2 * ratio.powi(4)) * grad[a];
+                    background[a] += volumes2 * grad[a];
+                    let (a_i, a_j) = (a_dot(i) * p.v[i][a], a_dot(j) * p.v[j][a]);
+                    stress[a] += volumes2 * 0.5 * (a_i + a_j) / mi;
+                }
+            });
+            reference_c.push(c);
+            reference_a.push(background.map(|b| -background_pressure / mi * b));
+            reference_stress.push(stress);
+        }
+        let added: Vec<Vector<2>> = (0..n)
+            .map(|i| std::array::from_fn(|k| transported[i][k] - plain[i][k]))
+            .collect();
+        assert!(
+            scale(&reference_stress) > 1e-6 * scale(&plain),
+            "{} {}",
+            scale(&reference_stress),
+            scale(&plain)
+        );
+        for (what, lanes, reference, tolerance) in [
+            ("grad C", &grad_c, &reference_c, 1e-12),
+            ("a~", &a_tilde, &reference_a, 1e-12),
+            // a difference of two accelerations, the stress term's part of them
+            ("stress term", &added, &reference_stress, 1e-6),
+        ] {
+            let s = scale(reference);
+            assert!(s > 0.0, "{what}");
+            for i in 0..n {
+                for k in 0..2 {
+                    assert!(
+                        (lanes[i][k] - reference[i][k]).abs() <= tolerance * s,
+                        "{what}: particle {i} [{k}]: lanes {} reference {}",
+                        lanes[i][k],
+                        reference[i][k]
+                    );
+                }
+            }
+        }
+        assert_eq!(shifted, plain, "the concentration gradient adds nothing to dv/dt");
     }
 
     /// The 2D Couette channel: a moving wall (fictitious velocities), periodic sides.

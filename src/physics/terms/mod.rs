@@ -15,14 +15,17 @@ use crate::vector::Vector;
 
 mod artificial_viscosity;
 mod body_force;
+mod concentration;
 mod continuity;
 mod density_diffusion;
 mod pressure;
 mod signal_speed;
+mod transport_velocity;
 pub mod viscosity;
 
 pub use artificial_viscosity::ArtificialViscosity;
 pub use body_force::BodyForce;
+pub use concentration::ConcentrationGradient;
 pub use continuity::Continuity;
 pub use density_diffusion::{
     DensityDiffusion, Diffusion, HydrostaticDensityDiffusion, RenormalisedDensityDiffusion,
@@ -30,6 +33,7 @@ pub use density_diffusion::{
 };
 pub use pressure::PressureGradient;
 pub use signal_speed::SignalSpeed;
+pub use transport_velocity::TransportVelocity;
 pub use viscosity::Viscosity;
 
 /// Particle i, whose rates the pass sums.
@@ -120,6 +124,10 @@ pub struct Rates<const D: usize> {
     pub fell_back: bool,
     /// max_j |h v_ij . r_ij / (r^2 + eta^2)| (`SignalSpeed`; 0 without it).
     pub pair_speed: f64,
+    /// a~_i, the background pressure's push of the transport velocity (`TransportVelocity`).
+    pub transport_acceleration: Vector<D>,
+    /// grad C_i, what particle shifting moves i down (`ConcentrationGradient`).
+    pub concentration_gradient: Vector<D>,
 }
 
 impl<const D: usize> Rates<D> {
@@ -129,6 +137,8 @@ impl<const D: usize> Rates<D> {
             density_rate: 0.0,
             fell_back: false,
             pair_speed: 0.0,
+            transport_acceleration: [0.0; D],
+            concentration_gradient: [0.0; D],
         }
     }
 }
