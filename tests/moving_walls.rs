@@ -106,11 +106,14 @@ fn a_turning_square_tank_turns_its_water_as_a_solid() {
 pressure = "0.5 * ((x - 0.5)^2 + (y - 0.5)^2)""#;
     // Without density diffusion the acoustic noise of the start grows at Re = 70 (the circle
     // and square alike, resting or moving: L2 1.7-2.6 after half a radian); delta = 0.1 damps it.
+    // Without the transport velocity, the enclosed flow's default: with it (p_b = rho0 c0^2)
+    // the resting tank, whose corners hold the water back, sends a particle through its floor
+    // at t = 0.86 (stable with p_b <= 0.25 rho0 c0^2; docs/validation.md).
     let turning = |moves: bool| {
         let case = tank(
             &format!("angular_velocity = 1.0\nmoves = {moves}"),
             initial,
-            "density_diffusion = 0.1",
+            "density_diffusion = 0.1\ntransport_velocity = false",
         );
         let mut sim = Simulation::<2>::new(&case).unwrap();
         advance(&mut sim, &case, std::f64::consts::FRAC_PI_2);
