@@ -196,7 +196,7 @@ impl<const D: usize> SurfaceWalls<D> {
         let fluid = (&*p_fluid, &*rho_fluid);
         let acceleration = &self.acceleration;
         let (surface, slip, model) = (&self.surface, &self.slip, self.model);
-        let (mass, id, support) = (&particles.mass, &particles.id, kernel.support_radius());
+        let (mass, id) = (&particles.mass, &particles.id);
         p_wall
             .par_iter_mut()
             .zip(rho_wall.par_iter_mut())
@@ -211,17 +211,15 @@ impl<const D: usize> SurfaceWalls<D> {
                     *u_w = u;
                     if model == WallVelocity::Mirror && !slip[w] {
                         let mirror = surface[w].mirror_point(&x[b]);
-                        let mut samples = Vec::new();
-                        neighbors.for_each_near_by_id(x, id, &mirror, support, |f, r, r2| {
-                            if f < n {
-                                samples.push((f, r, mass[f] / fluid.1[f] * kernel.w(r2.sqrt())));
-                            }
-                        });
-                        let mut weights = Vec::new();
-                        if mls::linear_weights(&samples, &mut weights) != Fit::Empty {
-                            *u_w = std::array::from_fn(|k| {
-                                weights.iter().map(|&(f, c)| c * v_fluid[f][k]).sum()
-                            });
+                        let around = FluidAt {
+                            x,
+                            id,
+                            mass,
+                            rho: fluid.1,
+                            v: v_fluid,
+                        };
+                        if let Some(u) = around.velocity_at(&mirror, neighbors, kernel) {
+                            *u_w = u;
                         }
                     }
                 } else {
@@ -260,5 +258,51 @@ impl<const D: usize> SurfaceWalls<D> {
         } else {
             WallPlane::NONE
         }
+    }
+}
+
+/// The fluid's state the interpolation at a point reads: positions and ids of every particle,
+/// masses, and the densities and velocities of (at least) the fluid particles, which are the
+/// first `v.len()`.
+pub struct FluidAt<'a, const D: usize> {
+    pub x: &'a [Vector<D>],
+    pub id: &'a [usize],
+    pub mass: &'a [f64],
+    pub rho: &'a [f64],
+    pub v: &'a [Vector<D>],
+}
+
+impl<const D: usize> FluidAt<'_, D> {
+    /// The fluid's velocity at `point`, interpolated from the fluid particles within the
+    /// support exactly for linear fields (`mls::linear_weights`, Shepard where they do not span
+    /// it), summed in id order; None where no fluid particle is near. The velocity a no-slip
+    /// wall particle mirrors (`WallVelocity::Mirror`), and what the observers extend across
+    /// the walls (src/observe/measure.rs).
+    pub fn velocity_at(
+        &self,
+        point: &Vector<D>,
+        neighbors: &NeighborList<D>,
+        kernel: &SmoothingKernel,
+    ) -> Option<Vector<D>> {
+        let n = self.v.len();
+        let mut samples = Vec::new();
+        neighbors.for_each_near_by_id(
+            self.x,
+            self.id,
+            point,
+            kernel.support_radius(),
+            |f, r, r2| {
+                if f < n {
+                    samples.push((f, r, self.mass[f] / self.rho[f] * kernel.w(r2.sqrt())));
+                }
+            },
+        );
+        let mut weights = Vec::new();
+        if mls::linear_weights(&samples, &mut weights) == Fit::Empty {
+            return None;
+        }
+        Some(std::array::from_fn(|k| {
+            weights.iter().map(|&(f, c)| c * self.v[f][k]).sum()
+        }))
     }
 }

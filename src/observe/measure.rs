@@ -1,7 +1,22 @@
 //! What each observer kind measures, from the simulation's current state.
 //!
-//! - point, line: the quantities interpolated at a point from the material particles around
-//!   it, exact for linear fields, near walls too (src/approx/mls.rs);
+//! - point, line: the quantities interpolated at a point by linear moving least squares
+//!   (src/approx/mls.rs) from every particle around it, material and boundary, exact for
+//!   linear fields up to and onto the walls. Each boundary particle carries the value that
+//!   continues its field across the wall (`values_of`): the velocity 2 v_w - v(x_m) of the
+//!   no-slip mirror rule (Morris, Fox & Zhu 1997 in general form; x_m its mirror point in the
+//!   fluid, v_w the wall's velocity at its surface point), or at a free-slip wall v(x_m) with
+//!   its normal part reflected; the pressure and density extrapolated from the fluid (Adami,
+//!   Hu & Adams 2012); the temperature of the heat boundary's mirror rule. A linear field that
+//!   meets the wall's condition (a Couette shear, a solid-body turn in a turning drum, a
+//!   conduction profile between walls at their temperatures) is then exact at every point,
+//!   with the support full up to the wall instead of one-sided. For a field with curvature
+//!   f'', the linear fit errs by about f'' sigma^2 / 2 where its support is full (sigma^2 the
+//!   kernel's second moment); with the walls that error falls from the interior's to nearly 0
+//!   at the wall, where the material alone extrapolates and errs by more (a parabolic channel
+//!   profile at dx = h: 1.6e-4 at the wall against 7.6e-3, the interior's 4.8e-3;
+//!   tests/observers.rs). Between 0.4 and 2 dx off the wall the one-sided fit of the material
+//!   alone happens to err less, its extrapolating weights cancelling part of f'' sigma^2 / 2;
 //! - force: the force and torque of the fluid on a wall body, the surface integral of the
 //!   fluid's stress sigma = -p I + mu (grad v + grad v^T) over the body's surface, p and grad v
 //!   fitted at the surface points (quadratic moving least squares from the fluid); per metre of
@@ -16,9 +31,10 @@
 //!   gives 1, the surface half of it), as DualSPHysics's gauges find it.
 
 use crate::approx::mls;
+use crate::body::wall::FluidAt;
 use crate::case::{Observer, ObserverKind};
 use crate::particles::Particles;
-use crate::simulation::Simulation;
+use crate::simulation::{BoundaryModel, Simulation};
 use crate::vector::{Vector, cross, dot, from_slice};
 
 /// One row of values (several for a line), in the order of `super::columns`.
@@ -46,8 +62,9 @@ pub fn measure<const D: usize>(sim: &Simulation<D>, o: &Observer) -> Vec<Vec<f64
     }
 }
 
-/// The quantities at `point`, interpolated from the material particles within the support;
-/// NaN where no material particle is near.
+/// The quantities at `point`, interpolated exactly for linear fields from every particle
+/// within the support, boundary particles with the values `values_of` gives them; NaN where
+/// no material particle is near.
 fn at_point<const D: usize>(
     sim: &Simulation<D>,
     point: &Vector<D>,
@@ -56,32 +73,112 @@ fn at_point<const D: usize>(
     let p = &sim.particles;
     let n = p.n_material;
     let kernel = &sim.kernel;
-    let mut samples = Vec::new();
+    // In id order (`for_each_near_by_id`): the sums below do not depend on the storage order
+    // or the thread count.
+    let (mut samples, mut values, mut material) = (Vec::new(), Vec::new(), false);
     sim.neighbors()
         .for_each_near_by_id(&p.x, &p.id, point, kernel.support_radius(), |j, r, r2| {
-            if j < n {
-                samples.push((j, r, p.mass[j] / p.rho[j] * kernel.w(r2.sqrt())));
+            if let Some(value) = values_of(sim, j) {
+                material |= j < n;
+                samples.push((values.len(), r, p.mass[j] / p.rho[j] * kernel.w(r2.sqrt())));
+                values.push(value);
             }
         });
     let mut weights = Vec::new();
-    if mls::linear_weights(&samples, &mut weights) == mls::Fit::Empty {
+    if !material || mls::linear_weights(&samples, &mut weights) == mls::Fit::Empty {
         return vec![f64::NAN; quantities.len()];
     }
-    let sum = |f: &dyn Fn(usize) -> f64| weights.iter().map(|&(j, c)| c * f(j)).sum::<f64>();
-    let v: Vector<D> = std::array::from_fn(|k| sum(&|j| p.v[j][k]));
+    let sum = |f: &dyn Fn(&Values<D>) -> f64| {
+        weights.iter().map(|&(s, c)| c * f(&values[s])).sum::<f64>()
+    };
+    let v: Vector<D> = std::array::from_fn(|k| sum(&|s| s.v[k]));
     quantities
         .iter()
         .map(|q| match q.as_str() {
-            "p" => sum(&|j| p.p[j]),
-            "rho" => sum(&|j| p.rho[j]),
+            "p" => sum(&|s| s.p),
+            "rho" => sum(&|s| s.rho),
             "vx" => v[0],
             "vy" => v[1],
             "vz" => v[D - 1],
             "speed" => crate::vector::norm(&v),
-            "T" => sum(&|j| p.temperature[j]),
+            "T" => sum(&|s| s.t),
             other => unreachable!("quantity {other} is checked by the case"),
         })
         .collect()
+}
+
+/// The values a particle brings to `at_point`.
+struct Values<const D: usize> {
+    v: Vector<D>,
+    p: f64,
+    rho: f64,
+    t: f64,
+}
+
+/// Particle j's values for `at_point`: a material particle's own; a boundary particle's
+/// continue each field across its wall so that a linear field that meets the wall's condition
+/// stays exactly linear (module doc):
+/// - velocity at a no-slip wall, 2 v_s - v(x_m), v_s the wall's velocity at the particle's
+///   surface point and v(x_m) the fluid's at its mirror point x_m (the image of x_b across the
+///   surface; across its side's plane at the v1 box walls), interpolated exactly for linear
+///   fields: the rule the viscous term sees with `particles.wall_velocity = "mirror"`. With
+///   `"adami"` (Shepard u~_b) and `"morris"` (per pair), and at the v1 box walls (Morris's
+///   rule per pair), the viscous term sees a velocity that is not one value exact for linear
+///   fields; the observers take the mirror value there too. At a free-slip wall v(x_m) with its
+///   normal part relative to the wall reflected, v(x_m) - 2 ((v(x_m) - v_s) . n) n: exact for a
+///   linear field that meets the wall's condition (the viscous term sees u~_b there).
+///   Computed from the current fluid velocities (the viscous term's are the step's
+///   half-kicked ones). None where no fluid particle is near x_m: then the particle takes no
+///   part.
+/// - p and rho: its own, extrapolated from the fluid after each step (Adami, Hu & Adams 2012:
+///   exact for a linear pressure whose normal gradient is rho (g - a_w) . n).
+/// - T: its own, the heat boundary's mirror rule (2 T_w - T(x_m) at a wall at T_w, Neumann
+///   and insulated alike: exact for linear fields that meet it). Heat boundary particles
+///   (ghosts) take the velocity, pressure and density they hold; a fluid's walls hold the
+///   uniform temperature a fluid has.
+fn values_of<const D: usize>(sim: &Simulation<D>, j: usize) -> Option<Values<D>> {
+    let p = &sim.particles;
+    let n = p.n_material;
+    let own = Values {
+        v: p.v[j],
+        p: p.p[j],
+        rho: p.rho[j],
+        t: p.temperature[j],
+    };
+    if j < n {
+        return Some(own);
+    }
+    let fluid = FluidAt {
+        x: &p.x,
+        id: &p.id,
+        mass: &p.mass,
+        rho: &p.rho,
+        v: &p.v[..n],
+    };
+    let at = |x: Vector<D>| fluid.velocity_at(&x, sim.neighbors(), &sim.kernel);
+    let no_slip = |v_s: &Vector<D>, u: Vector<D>| std::array::from_fn(|k| 2.0 * v_s[k] - u[k]);
+    let v = match sim.boundary() {
+        BoundaryModel::Ghosts(_) => own.v,
+        BoundaryModel::Walls(walls) => {
+            let wall = &walls[j - n];
+            let mut mirror = p.x[j];
+            mirror[wall.axis] = 2.0 * wall.plane - mirror[wall.axis];
+            no_slip(&wall.velocity, at(mirror)?)
+        }
+        BoundaryModel::Surfaces(walls) => {
+            let w = j - n;
+            let (surface, v_s) = (&walls.surface[w], &walls.surface_velocity[w]);
+            let u = at(surface.mirror_point(&p.x[j]))?;
+            if walls.slip[w] {
+                let normal = &surface.normal;
+                let u_n = dot(&crate::vector::sub(&u, v_s), normal);
+                std::array::from_fn(|k| u[k] - 2.0 * u_n * normal[k])
+            } else {
+                no_slip(v_s, u)
+            }
+        }
+    };
+    Some(Values { v, ..own })
 }
 
 /// (fx, fy, tz) in 2D, (fx, fy, fz, tx, ty, tz) in 3D: the fluid's force on wall body `body`
