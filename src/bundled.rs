@@ -30,6 +30,7 @@ pub const CASES: &[Bundled] = bundled![
     "dam-break",
     "dam-break-dsph",
     "dam-break-3d",
+    "cavity-100",
 ];
 
 /// Where a bundled case's files are looked up: the name stands for `ASSETS`, compiled in, so
