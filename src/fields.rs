@@ -179,6 +179,18 @@ macro_rules! particle_fields {
                 )+
             }
 
+            /// Copies the `rollback` fields into `other` (reusing its storage).
+            #[allow(unused_assignments)]
+            pub fn copy_rollback_into(&self, other: &mut Self) {
+                let mut k = 0;
+                $(
+                    if FIELDS[k].has($crate::fields::Role::Rollback) {
+                        other.$field.clone_from(&self.$field);
+                    }
+                    k += 1;
+                )+
+            }
+
             /// A copy of the `rollback` fields only (the rest empty): the last good state.
             #[allow(unused_assignments)]
             pub fn rollback_copy(&self) -> Self {
@@ -230,6 +242,17 @@ impl FieldVisitorMut for Remove<'_> {
     }
 }
 
+/// Rearranges every present field (`Particles::gather`).
+pub(crate) struct Gather<'a>(pub &'a [usize]);
+
+impl FieldVisitorMut for Gather<'_> {
+    fn visit<T: FieldValue>(&mut self, _: &'static FieldInfo, values: &mut Vec<T>) {
+        if !values.is_empty() {
+            *values = self.0.iter().map(|&i| values[i]).collect();
+        }
+    }
+}
+
 /// Appends a zero to every field a particle always carries.
 pub(crate) struct PushZero;
 
@@ -275,10 +298,12 @@ impl FieldVisitor<'_> for Save<'_> {
     }
 }
 
-/// Puts saved fields (in storage order) in place, `n` particles: every field the store always
-/// carries must be there; an optional field that is absent becomes empty.
+/// Puts saved fields (in id order) in place, `n` particles, the k-th smallest id's values at
+/// `index[k]`: every field the store always carries must be there; an optional field that is
+/// absent becomes empty.
 pub(crate) struct Restore {
     pub n: usize,
+    pub index: Vec<usize>,
     pub saved: Vec<SavedField>,
     pub error: Option<String>,
 }
@@ -307,7 +332,12 @@ impl FieldVisitorMut for Restore {
             ));
             return;
         }
-        *values = T::from_flat(&saved.values);
+        let flat = T::from_flat(&saved.values);
+        values.clear();
+        values.resize(self.n, T::zero());
+        for (k, value) in flat.into_iter().enumerate() {
+            values[self.index[k]] = value;
+        }
     }
 }
 

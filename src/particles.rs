@@ -121,6 +121,18 @@ impl<const D: usize> Particles<D> {
         self.visit_fields_mut(&mut crate::fields::Reorder(order));
     }
 
+    /// Rearranges every array: new particle k is old particle `order[k]` (an index may repeat,
+    /// to copy a particle, or be left out, to drop one); the first `n_material` are material.
+    /// Open boundaries (src/body/open.rs) change roles, create and remove particles with it.
+    pub fn gather(&mut self, order: &[usize], n_material: usize) {
+        self.id = order.iter().map(|&i| self.id[i]).collect();
+        self.kind = order.iter().map(|&i| self.kind[i]).collect();
+        self.mass = order.iter().map(|&i| self.mass[i]).collect();
+        self.body = order.iter().map(|&i| self.body[i]).collect();
+        self.visit_fields_mut(&mut crate::fields::Gather(order));
+        self.n_material = n_material;
+    }
+
     /// Every present field in id order, for a checkpoint.
     pub fn saved(&self) -> Vec<SavedField> {
         let index = self.index_of_id();
@@ -132,12 +144,14 @@ impl<const D: usize> Particles<D> {
         save.saved
     }
 
-    /// Puts fields saved by `saved` back, for particles stored in id order. Refuses a set that
+    /// Puts fields saved by `saved` (in id order) back, each value to the particle of its id
+    /// wherever it is stored. Refuses a set that
     /// lacks a field every particle carries, holds one of the wrong length, or one this build
     /// does not know.
     pub fn restore_saved(&mut self, saved: Vec<SavedField>) -> Result<(), String> {
         let mut restore = crate::fields::Restore {
             n: self.len(),
+            index: self.index_of_id(),
             saved,
             error: None,
         };

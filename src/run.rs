@@ -294,8 +294,7 @@ fn run_in<const D: usize>(
             material: particles.n_material,
             boundary: particles.n_boundary(),
             lost: sim.lost.len(),
-            // Open boundaries (outflows) come with the internal-flows issue.
-            removed: 0,
+            removed: sim.removed() as usize,
         },
         steps: sim.steps,
         time: sim.time,

@@ -5,6 +5,7 @@ use rayon::prelude::*;
 
 use crate::approx::{Correction, Moments};
 use crate::body::fill::{self, Filled};
+use crate::body::open::{OpenBoundaries, OpenState};
 use crate::body::wall::{self, SurfaceWalls};
 use crate::boundary::{self, GhostRules, WallParticle};
 use crate::case::{Case, DensityDiffusionModel, Physics, Scheme, geometry};
@@ -60,6 +61,8 @@ pub struct EvolvingState {
     /// The ids of the particles removed so far (`Simulation::lost`): a state holds `fields`
     /// for the others only.
     pub lost: Vec<usize>,
+    /// Open boundaries: the particle set and the counters (src/body/open.rs).
+    pub open: Option<OpenState>,
 }
 
 impl EvolvingState {
@@ -128,6 +131,8 @@ pub struct Simulation<const D: usize> {
     /// order, and the fluid particles the run started with.
     pub lost: Vec<usize>,
     pub initial_fluid: usize,
+    /// Inflow and outflow buffers (src/body/open.rs), if the case has any.
+    open: Option<OpenBoundaries<D>>,
     /// Wall seconds spent testing and rebuilding the neighbour lists (fluid), and the rebuilds.
     pub neighbor_seconds: f64,
     pub neighbor_builds: u64,
@@ -142,6 +147,7 @@ impl<const D: usize> Simulation<D> {
         let mass = rho0 * case.dx.powi(D as i32);
         let mut particles = Particles::<D>::default();
         let mut surfaces = Vec::new();
+        let mut open = None;
         let boundary = if case.bodies.is_empty() {
             let material = geometry::material_lattice::<D>(case);
             match case.physics {
@@ -166,7 +172,11 @@ impl<const D: usize> Simulation<D> {
                 }
             }
         } else {
-            let Filled { material, walls } = fill::fill::<D>(case)?;
+            let Filled {
+                material,
+                walls,
+                buffers,
+            } = fill::fill::<D>(case)?;
             let kind = match case.physics {
                 Physics::Heat => Kind::Solid,
                 Physics::Fluid => Kind::Fluid,
@@ -186,13 +196,25 @@ impl<const D: usize> Simulation<D> {
                 *particles.body.last_mut().expect("just pushed") = surface.body;
                 surfaces.push(surface);
             }
+            for (x, b) in buffers {
+                particles.push(Kind::Boundary, x, mass, rho0, m.initial_temperature);
+                *particles.body.last_mut().expect("just pushed") = b;
+            }
+            open = OpenBoundaries::new(case, &particles, surfaces.len());
+            if let Some(open) = &open {
+                open.start(case, &mut particles, &Eos::of(m));
+            }
             set_initial_fields(case, &mut particles, m)?;
             match case.physics {
                 // The rules need the lists: set below.
                 Physics::Heat => BoundaryModel::Ghosts(GhostRules::default()),
                 Physics::Fluid => {
-                    let mut walls =
-                        SurfaceWalls::new(case, std::mem::take(&mut surfaces), &particles.x);
+                    let walls_end = particles.n_material + surfaces.len();
+                    let mut walls = SurfaceWalls::new(
+                        case,
+                        std::mem::take(&mut surfaces),
+                        &particles.x[..walls_end],
+                    );
                     // Before the last-good copy is taken: both buffers hold the wall velocities.
                     walls.set_motion(case, &mut particles, 0.0);
                     BoundaryModel::Surfaces(walls)
@@ -254,6 +276,7 @@ impl<const D: usize> Simulation<D> {
             max_acceleration: 0.0,
             lost: Vec::new(),
             initial_fluid: n_material,
+            open,
             neighbor_seconds: 0.0,
             neighbor_builds: 0,
         };
@@ -329,6 +352,7 @@ impl<const D: usize> Simulation<D> {
             scheme_fallbacks: self.scheme_fallbacks,
             pair_speed: self.pair_speed,
             lost: self.lost.clone(),
+            open: self.open.as_ref().map(|o| o.state(p)),
         }
     }
 
@@ -345,8 +369,25 @@ impl<const D: usize> Simulation<D> {
         if s.dim != D {
             return Err(mismatch(format!("it is {}D", s.dim)));
         }
-        // The particles the state's run lost are removed first.
-        if !s.lost.is_empty() {
+        if let Some(saved) = &s.open {
+            // Open boundaries: the state's particle set replaces the case's.
+            let Some(open) = self.open.as_mut() else {
+                return Err(mismatch("it has open boundaries".into()));
+            };
+            open.restore(&self.case, saved, &mut self.particles)
+                .map_err(mismatch)?;
+            self.lost = s.lost.clone();
+            let len = self.particles.len();
+            self.records.resize(
+                len,
+                fluid::FluidRecord::fluid([0.0; D], [0.0; D], 0.0, 1.0, 0.0),
+            );
+            self.fell_back.resize(len, false);
+            self.neighbors.set_rows(len);
+        } else if self.open.is_some() {
+            return Err(mismatch("it has no open boundaries".into()));
+        } else if !s.lost.is_empty() {
+            // The particles the state's run lost are removed first.
             let p = &self.particles;
             let mut gone = vec![false; p.n_material];
             let mut index_of = vec![usize::MAX; p.id.iter().max().map_or(0, |m| m + 1)];
@@ -373,13 +414,15 @@ impl<const D: usize> Simulation<D> {
                 s.list_positions.len()
             )));
         }
-        // The state is in id order: so are the particles from here on.
+        // The state is in id order: so are the material particles from here on.
         let index = self.particles.index_of_id();
-        self.cell_order.order.clear();
-        self.cell_order
-            .order
-            .extend(index[..self.particles.n_material].iter().map(|&i| i as u32));
-        self.reorder_material();
+        if s.open.is_none() {
+            self.cell_order.order.clear();
+            self.cell_order
+                .order
+                .extend(index[..self.particles.n_material].iter().map(|&i| i as u32));
+            self.reorder_material();
+        }
         self.particles.restore_saved(s.fields).map_err(mismatch)?;
         match &mut self.boundary {
             BoundaryModel::Surfaces(walls) if walls.motion.is_some() => {
@@ -412,7 +455,12 @@ impl<const D: usize> Simulation<D> {
             let built_from = if s.list_positions.is_empty() {
                 p.x.clone()
             } else {
-                s.list_positions.chunks_exact(D).map(from_slice).collect()
+                // In id order: each to where its particle is stored.
+                let mut at = p.x.clone();
+                for (&i, x) in p.index_of_id().iter().zip(s.list_positions.chunks_exact(D)) {
+                    at[i] = from_slice(x);
+                }
+                at
             };
             self.neighbors.build(&built_from, &p.id);
         }
@@ -642,10 +690,20 @@ impl<const D: usize> Simulation<D> {
                 .into_par_iter()
                 .any(|b| neighbors.has_moved_too_far(b, &x[b]));
         }
+        if let Some(open) = &self.open {
+            moved_too_far |= open.move_buffers(
+                &self.case,
+                &mut self.particles,
+                &self.previous,
+                dt,
+                &self.neighbors,
+            );
+        }
         if moved_too_far {
             self.rebuild_lists();
         }
         self.set_wall_velocities();
+        self.set_open_states();
         self.refresh_wall_records();
         self.density_rates();
         let Particles {
@@ -736,6 +794,7 @@ impl<const D: usize> Simulation<D> {
             if self.case.shifting > 0.0 {
                 self.shift_particles(dt);
             }
+            self.exchange_open();
         }
         after.first_bad.map(|(_, i)| i)
     }
@@ -805,9 +864,57 @@ impl<const D: usize> Simulation<D> {
         fluid::update_pressure(&mut self.particles, &self.eos);
         fluid::pack_fluid(&self.particles, &mut self.records);
         self.set_wall_velocities();
+        self.set_open_states();
         self.refresh_wall_records();
         self.density_rates();
         self.accelerations();
+    }
+
+    /// Open boundaries: the buffer particles' velocities, pressures and densities at the end
+    /// of the step in progress (src/body/open.rs).
+    fn set_open_states(&mut self) {
+        if let Some(open) = &self.open {
+            let t = self.time + self.step_dt;
+            open.set_states(
+                &self.case,
+                &mut self.particles,
+                &self.neighbors,
+                &self.kernel,
+                &self.eos,
+                t,
+            );
+        }
+    }
+
+    /// Open boundaries, after a good step: particles change roles, are created and removed
+    /// (src/body/open.rs); every per-particle array follows and the lists are rebuilt.
+    fn exchange_open(&mut self) {
+        let Some(open) = &mut self.open else {
+            return;
+        };
+        if !open.exchange(&self.case, &mut self.particles) {
+            return;
+        }
+        // Both buffers hold the new state: the next step starts from it.
+        self.particles.copy_rollback_into(&mut self.previous);
+        let len = self.particles.len();
+        self.records.resize(
+            len,
+            fluid::FluidRecord::fluid([0.0; D], [0.0; D], 0.0, 1.0, 0.0),
+        );
+        self.fell_back.resize(len, false);
+        self.neighbors.set_rows(len);
+        self.rebuild_lists();
+    }
+
+    /// Particles removed past an outflow so far (summary.json `particles.removed`).
+    pub fn removed(&self) -> u64 {
+        self.open.as_ref().map_or(0, |o| o.removed)
+    }
+
+    /// Particles created at an inflow so far.
+    pub fn created(&self) -> u64 {
+        self.open.as_ref().map_or(0, |o| o.created)
     }
 
     /// Rebuilds the neighbour lists from the current positions, counting the build and its time.

@@ -4,6 +4,7 @@
 //! - A point in a wall's solid part (inside an obstacle; outside a container, but not beyond
 //!   its open faces) belongs to the first such wall listed, and becomes a wall particle when
 //!   it lies within `boundary_layers * dx` of the surface; deeper points are dropped.
+//! - Otherwise a point inside an open boundary's buffer (outside the domain) belongs to it.
 //! - Otherwise a point inside a material body (signed distance < 0), and inside the domain,
 //!   belongs to it; inside two material bodies is an error naming both.
 //!
@@ -12,7 +13,7 @@
 
 use rayon::prelude::*;
 
-use crate::case::{Body, BodyKind, Case};
+use crate::case::{Body, Case};
 use crate::error::{Error, Result};
 use crate::geometry::Shape;
 use crate::vector::Vector;
@@ -50,6 +51,8 @@ impl<const D: usize> Surface<D> {
 pub struct Filled<const D: usize> {
     pub material: Vec<(Vector<D>, u16)>,
     pub walls: Vec<(Vector<D>, Surface<D>)>,
+    /// Open boundaries' buffer particles with their inflow or outflow body.
+    pub buffers: Vec<(Vector<D>, u16)>,
 }
 
 /// What one lattice point becomes.
@@ -57,6 +60,7 @@ enum Point<const D: usize> {
     Nothing,
     Material(u16),
     Wall(Surface<D>),
+    Buffer(u16),
 }
 
 /// A shape's signed distance as the case sees it (extruded along the periodic axes it spans).
@@ -132,6 +136,7 @@ pub fn fill<const D: usize>(case: &Case) -> Result<Filled<D>> {
             Point::Nothing => {}
             Point::Material(b) => filled.material.push((x, b)),
             Point::Wall(s) => filled.walls.push((x, s)),
+            Point::Buffer(b) => filled.buffers.push((x, b)),
         }
     }
     for (b, body) in bodies.iter().enumerate() {
@@ -227,6 +232,13 @@ fn classify<const D: usize>(
         }
         return Ok(Point::Nothing);
     }
+    // Open boundaries' buffers lie outside the domain (`Case::buffers`), so never overlap
+    // the material.
+    for buffer in &case.buffers {
+        if shapes[buffer.body].distance(x) < 0.0 {
+            return Ok(Point::Buffer(buffer.body as u16));
+        }
+    }
     Ok(match material_at(case, bodies, shapes, x)? {
         Some(b) => Point::Material(b),
         None => Point::Nothing,
@@ -246,7 +258,7 @@ fn material_at<const D: usize>(
     }
     let mut found: Option<u16> = None;
     for (b, body) in bodies.iter().enumerate() {
-        if body.kind == BodyKind::Wall || shapes[b].distance(x) >= 0.0 {
+        if !body.kind.is_material() || shapes[b].distance(x) >= 0.0 {
             continue;
         }
         if let Some(first) = found {
@@ -274,11 +286,11 @@ pub fn count(case: &Case) -> Result<(usize, usize)> {
     let (material, walls) = match case.dim {
         2 => {
             let f = fill::<2>(case)?;
-            (f.material.len(), f.walls.len())
+            (f.material.len(), f.walls.len() + f.buffers.len())
         }
         _ => {
             let f = fill::<3>(case)?;
-            (f.material.len(), f.walls.len())
+            (f.material.len(), f.walls.len() + f.buffers.len())
         }
     };
     Ok((material + walls, material))

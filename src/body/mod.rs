@@ -4,4 +4,5 @@
 
 pub mod fill;
 pub mod motion;
+pub mod open;
 pub mod wall;

@@ -197,9 +197,11 @@ impl<const D: usize> SurfaceWalls<D> {
         let acceleration = &self.acceleration;
         let (surface, slip, model) = (&self.surface, &self.slip, self.model);
         let (mass, id, support) = (&particles.mass, &particles.id, kernel.support_radius());
-        p_wall
+        // Open boundaries' buffer particles follow the walls: theirs are set elsewhere.
+        let count = self.surface.len();
+        p_wall[..count]
             .par_iter_mut()
-            .zip(rho_wall.par_iter_mut())
+            .zip(rho_wall[..count].par_iter_mut())
             .zip(self.fluid_velocity.par_iter_mut())
             .enumerate()
             .for_each(|(w, ((p_w, rho_w), u_w))| {

@@ -36,6 +36,10 @@ pub enum BodyKind {
     /// Boundary particles of any shape: a no-slip or free-slip wall for the fluid, a
     /// Dirichlet, Neumann or insulated surface for heat.
     Wall,
+    /// An open boundary's buffer where the velocity is prescribed (src/body/open.rs).
+    Inflow,
+    /// An open boundary's buffer where the pressure is prescribed (src/body/open.rs).
+    Outflow,
 }
 
 impl BodyKind {
@@ -44,12 +48,20 @@ impl BodyKind {
             BodyKind::Fluid => "fluid",
             BodyKind::Solid => "solid",
             BodyKind::Wall => "wall",
+            BodyKind::Inflow => "inflow",
+            BodyKind::Outflow => "outflow",
         }
     }
 
     /// Fluid and solid bodies are material: filled inside the domain, evolved.
     pub fn is_material(self) -> bool {
-        self != BodyKind::Wall
+        matches!(self, BodyKind::Fluid | BodyKind::Solid)
+    }
+
+    /// Inflow and outflow bodies are open boundaries: buffers of boundary particles outside
+    /// the domain.
+    pub fn is_open(self) -> bool {
+        matches!(self, BodyKind::Inflow | BodyKind::Outflow)
     }
 }
 
@@ -81,6 +93,8 @@ pub struct RawBody {
     pub moves: bool,
     pub temperature: Option<f64>,
     pub heat_flux: Option<f64>,
+    /// Outflow: the prescribed pressure (Pa, default 0).
+    pub pressure: Option<f64>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]
@@ -216,6 +230,127 @@ pub struct Body {
     pub shape: Shape,
     /// Wall bodies only.
     pub wall: Option<Wall>,
+    /// Inflow and outflow bodies only: what the buffer prescribes. Where the buffer lies
+    /// (its side of the domain) is found once the domain is known (`Case::open`).
+    pub open: Option<OpenFlow>,
+}
+
+/// Where an open boundary's buffer lies: a box outside one side of the domain, touching it
+/// (checked by `check_buffers`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Buffer {
+    /// The inflow or outflow body (index into `Case::bodies`).
+    pub body: usize,
+    /// The axis of the side the buffer lies across, and whether it is the high side.
+    pub axis: usize,
+    pub high: bool,
+    /// The coordinate of the domain's side along `axis`: the buffer's inner face.
+    pub face: f64,
+    /// Lattice layers the buffer holds along `axis`, and its thickness `layers * dx`.
+    pub layers: usize,
+    pub thickness: f64,
+}
+
+impl Buffer {
+    /// The inward normal's sign along `axis`: +1 for a buffer below the domain's low side.
+    pub fn inward(&self) -> f64 {
+        if self.high { -1.0 } else { 1.0 }
+    }
+
+    /// How far x lies inside the domain past the inner face (negative in the buffer).
+    pub fn inside(&self, x: &[f64]) -> f64 {
+        self.inward() * (x[self.axis] - self.face)
+    }
+}
+
+/// Validates where the open boundaries' buffers lie against the domain `[lo, hi]`: a box
+/// outside exactly one side, a side that is not periodic, touching it, and at least
+/// `layers` lattice layers of `dx` thick.
+pub fn check_buffers(
+    bodies: &[Body],
+    lo: &[f64],
+    hi: &[f64],
+    periodic: &[bool],
+    dx: f64,
+    layers: usize,
+) -> Result<Vec<Buffer>> {
+    let mut buffers = Vec::new();
+    let dim = lo.len();
+    for (i, b) in bodies.iter().enumerate() {
+        if !b.kind.is_open() {
+            continue;
+        }
+        let label = format!("body[{i}] (`{}`, kind = \"{}\")", b.name, b.kind.name());
+        let Shape::Box { min, max } = &b.shape else {
+            return Err(Error::input(format!(
+                "{label}: shape: an open boundary's buffer is a box (type = \"box\") outside one side of the domain"
+            )));
+        };
+        let tol = 1e-6 * dx;
+        let mut sides = Vec::new();
+        for k in 0..dim {
+            if max[k] <= lo[k] + tol {
+                sides.push((k, false));
+            } else if min[k] >= hi[k] - tol {
+                sides.push((k, true));
+            }
+        }
+        let names = |k: usize, high: bool| SIDE_NAMES[2 * k + high as usize];
+        let [(axis, high)] = sides[..] else {
+            let where_ = if sides.is_empty() {
+                "it overlaps the domain".to_string()
+            } else {
+                let s: Vec<&str> = sides.iter().map(|&(k, h)| names(k, h)).collect();
+                format!("it lies beyond the {} sides at once", s.join(" and "))
+            };
+            return Err(Error::input(format!(
+                "{label}: shape [{min:?}, {max:?}]: a buffer must lie outside exactly one side of the domain [{lo:?}, {hi:?}]; {where_}"
+            )));
+        };
+        let side = names(axis, high);
+        if periodic[axis] {
+            return Err(Error::input(format!(
+                "{label}: the buffer lies across boundary.{side}, which is periodic: an open boundary needs a side that is not"
+            )));
+        }
+        let (face, far) = if high {
+            (hi[axis], max[axis])
+        } else {
+            (lo[axis], min[axis])
+        };
+        let near = if high { min[axis] } else { max[axis] };
+        if (near - face).abs() > tol {
+            return Err(Error::input(format!(
+                "{label}: shape: the buffer's inner face ({near}) must touch the domain's {side} side ({face})"
+            )));
+        }
+        let have = ((far - face).abs() / dx + 1e-6).floor() as usize;
+        if have < layers {
+            return Err(Error::input(format!(
+                "{label}: shape: the buffer is {} thick, {have} lattice layers of particles.dx = {dx}: the kernel support needs at least {layers} (particles.boundary_layers), {}",
+                (far - face).abs(),
+                layers as f64 * dx
+            )));
+        }
+        buffers.push(Buffer {
+            body: i,
+            axis,
+            high,
+            face,
+            layers: have,
+            thickness: have as f64 * dx,
+        });
+    }
+    Ok(buffers)
+}
+
+/// What an open boundary's buffer prescribes.
+#[derive(Debug, Clone)]
+pub enum OpenFlow {
+    /// Inflow: the velocity, one expression in x, y, z, t per component.
+    Velocity(Vec<Expr>),
+    /// Outflow: the pressure.
+    Pressure(f64),
 }
 
 /// Initial fields; `None` keeps the defaults (rest, rho0, the material's temperature).
@@ -324,15 +459,59 @@ pub fn check_bodies(
             RawBodyKind::Fluid => BodyKind::Fluid,
             RawBodyKind::Solid => BodyKind::Solid,
             RawBodyKind::Wall => BodyKind::Wall,
-            RawBodyKind::Inflow | RawBodyKind::Outflow => {
-                return Err(not_built(&label, "open boundaries (inflow, outflow)"));
-            }
+            RawBodyKind::Inflow => BodyKind::Inflow,
+            RawBodyKind::Outflow => BodyKind::Outflow,
             RawBodyKind::Elastic | RawBodyKind::Rigid => {
                 return Err(not_built(&label, "elastic and rigid bodies"));
             }
         };
         let shape = b.shape.build(dim, base_dir, &label)?;
         let material = materials(b.material.as_deref(), kind, &label)?;
+        let open = match kind {
+            BodyKind::Inflow => {
+                if b.pressure.is_some() {
+                    return Err(Error::input(format!(
+                        "{label}: `pressure` is an outflow key; an inflow prescribes `velocity`"
+                    )));
+                }
+                let Some(v) = &b.velocity else {
+                    return Err(Error::input(format!(
+                        "{label}: kind = \"inflow\" needs `velocity`, {dim} expressions in x, y, z, t"
+                    )));
+                };
+                if v.len() != dim {
+                    return Err(Error::input(format!(
+                        "{label}: velocity has {} components: expected {dim}",
+                        v.len()
+                    )));
+                }
+                let velocity = v
+                    .iter()
+                    .enumerate()
+                    .map(|(k, e)| e.compile(&format!("{label}: velocity[{k}]"), &SPACE_VARIABLES))
+                    .collect::<Result<Vec<_>>>()?;
+                Some(OpenFlow::Velocity(velocity))
+            }
+            BodyKind::Outflow => {
+                if b.velocity.is_some() {
+                    return Err(Error::input(format!(
+                        "{label}: `velocity` is an inflow key; an outflow prescribes `pressure` (its velocity comes from the fluid)"
+                    )));
+                }
+                let p = b.pressure.unwrap_or(0.0);
+                super::finite(&format!("{label}: pressure"), p)?;
+                Some(OpenFlow::Pressure(p))
+            }
+            _ => {
+                if b.pressure.is_some() {
+                    return Err(Error::input(format!(
+                        "{label}: `pressure` is an outflow key; kind = \"{}\" does not take it",
+                        kind.name()
+                    )));
+                }
+                None
+            }
+        };
         let wall = if kind == BodyKind::Wall {
             Some(check_wall(b, dim, &shape, &label)?)
         } else {
@@ -340,7 +519,7 @@ pub fn check_bodies(
                 ("container", b.container),
                 ("open", !b.open.is_empty()),
                 ("slip", b.slip),
-                ("velocity", b.velocity.is_some()),
+                ("velocity", b.velocity.is_some() && !kind.is_open()),
                 ("angular_velocity", b.angular_velocity.is_some()),
                 ("center", b.center.is_some()),
                 ("moves", b.moves),
@@ -361,6 +540,7 @@ pub fn check_bodies(
             material,
             shape,
             wall,
+            open,
         });
     }
     Ok(bodies)

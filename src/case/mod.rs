@@ -8,7 +8,10 @@ pub mod schema;
 
 use std::path::{Path, PathBuf};
 
-pub use bodies::{Body, BodyKind, FrontReference, Initial, Observer, ObserverKind, Thermal, Wall};
+pub use bodies::{
+    Body, BodyKind, Buffer, FrontReference, Initial, Observer, ObserverKind, OpenFlow, Thermal,
+    Wall,
+};
 pub use overrides::Override;
 pub use schema::{
     DensityDiffusionModel, EquationOfState, Physics, Scheme, Solution, TimeMethod, WallVelocity,
@@ -164,6 +167,8 @@ pub struct Case {
     pub gravity: Vec<f64>,
     /// Contract v2: the bodies, in the order given (empty for a v1 case).
     pub bodies: Vec<Body>,
+    /// Where the open boundaries' buffers lie (inflow and outflow bodies, in body order).
+    pub buffers: Vec<Buffer>,
     pub initial: Initial,
     pub observers: Vec<Observer>,
     pub time: TimeControl,
@@ -292,7 +297,7 @@ impl Case {
             }
             let resolve = |name: Option<&str>, kind: BodyKind, label: &str| -> Result<Material> {
                 let body_physics = match kind {
-                    BodyKind::Fluid => Physics::Fluid,
+                    BodyKind::Fluid | BodyKind::Inflow | BodyKind::Outflow => Physics::Fluid,
                     BodyKind::Solid | BodyKind::Wall => Physics::Heat,
                 };
                 match name {
@@ -353,8 +358,18 @@ impl Case {
             None => check_material(&raw.material, physics, "material")?,
         };
 
+        let open = bodies.iter().any(|b| b.kind.is_open());
         let domain = match (&raw.domain, with_bodies) {
             (Some(d), _) => check_box(d, dim, "domain")?,
+            // The buffers lie outside the domain, and walls run along them: the fluid's box.
+            (None, true) if open => bodies_bounds(
+                &bodies
+                    .iter()
+                    .filter(|b| b.kind.is_material())
+                    .cloned()
+                    .collect::<Vec<_>>(),
+                dim,
+            ),
             (None, true) => bodies_bounds(&bodies, dim),
             (None, false) => unreachable!("checked above"),
         };
@@ -395,6 +410,21 @@ impl Case {
                 )));
             }
         }
+
+        if open && physics != Physics::Fluid {
+            return Err(Error::input(
+                "inflow and outflow bodies are open boundaries of a flow: they need physics = \"fluid\"",
+            ));
+        }
+        let periodic: Vec<bool> = (0..dim).map(|k| sides[2 * k] == Side::Periodic).collect();
+        let buffers = bodies::check_buffers(
+            &bodies,
+            &domain.min,
+            &domain.max,
+            &periodic,
+            p.dx,
+            boundary_layers,
+        )?;
 
         let body_force = match &raw.forces.body {
             Some(b) => check_vector(b, dim, "forces.body")?,
@@ -579,6 +609,7 @@ impl Case {
             body_force,
             gravity,
             bodies,
+            buffers,
             initial,
             observers,
             time,
@@ -761,10 +792,14 @@ fn edit_distance(a: &str, b: &str) -> usize {
 fn case_physics(raw: &RawCase) -> Result<Physics> {
     use bodies::RawBodyKind as K;
     let kinds: Vec<K> = raw.body.iter().map(|b| b.kind).collect();
-    let from_bodies = if kinds.contains(&K::Fluid) {
+    // Open boundaries (inflow, outflow) are boundaries of a flow.
+    let flow = [K::Fluid, K::Inflow, K::Outflow]
+        .iter()
+        .any(|k| kinds.contains(k));
+    let from_bodies = if flow {
         if kinds.contains(&K::Solid) {
             return Err(Error::input(
-                "a fluid body and a solid body in one case: heat coupled with flow is not built yet",
+                "a fluid body (or an open boundary) and a solid body in one case: heat coupled with flow is not built yet",
             ));
         }
         Some(Physics::Fluid)

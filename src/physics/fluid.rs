@@ -229,9 +229,15 @@ pub fn pack_surface_walls<const D: usize>(
         .for_each(|(w, (r, wall))| {
             let j = n + w;
             *r = FluidRecord::fluid(p.x[j], p.v[j], p.mass[j], p.rho[j], p.p[j]);
-            *wall = WallRecord {
-                plane: walls.wall_plane(w, &p.x[j]),
-                viscous_shift: walls.viscous_shift(w, &p.v[j]),
+            // Open boundaries' buffer particles come after the walls: the viscous term
+            // takes their own velocity (src/body/open.rs).
+            *wall = if w < walls.surface.len() {
+                WallRecord {
+                    plane: walls.wall_plane(w, &p.x[j]),
+                    viscous_shift: walls.viscous_shift(w, &p.v[j]),
+                }
+            } else {
+                WallRecord::FLUID
             };
         });
 }

@@ -1,0 +1,398 @@
+//! Open boundaries (inflow and outflow; docs/open-boundaries.md), after Tafuni, Dominguez,
+//! Vacondio & Crespo 2018, simplified.
+//!
+//! A buffer is a box of boundary particles outside one side of the domain (`Case::buffers`),
+//! at least the kernel support thick. Its particles are neighbours of the fluid (the fluid's
+//! sums include them, as they include walls, with their own velocity in the viscous term) but
+//! the fluid equations do not evolve them:
+//!
+//! - inflow: velocity prescribed (the body's expressions at the particle's position and t),
+//!   pressure from the fluid with zero gradient along the normal: the Shepard average of the
+//!   fluid's pressure at the particle's mirror point across the inner face;
+//! - outflow: velocity from the fluid with zero normal gradient (the same Shepard average at the
+//!   mirror point), pressure prescribed;
+//!
+//! both with the density the equation of state gives for their pressure, and both move with
+//! their velocity (explicit Euler, one step behind the fluid's kick).
+//!
+//! After each good step (`exchange`): an inflow particle past the inner face becomes fluid (same
+//! id), and a new inflow particle with a fresh id (a counter, never reused) takes its place one
+//! buffer thickness behind it; a fluid particle past an outflow's inner face becomes an outflow
+//! particle; an outflow particle past the outer face is removed and counted (`removed`), as is an
+//! inflow particle pushed out of the back of its buffer. Particles are stored fluid first, then
+//! walls, then buffer particles (`first_buffer`).
+
+use rayon::prelude::*;
+
+use crate::case::{Buffer, Case, OpenFlow};
+use crate::kernel::SmoothingKernel;
+use crate::neighbors::NeighborList;
+use crate::particles::{Kind, Particles};
+use crate::physics::eos::Eos;
+use crate::vector::Vector;
+
+/// What a checkpoint keeps of the open boundaries: the counters, and the particle set as it
+/// stands (ids come and go), every particle in id order.
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub struct OpenState {
+    pub next_id: usize,
+    pub created: u64,
+    pub removed: u64,
+    /// In id order: each particle's id, whether it is fluid (else boundary: wall or buffer),
+    /// its body and its mass.
+    pub id: Vec<usize>,
+    pub fluid: Vec<bool>,
+    pub body: Vec<u16>,
+    pub mass: Vec<f64>,
+}
+
+/// The open boundaries of a flow.
+#[derive(Debug, Clone)]
+pub struct OpenBoundaries<const D: usize> {
+    buffers: Vec<Buffer>,
+    /// Per body: its buffer (index into `buffers`), or None.
+    of_body: Vec<Option<usize>>,
+    /// Per buffer: its bounds (the box).
+    bounds: Vec<(Vector<D>, Vector<D>)>,
+    /// Wall particles: buffer particles are `particles[n_material + walls..]`.
+    pub walls: usize,
+    /// The next id a created particle takes.
+    pub next_id: usize,
+    /// Inflow particles created, and particles removed past an outflow, so far.
+    pub created: u64,
+    pub removed: u64,
+}
+
+impl<const D: usize> OpenBoundaries<D> {
+    /// The open boundaries of `case` (None without any), for a store of `particles` whose last
+    /// particles are the buffers' and whose `walls` wall particles come before them.
+    pub fn new(case: &Case, particles: &Particles<D>, walls: usize) -> Option<Self> {
+        if case.buffers.is_empty() {
+            return None;
+        }
+        let mut of_body = vec![None; case.bodies.len()];
+        for (k, b) in case.buffers.iter().enumerate() {
+            of_body[b.body] = Some(k);
+        }
+        let bounds = case
+            .buffers
+            .iter()
+            .map(|b| {
+                let (lo, hi) = case.bodies[b.body].shape.bounds();
+                (
+                    std::array::from_fn(|k| lo[k]),
+                    std::array::from_fn(|k| hi[k]),
+                )
+            })
+            .collect();
+        Some(OpenBoundaries {
+            buffers: case.buffers.clone(),
+            of_body,
+            bounds,
+            walls,
+            next_id: particles.id.iter().max().map_or(0, |m| m + 1),
+            created: 0,
+            removed: 0,
+        })
+    }
+
+    /// The index of the first buffer particle.
+    pub fn first_buffer(&self, p: &Particles<D>) -> usize {
+        p.n_material + self.walls
+    }
+
+    fn buffer_of(&self, p: &Particles<D>, b: usize) -> &Buffer {
+        &self.buffers[self.of_body[p.body[b] as usize].expect("a buffer particle")]
+    }
+
+    /// The starting state of the buffer particles: inflow at the prescribed velocity at t = 0,
+    /// outflow at rest, each at the pressure it has before the fluid is read (inflow 0, outflow
+    /// its own) and the density of that pressure.
+    pub fn start(&self, case: &Case, p: &mut Particles<D>, eos: &Eos) {
+        for b in self.first_buffer(p)..p.len() {
+            let body = &case.bodies[self.buffer_of(p, b).body];
+            let pressure = match body.open.as_ref().expect("an open body") {
+                OpenFlow::Velocity(u) => {
+                    p.v[b] = velocity_at(u, &p.x[b], 0.0);
+                    0.0
+                }
+                OpenFlow::Pressure(p_out) => *p_out,
+            };
+            p.p[b] = pressure;
+            p.rho[b] = eos.density(pressure);
+        }
+    }
+
+    /// Moves the buffer particles by `dt` with the velocities of the last good state
+    /// (`previous`), wrapped across periodic sides; whether one has moved past the lists'
+    /// displacement limit.
+    pub fn move_buffers(
+        &self,
+        case: &Case,
+        p: &mut Particles<D>,
+        previous: &Particles<D>,
+        dt: f64,
+        neighbors: &NeighborList<D>,
+    ) -> bool {
+        let first = self.first_buffer(p);
+        let domain = &case.domain;
+        let periodic: [bool; D] = std::array::from_fn(|k| case.is_periodic(k));
+        p.x[first..]
+            .par_iter_mut()
+            .zip(p.v[first..].par_iter_mut())
+            .enumerate()
+            .map(|(w, (x, v))| {
+                let b = first + w;
+                *v = previous.v[b];
+                *x = std::array::from_fn(|k| {
+                    let mut xk = previous.x[b][k] + dt * v[k];
+                    if periodic[k] {
+                        let length = domain.max[k] - domain.min[k];
+                        if xk >= domain.max[k] {
+                            xk -= length;
+                        } else if xk < domain.min[k] {
+                            xk += length;
+                        }
+                    }
+                    xk
+                });
+                neighbors.has_moved_too_far(b, x)
+            })
+            .reduce(|| false, |a, b| a | b)
+    }
+
+    /// Velocity, pressure and density of every buffer particle at time t (module doc), from
+    /// the fluid's current positions, velocities and pressures.
+    pub fn set_states(
+        &self,
+        case: &Case,
+        p: &mut Particles<D>,
+        neighbors: &NeighborList<D>,
+        kernel: &SmoothingKernel,
+        eos: &Eos,
+        t: f64,
+    ) {
+        let n = p.n_material;
+        let first = self.first_buffer(p);
+        let support = kernel.support_radius();
+        let (x, id, mass, body) = (&p.x, &p.id, &p.mass, &p.body);
+        let (v_rest, v_buffer) = p.v.split_at_mut(first);
+        let (p_rest, p_buffer) = p.p.split_at_mut(first);
+        let (rho_rest, rho_buffer) = p.rho.split_at_mut(first);
+        let (v_fluid, p_fluid, rho_fluid) = (&v_rest[..n], &p_rest[..n], &rho_rest[..n]);
+        v_buffer
+            .par_iter_mut()
+            .zip(p_buffer.par_iter_mut())
+            .zip(rho_buffer.par_iter_mut())
+            .enumerate()
+            .for_each(|(w, ((v, pressure), rho))| {
+                let b = first + w;
+                let buffer = &self.buffers[self.of_body[body[b] as usize].expect("a buffer")];
+                // The mirror point across the inner face.
+                let mut mirror = x[b];
+                mirror[buffer.axis] -= 2.0 * buffer.inside(&x[b]) * buffer.inward();
+                let (mut sum_w, mut sum_p, mut sum_v) = (0.0, 0.0, [0.0; D]);
+                neighbors.for_each_near_by_id(x, id, &mirror, support, |f, _, r2| {
+                    if f < n {
+                        let w_f = mass[f] / rho_fluid[f] * kernel.w(r2.sqrt());
+                        sum_w += w_f;
+                        sum_p += w_f * p_fluid[f];
+                        for k in 0..D {
+                            sum_v[k] += w_f * v_fluid[f][k];
+                        }
+                    }
+                });
+                match case.bodies[buffer.body]
+                    .open
+                    .as_ref()
+                    .expect("an open body")
+                {
+                    OpenFlow::Velocity(u) => {
+                        *v = velocity_at(u, &x[b], t);
+                        if sum_w > 0.0 {
+                            *pressure = sum_p / sum_w;
+                        }
+                    }
+                    OpenFlow::Pressure(p_out) => {
+                        if sum_w > 0.0 {
+                            *v = sum_v.map(|s| s / sum_w);
+                        }
+                        *pressure = *p_out;
+                    }
+                }
+                *rho = eos.density(*pressure);
+            });
+    }
+
+    /// The role changes of a good step (module doc); whether the particle set changed (then
+    /// every per-particle array of the simulation must follow `p` and the lists be rebuilt).
+    pub fn exchange(&mut self, case: &Case, p: &mut Particles<D>) -> bool {
+        let n = p.n_material;
+        let first = self.first_buffer(p);
+        // (id, index) of the fluid particles entering an outflow buffer, with its body.
+        let mut to_buffer: Vec<(usize, usize, u16)> = Vec::new();
+        for i in 0..n {
+            for (k, buffer) in self.buffers.iter().enumerate() {
+                let outflow = matches!(case.bodies[buffer.body].open, Some(OpenFlow::Pressure(_)));
+                if outflow && buffer.inside(&p.x[i]) < 0.0 && self.laterally_in(k, &p.x[i]) {
+                    to_buffer.push((p.id[i], i, buffer.body as u16));
+                    break;
+                }
+            }
+        }
+        let mut to_fluid: Vec<(usize, usize)> = Vec::new();
+        let mut sources: Vec<(usize, usize)> = Vec::new();
+        let mut gone = vec![false; p.len()];
+        for b in first..p.len() {
+            let buffer = self.buffer_of(p, b);
+            let s = buffer.inside(&p.x[b]);
+            let inflow = matches!(case.bodies[buffer.body].open, Some(OpenFlow::Velocity(_)));
+            if s >= 0.0 {
+                to_fluid.push((p.id[b], b));
+                if inflow {
+                    sources.push((p.id[b], b));
+                }
+            } else if s < -buffer.thickness {
+                gone[b] = true;
+            }
+        }
+        let removed = gone.iter().filter(|g| **g).count();
+        if to_buffer.is_empty() && to_fluid.is_empty() && removed == 0 {
+            return false;
+        }
+        to_buffer.sort_unstable();
+        to_fluid.sort_unstable();
+        sources.sort_unstable();
+        for &(_, i, _) in &to_buffer {
+            gone[i] = true;
+        }
+        for &(_, b) in &to_fluid {
+            gone[b] = true;
+        }
+        // New particle k is old particle order[k]; the created ones copy their source.
+        let mut order: Vec<usize> = (0..n).filter(|&i| !gone[i]).collect();
+        order.extend(to_fluid.iter().map(|&(_, b)| b));
+        let n_material = order.len();
+        order.extend(n..first);
+        order.extend((first..p.len()).filter(|&b| !gone[b]));
+        let entering = order.len();
+        order.extend(to_buffer.iter().map(|&(_, i, _)| i));
+        let created = order.len();
+        order.extend(sources.iter().map(|&(_, b)| b));
+        p.gather(&order, n_material);
+        for k in n_material - to_fluid.len()..n_material {
+            p.kind[k] = Kind::Fluid;
+            p.acceleration[k] = [0.0; D];
+        }
+        for (k, &(_, _, body)) in (entering..created).zip(&to_buffer) {
+            p.kind[k] = Kind::Boundary;
+            p.body[k] = body;
+        }
+        for k in created..p.len() {
+            let buffer = self.buffer_of(p, k);
+            let (axis, step) = (buffer.axis, buffer.inward() * buffer.thickness);
+            p.x[k][axis] -= step;
+            p.id[k] = self.next_id;
+            self.next_id += 1;
+            p.kind[k] = Kind::Boundary;
+        }
+        for k in entering..p.len() {
+            if !p.shift.is_empty() {
+                p.shift[k] = [0.0; D];
+            }
+            if !p.lambda.is_empty() {
+                p.lambda[k] = 1.0;
+                p.free_surface[k] = 0.0;
+            }
+        }
+        self.created += sources.len() as u64;
+        self.removed += removed as u64;
+        true
+    }
+
+    /// Whether x lies within buffer k's box across its side (on every axis but its own).
+    fn laterally_in(&self, k: usize, x: &Vector<D>) -> bool {
+        let (lo, hi) = &self.bounds[k];
+        let axis = self.buffers[k].axis;
+        (0..D).all(|a| a == axis || (x[a] >= lo[a] && x[a] <= hi[a]))
+    }
+
+    /// What a checkpoint keeps (see `OpenState`).
+    pub fn state(&self, p: &Particles<D>) -> OpenState {
+        let index = p.index_of_id();
+        OpenState {
+            next_id: self.next_id,
+            created: self.created,
+            removed: self.removed,
+            id: index.iter().map(|&i| p.id[i]).collect(),
+            fluid: index.iter().map(|&i| i < p.n_material).collect(),
+            body: index.iter().map(|&i| p.body[i]).collect(),
+            mass: index.iter().map(|&i| p.mass[i]).collect(),
+        }
+    }
+
+    /// Rebuilds the particle set of a saved state in `p` (fluid, then walls, then buffers, each
+    /// in id order), its fields zero until the saved fields are restored; the counters too.
+    pub fn restore(
+        &mut self,
+        case: &Case,
+        s: &OpenState,
+        p: &mut Particles<D>,
+    ) -> Result<(), String> {
+        let count = s.id.len();
+        if s.fluid.len() != count || s.body.len() != count || s.mass.len() != count {
+            return Err("its open-boundary particle lists differ in length".into());
+        }
+        let is_buffer = |body: u16| {
+            self.of_body
+                .get(body as usize)
+                .ok_or_else(|| {
+                    format!("it has a particle of body {body}, which this case does not have")
+                })
+                .map(|b| b.is_some())
+        };
+        let mut fluid = Vec::new();
+        let mut walls = Vec::new();
+        let mut buffers = Vec::new();
+        for k in 0..count {
+            if s.fluid[k] {
+                fluid.push(k);
+            } else if is_buffer(s.body[k])? {
+                buffers.push(k);
+            } else {
+                walls.push(k);
+            }
+        }
+        if walls.len() != self.walls {
+            return Err(format!(
+                "it has {} wall particles; this case has {}",
+                walls.len(),
+                self.walls
+            ));
+        }
+        let _ = case;
+        let mut q = Particles::<D>::default();
+        for &k in fluid.iter().chain(&walls).chain(&buffers) {
+            let kind = if s.fluid[k] {
+                Kind::Fluid
+            } else {
+                Kind::Boundary
+            };
+            q.push(kind, [0.0; D], s.mass[k], 0.0, 0.0);
+            let last = q.len() - 1;
+            q.id[last] = s.id[k];
+            q.body[last] = s.body[k];
+        }
+        *p = q;
+        self.next_id = s.next_id;
+        self.created = s.created;
+        self.removed = s.removed;
+        Ok(())
+    }
+}
+
+/// The inflow velocity at x and time t.
+fn velocity_at<const D: usize>(u: &[crate::expr::Expr], x: &Vector<D>, t: f64) -> Vector<D> {
+    let at = [x[0], x[1], if D == 3 { x[2] } else { 0.0 }, t];
+    std::array::from_fn(|k| u[k].eval(&at))
+}
