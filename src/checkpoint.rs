@@ -48,8 +48,9 @@ pub const FILE_NAME: &str = "checkpoint.bin";
 pub const MAGIC: &[u8; 8] = b"SPHCKPT\0";
 /// Version 2 added the neighbour lists' build positions (`EvolvingState::list_positions`);
 /// version 3 encodes the payload with postcard (serde) instead of fixed-width fields; version
-/// 4 saves the particle fields by name, as the registry declares them (src/fields.rs).
-pub const FORMAT_VERSION: u32 = 5;
+/// 4 saves the particle fields by name, as the registry declares them (src/fields.rs); version
+/// 6 adds the open boundaries' particle set and counters (`EvolvingState::open`).
+pub const FORMAT_VERSION: u32 = 6;
 const HEADER_LEN: usize = 8 + 4 + 8 + 4;
 
 /// A run frozen between two steps.
@@ -183,6 +184,15 @@ mod tests {
                 scheme_fallbacks: 2,
                 pair_speed: 0.125,
                 lost: vec![3, 9],
+                open: Some(crate::body::open::OpenState {
+                    next_id: 12,
+                    created: 2,
+                    removed: 1,
+                    id: vec![0, 11],
+                    fluid: vec![true, false],
+                    body: vec![0, 2],
+                    mass: vec![1e-4, 1e-4],
+                }),
             },
             record: RunRecord {
                 observers: vec![crate::observe::Series {
@@ -382,14 +392,14 @@ mod tests {
         newer[8] = 9;
         let e = Checkpoint::decode(&newer).unwrap_err();
         assert!(e.contains("newer sph (format 9)"), "{e}");
-        for old in [1u8, 2, 3, 4] {
+        for old in [1u8, 2, 3, 4, 5] {
             let mut older = bytes.clone();
             older[8] = old;
             let e = Checkpoint::decode(&older).unwrap_err();
             assert_eq!(
                 e,
                 format!(
-                    "written by an older sph (format {old}); this build reads format 5: rerun the case"
+                    "written by an older sph (format {old}); this build reads format 6: rerun the case"
                 )
             );
         }

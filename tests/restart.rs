@@ -245,7 +245,7 @@ fn broken_checkpoints_exit_2_without_a_panic() {
         (flipped, "checksum"),
         (
             older,
-            "written by an older sph (format 2); this build reads format 5: rerun the case",
+            "written by an older sph (format 2); this build reads format 6: rerun the case",
         ),
         (b"garbage".to_vec(), "not an sph checkpoint"),
     ] {

@@ -7,9 +7,10 @@
 //! the fluid equations do not evolve them:
 //!
 //! - inflow: velocity prescribed (the body's expressions at the particle's position and t),
-//!   pressure from the fluid with zero gradient along the normal: the Shepard average of the
-//!   fluid's pressure at the particle's mirror point across the inner face;
-//! - outflow: velocity from the fluid with zero normal gradient (the same Shepard average at the
+//!   pressure from the fluid with zero gradient along the normal: the fluid's pressure at the
+//!   particle's mirror point across the inner face, interpolated exactly for linear fields
+//!   (src/approx/mls.rs; the Shepard average where too few fluid particles are near);
+//! - outflow: velocity from the fluid with zero normal gradient (the same interpolation at the
 //!   mirror point), pressure prescribed;
 //!
 //! both with the density the equation of state gives for their pressure, and both move with
@@ -24,6 +25,7 @@
 
 use rayon::prelude::*;
 
+use crate::approx::mls::{self, Fit};
 use crate::case::{Buffer, Case, OpenFlow};
 use crate::kernel::SmoothingKernel;
 use crate::neighbors::NeighborList;
@@ -191,17 +193,21 @@ impl<const D: usize> OpenBoundaries<D> {
                 // The mirror point across the inner face.
                 let mut mirror = x[b];
                 mirror[buffer.axis] -= 2.0 * buffer.inside(&x[b]) * buffer.inward();
-                let (mut sum_w, mut sum_p, mut sum_v) = (0.0, 0.0, [0.0; D]);
-                neighbors.for_each_near_by_id(x, id, &mirror, support, |f, _, r2| {
+                let mut samples = Vec::new();
+                neighbors.for_each_near_by_id(x, id, &mirror, support, |f, r, r2| {
                     if f < n {
-                        let w_f = mass[f] / rho_fluid[f] * kernel.w(r2.sqrt());
-                        sum_w += w_f;
-                        sum_p += w_f * p_fluid[f];
-                        for k in 0..D {
-                            sum_v[k] += w_f * v_fluid[f][k];
-                        }
+                        samples.push((f, r, mass[f] / rho_fluid[f] * kernel.w(r2.sqrt())));
                     }
                 });
+                let mut weights = Vec::new();
+                let found = mls::linear_weights(&samples, &mut weights) != Fit::Empty;
+                let (mut sum_p, mut sum_v) = (0.0, [0.0; D]);
+                for &(f, c) in &weights {
+                    sum_p += c * p_fluid[f];
+                    for k in 0..D {
+                        sum_v[k] += c * v_fluid[f][k];
+                    }
+                }
                 match case.bodies[buffer.body]
                     .open
                     .as_ref()
@@ -209,13 +215,13 @@ impl<const D: usize> OpenBoundaries<D> {
                 {
                     OpenFlow::Velocity(u) => {
                         *v = velocity_at(u, &x[b], t);
-                        if sum_w > 0.0 {
-                            *pressure = sum_p / sum_w;
+                        if found {
+                            *pressure = sum_p;
                         }
                     }
                     OpenFlow::Pressure(p_out) => {
-                        if sum_w > 0.0 {
-                            *v = sum_v.map(|s| s / sum_w);
+                        if found {
+                            *v = sum_v;
                         }
                         *pressure = *p_out;
                     }
