@@ -374,8 +374,7 @@ impl<const D: usize> Simulation<D> {
             let Some(open) = self.open.as_mut() else {
                 return Err(mismatch("it has open boundaries".into()));
             };
-            open.restore(&self.case, saved, &mut self.particles)
-                .map_err(mismatch)?;
+            open.restore(saved, &mut self.particles).map_err(mismatch)?;
             self.lost = s.lost.clone();
             let len = self.particles.len();
             self.records.resize(

@@ -461,7 +461,7 @@ const TABLES: &[Table] = &[
                 "velocity",
                 Set("[0.0, 0.0]"),
                 Set("[0.0, 0.0]"),
-                "wall: surface velocity, numbers or expressions in t",
+                "wall: surface velocity, numbers or expressions in t; inflow: expressions in x, y, z, t",
             ),
             key(
                 "angular_velocity",
@@ -492,6 +492,12 @@ const TABLES: &[Table] = &[
                 Set("0.0"),
                 Set("0.0"),
                 "wall: W/m^2 into the material (instead of temperature)",
+            ),
+            key(
+                "pressure",
+                Set("0.0"),
+                Set("0.0"),
+                "outflow: the prescribed pressure, Pa; default 0",
             ),
         ],
     },

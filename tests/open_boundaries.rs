@@ -83,7 +83,7 @@ fn a_channel_carries_the_inflow_flux_with_the_poiseuille_profile() {
     let mut counts = Vec::new();
     while sim.time < 1.0 - 0.5 * dt {
         sim.advance(dt).unwrap();
-        if sim.time >= 0.5 && sim.steps % 10 == 0 {
+        if sim.time >= 0.5 && sim.steps.is_multiple_of(10) {
             let p = &sim.particles;
             // The mass flux per unit depth: sum m v_x over the slab 0.1 <= x < 0.5, over its length.
             let slab = (0..p.n_material)

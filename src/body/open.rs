@@ -376,7 +376,6 @@ impl<const D: usize> OpenBoundaries<D> {
                 self.walls
             ));
         }
-        let _ = case;
         let mut q = Particles::<D>::default();
         for &k in fluid.iter().chain(&walls).chain(&buffers) {
             let kind = if s.fluid[k] {
