@@ -904,6 +904,8 @@ impl<const D: usize> Simulation<D> {
         self.fell_back.resize(len, false);
         self.neighbors.set_rows(len);
         self.rebuild_lists();
+        // Over the new fluid set, as a restore from this state finds it.
+        self.max_acceleration = self.largest_acceleration();
     }
 
     /// Particles removed past an outflow so far (summary.json `particles.removed`).

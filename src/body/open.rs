@@ -339,12 +339,7 @@ impl<const D: usize> OpenBoundaries<D> {
 
     /// Rebuilds the particle set of a saved state in `p` (fluid, then walls, then buffers, each
     /// in id order), its fields zero until the saved fields are restored; the counters too.
-    pub fn restore(
-        &mut self,
-        case: &Case,
-        s: &OpenState,
-        p: &mut Particles<D>,
-    ) -> Result<(), String> {
+    pub fn restore(&mut self, s: &OpenState, p: &mut Particles<D>) -> Result<(), String> {
         let count = s.id.len();
         if s.fluid.len() != count || s.body.len() != count || s.mass.len() != count {
             return Err("its open-boundary particle lists differ in length".into());
