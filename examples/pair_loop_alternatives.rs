@@ -20,7 +20,7 @@ use sph::case::geometry::material_lattice;
 use sph::kernel::SmoothingKernel;
 use sph::neighbors::NeighborList;
 use sph::particles::{Kind, Particles};
-use sph::physics::fluid::{FluidPairs, FluidRecord, pack};
+use sph::physics::fluid::{FluidPairs, FluidRecord, Remedy, pack};
 use sph::physics::terms::Diffusion;
 use sph::{Case, Override};
 use std::time::Instant;
@@ -203,12 +203,13 @@ fn main() {
         diffusion: Diffusion::None,
         artificial_viscosity: 0.0,
         pair_speed: false,
+        remedy: Remedy::None,
     };
     let lanes = || {
         let (mut dvdt, mut drhodt, mut fell_back) =
             (vec![[0.0; 2]; n], vec![0.0; n], vec![false; n]);
         pairs.density_rates(&mut drhodt);
-        pairs.accelerations(&mut dvdt, &mut fell_back);
+        pairs.accelerations(&mut dvdt, &mut fell_back, &mut []);
         (dvdt, drhodt)
     };
     let pool = rayon::ThreadPoolBuilder::new()

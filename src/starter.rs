@@ -143,6 +143,18 @@ const TABLES: &[Table] = &[
                 "fluid: particle shifting coefficient A (Skillen et al. 2013: 2); default 0",
             ),
             key(
+                "transport_velocity",
+                Off("false"),
+                Off("false"),
+                "fluid: transport-velocity formulation (Adami et al. 2013); default true for an enclosed flow of bodies",
+            ),
+            key(
+                "background_pressure",
+                Off("100.0"),
+                Off("100.0"),
+                "fluid with transport_velocity: background pressure p_b, Pa; default rho0 c0^2",
+            ),
+            key(
                 "density_diffusion",
                 Off("0.0"),
                 Off("0.0"),

@@ -1189,6 +1189,50 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
     })
 }
 
+/// `particles.shifting`, `particles.transport_velocity` and `particles.background_pressure`:
+/// at most one remedy; by default the transport velocity for an `enclosed` flow (a fluid of
+/// bodies without gravity: docs/case-format.md has the rule), none otherwise.
+fn check_disorder(
+    p: &schema::RawParticles,
+    material: &Material,
+    free_surface: bool,
+    enclosed: bool,
+) -> Result<Disorder> {
+    if let Some(a) = p.shifting {
+        non_negative("particles.shifting", a)?;
+    }
+    if let Some(pb) = p.background_pressure {
+        positive("particles.background_pressure", pb)?;
+    }
+    let shifting = p.shifting.filter(|&a| a > 0.0);
+    let transport = p
+        .transport_velocity
+        .unwrap_or(enclosed && shifting.is_none());
+    if transport && shifting.is_some() {
+        return Err(Error::input(
+            "particles.shifting and particles.transport_velocity both keep the particles ordered: give one",
+        ));
+    }
+    if p.background_pressure.is_some() && !transport {
+        return Err(Error::input(
+            "particles.background_pressure is the transport velocity's: it needs particles.transport_velocity = true",
+        ));
+    }
+    if transport && free_surface {
+        return Err(Error::input(
+            "particles.transport_velocity = true pulls a free surface inwards (its background pressure acts where the fluid ends): it is for enclosed flows, without forces.gravity",
+        ));
+    }
+    Ok(if transport {
+        let rho0_c0_2 = material.density * material.sound_speed * material.sound_speed;
+        Disorder::TransportVelocity(p.background_pressure.unwrap_or(rho0_c0_2))
+    } else if let Some(a) = shifting {
+        Disorder::Shifting(a)
+    } else {
+        Disorder::None
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1310,48 +1354,4 @@ end = 1.0
         assert_eq!(edit_distance("kernal", "kernel"), 1);
         assert_eq!(edit_distance("", "abc"), 3);
     }
-}
-
-/// `particles.shifting`, `particles.transport_velocity` and `particles.background_pressure`:
-/// at most one remedy; by default the transport velocity for an `enclosed` flow (a fluid of
-/// bodies without gravity: docs/case-format.md has the rule), none otherwise.
-fn check_disorder(
-    p: &schema::RawParticles,
-    material: &Material,
-    free_surface: bool,
-    enclosed: bool,
-) -> Result<Disorder> {
-    if let Some(a) = p.shifting {
-        non_negative("particles.shifting", a)?;
-    }
-    if let Some(pb) = p.background_pressure {
-        positive("particles.background_pressure", pb)?;
-    }
-    let shifting = p.shifting.filter(|&a| a > 0.0);
-    let transport = p
-        .transport_velocity
-        .unwrap_or(enclosed && shifting.is_none());
-    if transport && shifting.is_some() {
-        return Err(Error::input(
-            "particles.shifting and particles.transport_velocity both keep the particles ordered: give one",
-        ));
-    }
-    if p.background_pressure.is_some() && !transport {
-        return Err(Error::input(
-            "particles.background_pressure is the transport velocity's: it needs particles.transport_velocity = true",
-        ));
-    }
-    if transport && free_surface {
-        return Err(Error::input(
-            "particles.transport_velocity = true pulls a free surface inwards (its background pressure acts where the fluid ends): it is for enclosed flows, without forces.gravity",
-        ));
-    }
-    Ok(if transport {
-        let rho0_c0_2 = material.density * material.sound_speed * material.sound_speed;
-        Disorder::TransportVelocity(p.background_pressure.unwrap_or(rho0_c0_2))
-    } else if let Some(a) = shifting {
-        Disorder::Shifting(a)
-    } else {
-        Disorder::None
-    })
 }

@@ -305,7 +305,9 @@ pub struct FluidPairs<'a, const D: usize> {
 pub enum Remedy<'a, const D: usize> {
     None,
     /// Particle shifting: the concentration gradient (`ConcentrationGradient`), 1 / W(dx).
-    Shifting { inverse_w_dx: f64 },
+    Shifting {
+        inverse_w_dx: f64,
+    },
     /// The transport velocity's background pressure and stress (`TransportVelocity`).
     TransportVelocity(TransportVelocity<'a, D>),
 }
@@ -951,7 +953,10 @@ mod tests {
                 }
             }
         }
-        assert_eq!(shifted, plain, "the concentration gradient adds nothing to dv/dt");
+        assert_eq!(
+            shifted, plain,
+            "the concentration gradient adds nothing to dv/dt"
+        );
     }
 
     /// The 2D Couette channel: a moving wall (fictitious velocities), periodic sides.
