@@ -62,6 +62,29 @@ pub fn benches(quick: bool) -> Vec<Bench> {
             "domain.max=[1e-3, 1e-3, 1e-3]".into(),
         ],
     });
+    // An enclosed flow, 1e4 fluid particles: the lid-driven cavity at Re = 100 without a
+    // disorder remedy, with shifting and with the transport velocity (its default), for the
+    // cost of each remedy's step against the plain one.
+    for (remedy, set) in [
+        ("plain", "particles.transport_velocity=false"),
+        ("shifting", "particles.shifting=2.0"),
+        ("transport-velocity", "particles.transport_velocity=true"),
+    ] {
+        out.push(Bench {
+            name: format!("cavity-{remedy}"),
+            case: "cavity-100",
+            dim: 2,
+            overrides: vec![
+                if quick {
+                    "particles.dx=0.02"
+                } else {
+                    "particles.dx=0.01"
+                }
+                .into(),
+                set.into(),
+            ],
+        });
+    }
     // Free surface in 3D: the bundled dam break with its post (1.7e5 particles; quick: dx
     // doubled, 2.5e4).
     out.push(Bench {
