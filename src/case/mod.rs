@@ -1306,6 +1306,71 @@ end = 1.0
         }
     }
 
+    /// The disorder remedy by rule (docs/case-format.md): an enclosed flow of bodies takes the
+    /// transport velocity unless it asks for shifting; a v1 case and a free surface take none;
+    /// two remedies, a background pressure without the transport velocity and the transport
+    /// velocity under a free surface are errors naming the key.
+    #[test]
+    fn the_disorder_remedy_follows_the_rule_and_refuses_what_cannot_be() {
+        let bundled = |name: &str| crate::bundled::Bundled::find(name).unwrap().text;
+        let parse = |name: &str, set: &[&str]| {
+            let o: Vec<Override> = set.iter().map(|s| Override::parse(s).unwrap()).collect();
+            Case::parse(bundled(name), name, &o)
+        };
+        let disorder = |name: &str, set: &[&str]| parse(name, set).unwrap().disorder;
+        assert_eq!(
+            disorder("cavity-100", &[]),
+            Disorder::TransportVelocity(100.0)
+        );
+        assert_eq!(
+            disorder("cavity-100", &["particles.background_pressure=25.0"]),
+            Disorder::TransportVelocity(25.0)
+        );
+        assert_eq!(
+            disorder("cavity-100", &["particles.shifting=2.0"]),
+            Disorder::Shifting(2.0)
+        );
+        assert_eq!(
+            disorder("cavity-100", &["particles.transport_velocity=false"]),
+            Disorder::None
+        );
+        assert_eq!(disorder("taylor-couette", &[]), Disorder::Shifting(2.0));
+        assert_eq!(disorder("poiseuille", &[]), Disorder::None);
+        assert_eq!(disorder("still-tank", &[]), Disorder::None);
+        for (name, set, key) in [
+            (
+                "cavity-100",
+                &[
+                    "particles.shifting=2.0",
+                    "particles.transport_velocity=true",
+                ][..],
+                "give one",
+            ),
+            (
+                "cavity-100",
+                &[
+                    "particles.shifting=2.0",
+                    "particles.background_pressure=5.0",
+                ],
+                "particles.background_pressure",
+            ),
+            (
+                "cavity-100",
+                &["particles.background_pressure=-1.0"],
+                "particles.background_pressure",
+            ),
+            (
+                "still-tank",
+                &["particles.transport_velocity=true"],
+                "particles.transport_velocity",
+            ),
+        ] {
+            let e = parse(name, set).unwrap_err();
+            assert!(matches!(e, Error::Input(_)));
+            assert!(e.to_string().contains(key), "{name} {set:?}: {e}");
+        }
+    }
+
     #[test]
     fn analytic_solutions_check_the_case_matches() {
         let o = [Override::parse("analytic.solution=plate").unwrap()];
