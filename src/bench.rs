@@ -65,24 +65,17 @@ pub fn benches(quick: bool) -> Vec<Bench> {
     // An enclosed flow, 1e4 fluid particles: the lid-driven cavity at Re = 100 without a
     // disorder remedy, with shifting and with the transport velocity (its default), for the
     // cost of each remedy's step against the plain one.
+    let n = if quick { 32 } else { 100 };
     for (remedy, set) in [
         ("plain", "particles.transport_velocity=false"),
         ("shifting", "particles.shifting=2.0"),
         ("transport-velocity", "particles.transport_velocity=true"),
     ] {
         out.push(Bench {
-            name: format!("cavity-{remedy}"),
+            name: format!("cavity-{remedy}-{}", label(n * n)),
             case: "cavity-100",
             dim: 2,
-            overrides: vec![
-                if quick {
-                    "particles.dx=0.02"
-                } else {
-                    "particles.dx=0.01"
-                }
-                .into(),
-                set.into(),
-            ],
+            overrides: vec![format!("particles.dx={:?}", 1.0 / n as f64), set.into()],
         });
     }
     // Free surface in 3D: the bundled dam break with its post (1.7e5 particles; quick: dx
@@ -282,7 +275,13 @@ mod tests {
                 .replace("1e", "")
                 .parse()
                 .unwrap();
-            let material = c.material_particle_estimate() as f64;
+            // (the estimate of a case of bodies is its bounding box's lattice: count them)
+            let material = if c.bodies.is_empty() {
+                c.material_particle_estimate() as f64
+            } else {
+                let sim = crate::simulation::Simulation::<2>::new(&c).unwrap();
+                sim.particles.n_material as f64
+            };
             assert!(
                 (material.log10() - target).abs() < 0.1,
                 "{}: {material}",

@@ -385,13 +385,7 @@ impl<const D: usize> Simulation<D> {
             };
             open.restore(saved, &mut self.particles).map_err(mismatch)?;
             self.lost = s.lost.clone();
-            let len = self.particles.len();
-            self.records.resize(
-                len,
-                fluid::FluidRecord::fluid([0.0; D], [0.0; D], 0.0, 1.0, 0.0),
-            );
-            self.fell_back.resize(len, false);
-            self.neighbors.set_rows(len);
+            self.fit_scratch_to_particles();
         } else if self.open.is_some() {
             return Err(mismatch("it has no open boundaries".into()));
         } else if !s.lost.is_empty() {
@@ -659,8 +653,7 @@ impl<const D: usize> Simulation<D> {
         // The transport velocity v~' = v' + dt/2 a~ moves the particles (Adami, Hu & Adams
         // 2013; `TransportVelocity`), and the continuity pass sees them at it.
         let (a, transport) = (&*a, &*transport);
-        let domain = &self.case.domain;
-        let periodic: [bool; D] = std::array::from_fn(|k| self.case.is_periodic(k));
+        let wrap = PeriodicWrap::<D>::of(&self.case);
         let neighbors = &self.neighbors;
         // Boundary particles do not move: both buffers hold the same positions and velocities.
         let mut moved_too_far = v[..n]
@@ -675,18 +668,7 @@ impl<const D: usize> Simulation<D> {
                     Some(t) => std::array::from_fn(|k| v[k] + half * t[k]),
                     None => *v,
                 };
-                *x = std::array::from_fn(|k| {
-                    let mut xk = prev.x[i][k] + dt * moves_with[k];
-                    if periodic[k] {
-                        let length = domain.max[k] - domain.min[k];
-                        if xk >= domain.max[k] {
-                            xk -= length;
-                        } else if xk < domain.min[k] {
-                            xk += length;
-                        }
-                    }
-                    xk
-                });
+                *x = wrap.apply(std::array::from_fn(|k| prev.x[i][k] + dt * moves_with[k]));
                 // rho (and p, which is not double-buffered) of the last good state, until the
                 // continuity pass moves them
                 *rho = prev.rho[i];
@@ -862,21 +844,10 @@ impl<const D: usize> Simulation<D> {
             dt,
             &mut p.shift[..n],
         );
-        let domain = &self.case.domain;
-        let periodic: [bool; D] = std::array::from_fn(|k| self.case.is_periodic(k));
+        let wrap = PeriodicWrap::<D>::of(&self.case);
         let p = &mut self.particles;
         for (x, s) in p.x[..n].iter_mut().zip(&p.shift) {
-            for k in 0..D {
-                x[k] += s[k];
-                if periodic[k] {
-                    let length = domain.max[k] - domain.min[k];
-                    if x[k] >= domain.max[k] {
-                        x[k] -= length;
-                    } else if x[k] < domain.min[k] {
-                        x[k] += length;
-                    }
-                }
-            }
+            *x = wrap.apply(std::array::from_fn(|k| x[k] + s[k]));
         }
     }
 
@@ -893,6 +864,18 @@ impl<const D: usize> Simulation<D> {
         self.refresh_wall_records();
         self.density_rates();
         self.accelerations();
+    }
+
+    /// The records, the fallback flags and the lists' rows sized for the particles there are
+    /// now (after open boundaries created or removed some).
+    fn fit_scratch_to_particles(&mut self) {
+        let len = self.particles.len();
+        self.records.resize(
+            len,
+            fluid::FluidRecord::fluid([0.0; D], [0.0; D], 0.0, 1.0, 0.0),
+        );
+        self.fell_back.resize(len, false);
+        self.neighbors.set_rows(len);
     }
 
     /// Open boundaries: the buffer particles' velocities, pressures and densities at the end
@@ -922,13 +905,7 @@ impl<const D: usize> Simulation<D> {
         }
         // Both buffers hold the new state: the next step starts from it.
         self.particles.copy_rollback_into(&mut self.previous);
-        let len = self.particles.len();
-        self.records.resize(
-            len,
-            fluid::FluidRecord::fluid([0.0; D], [0.0; D], 0.0, 1.0, 0.0),
-        );
-        self.fell_back.resize(len, false);
-        self.neighbors.set_rows(len);
+        self.fit_scratch_to_particles();
         self.rebuild_lists();
         // Over the new fluid set, as a restore from this state finds it.
         self.max_acceleration = self.largest_acceleration();
@@ -1421,6 +1398,40 @@ fn lists_around<const D: usize>(
         }
     }
     NeighborList::new(support, skin, lo, hi, periodic, rows)
+}
+
+/// Positions brought back into the domain across its periodic sides (those that moved past
+/// one by less than a period), hoisted out of the particle loops.
+#[derive(Debug, Clone, Copy)]
+pub struct PeriodicWrap<const D: usize> {
+    min: Vector<D>,
+    max: Vector<D>,
+    periodic: [bool; D],
+}
+
+impl<const D: usize> PeriodicWrap<D> {
+    pub fn of(case: &Case) -> Self {
+        PeriodicWrap {
+            min: std::array::from_fn(|k| case.domain.min[k]),
+            max: std::array::from_fn(|k| case.domain.max[k]),
+            periodic: std::array::from_fn(|k| case.is_periodic(k)),
+        }
+    }
+
+    #[inline(always)]
+    pub fn apply(&self, mut x: Vector<D>) -> Vector<D> {
+        for k in 0..D {
+            if self.periodic[k] {
+                let length = self.max[k] - self.min[k];
+                if x[k] >= self.max[k] {
+                    x[k] -= length;
+                } else if x[k] < self.min[k] {
+                    x[k] += length;
+                }
+            }
+        }
+        x
+    }
 }
 
 /// A fluid particle is healthy when its position and velocity are finite and its density

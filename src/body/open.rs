@@ -137,8 +137,7 @@ impl<const D: usize> OpenBoundaries<D> {
         neighbors: &NeighborList<D>,
     ) -> bool {
         let first = self.first_buffer(p);
-        let domain = &case.domain;
-        let periodic: [bool; D] = std::array::from_fn(|k| case.is_periodic(k));
+        let wrap = crate::simulation::PeriodicWrap::<D>::of(case);
         p.x[first..]
             .par_iter_mut()
             .zip(p.v[first..].par_iter_mut())
@@ -146,18 +145,7 @@ impl<const D: usize> OpenBoundaries<D> {
             .map(|(w, (x, v))| {
                 let b = first + w;
                 *v = previous.v[b];
-                *x = std::array::from_fn(|k| {
-                    let mut xk = previous.x[b][k] + dt * v[k];
-                    if periodic[k] {
-                        let length = domain.max[k] - domain.min[k];
-                        if xk >= domain.max[k] {
-                            xk -= length;
-                        } else if xk < domain.min[k] {
-                            xk += length;
-                        }
-                    }
-                    xk
-                });
+                *x = wrap.apply(std::array::from_fn(|k| previous.x[b][k] + dt * v[k]));
                 neighbors.has_moved_too_far(b, x)
             })
             .reduce(|| false, |a, b| a | b)
