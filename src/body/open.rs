@@ -25,7 +25,7 @@
 
 use rayon::prelude::*;
 
-use crate::approx::mls::{self, Fit};
+use crate::body::wall::FluidAt;
 use crate::case::{Buffer, Case, OpenFlow};
 use crate::kernel::SmoothingKernel;
 use crate::neighbors::NeighborList;
@@ -164,7 +164,6 @@ impl<const D: usize> OpenBoundaries<D> {
     ) {
         let n = p.n_material;
         let first = self.first_buffer(p);
-        let support = kernel.support_radius();
         let (x, id, mass, body) = (&p.x, &p.id, &p.mass, &p.body);
         let (v_rest, v_buffer) = p.v.split_at_mut(first);
         let (p_rest, p_buffer) = p.p.split_at_mut(first);
@@ -181,14 +180,15 @@ impl<const D: usize> OpenBoundaries<D> {
                 // The mirror point across the inner face.
                 let mut mirror = x[b];
                 mirror[buffer.axis] -= 2.0 * buffer.inside(&x[b]) * buffer.inward();
-                let mut samples = Vec::new();
-                neighbors.for_each_near_by_id(x, id, &mirror, support, |f, r, r2| {
-                    if f < n {
-                        samples.push((f, r, mass[f] / rho_fluid[f] * kernel.w(r2.sqrt())));
-                    }
-                });
+                let fluid = FluidAt {
+                    x,
+                    id,
+                    mass,
+                    rho: rho_fluid,
+                    v: v_fluid,
+                };
                 let mut weights = Vec::new();
-                let found = mls::linear_weights(&samples, &mut weights) != Fit::Empty;
+                let found = fluid.weights_at(&mirror, neighbors, kernel, &mut weights);
                 let (mut sum_p, mut sum_v) = (0.0, [0.0; D]);
                 for &(f, c) in &weights {
                     sum_p += c * p_fluid[f];

@@ -286,6 +286,24 @@ impl<const D: usize> FluidAt<'_, D> {
         neighbors: &NeighborList<D>,
         kernel: &SmoothingKernel,
     ) -> Option<Vector<D>> {
+        let mut weights = Vec::new();
+        if !self.weights_at(point, neighbors, kernel, &mut weights) {
+            return None;
+        }
+        Some(std::array::from_fn(|k| {
+            weights.iter().map(|&(f, c)| c * self.v[f][k]).sum()
+        }))
+    }
+
+    /// The weights (fluid particle f, c_f) of that interpolation at `point`, into `weights`:
+    /// any field's value there is sum_f c_f value_f. False where no fluid particle is near.
+    pub fn weights_at(
+        &self,
+        point: &Vector<D>,
+        neighbors: &NeighborList<D>,
+        kernel: &SmoothingKernel,
+        weights: &mut Vec<(usize, f64)>,
+    ) -> bool {
         let n = self.v.len();
         let mut samples = Vec::new();
         neighbors.for_each_near_by_id(
@@ -299,12 +317,6 @@ impl<const D: usize> FluidAt<'_, D> {
                 }
             },
         );
-        let mut weights = Vec::new();
-        if mls::linear_weights(&samples, &mut weights) == Fit::Empty {
-            return None;
-        }
-        Some(std::array::from_fn(|k| {
-            weights.iter().map(|&(f, c)| c * self.v[f][k]).sum()
-        }))
+        mls::linear_weights(&samples, weights) != Fit::Empty
     }
 }
