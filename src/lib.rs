@@ -28,6 +28,7 @@ pub mod error;
 pub mod expr;
 pub mod fields;
 pub mod geometry;
+pub mod ghia;
 pub mod integrate;
 pub mod kernel;
 pub mod lanes;

@@ -233,7 +233,7 @@ fn run_in<const D: usize>(
     let error = if volume_check {
         Some(volume_error(&sim.particles, case))
     } else {
-        None
+        ghia_error(case, &record.observers)
     };
     let error = error.or_else(|| {
         exact.as_ref().map(|exact| {
@@ -407,6 +407,21 @@ fn volume_error<const D: usize>(p: &Particles<D>, case: &Case) -> ErrorReport {
         l2_relative_away_from_corners: None,
         max_relative_away_from_corners: None,
     }
+}
+
+/// `ghia`: the time-mean centreline profiles against Ghia's table (src/ghia.rs).
+fn ghia_error(case: &Case, series: &[observe::Series]) -> Option<ErrorReport> {
+    let a = case.analytic.as_ref()?;
+    if a.solution != Solution::Ghia {
+        return None;
+    }
+    let cavity = crate::ghia::Cavity::of(case).expect("checked by Case");
+    let of = |name: &str| {
+        let i = case.observers.iter().position(|o| o.name == name);
+        &series[i.expect("the ghia observers are added by Case")]
+    };
+    let [u, v] = crate::ghia::OBSERVERS;
+    Some(cavity.error([of(u), of(v)], a.average_from))
 }
 
 fn final_errors<const D: usize>(

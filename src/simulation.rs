@@ -702,7 +702,16 @@ impl<const D: usize> Simulation<D> {
         self.set_wall_velocities();
         self.set_open_states();
         self.refresh_wall_records();
-        self.density_rates();
+        // The transport velocity takes the density by summation (`DensitySummation`), the
+        // others the continuity equation.
+        let summation = matches!(self.case.disorder, Disorder::TransportVelocity(_));
+        if summation {
+            let mut rho = std::mem::take(&mut self.particles.rho);
+            self.fluid_pairs().summed_densities(&mut rho[..n]);
+            self.particles.rho = rho;
+        } else {
+            self.density_rates();
+        }
         let Particles {
             v,
             rho,
@@ -718,7 +727,9 @@ impl<const D: usize> Simulation<D> {
             .zip(self.records[..n].par_iter_mut())
             .enumerate()
             .for_each(|(i, ((rho, pressure), record))| {
-                *rho = prev.rho[i] + dt * drho[i];
+                if !summation {
+                    *rho = prev.rho[i] + dt * drho[i];
+                }
                 *pressure = eos.pressure(*rho);
                 *record = fluid::FluidRecord::fluid(record.x, v[i], record.mass, *rho, *pressure);
             });

@@ -1,5 +1,10 @@
 //! Bodies filled with particles (contract v2): every point of the `particles.dx` lattice,
-//! centres at domain.min + (i + 1/2) dx for any integer i, is given to at most one body.
+//! centres at o + (i + 1/2) dx for any integer i, is given to at most one body. The origin o
+//! is the material bodies' lowest corner on the axes that are not periodic (`lattice_origin`),
+//! domain.min on the periodic ones: the material's low faces then lie half a spacing from its
+//! first particles, and from a wall's first layer behind them, whatever the other bodies'
+//! extents (a lid reaching 0.1 past a cavity at dx = 0.04 put lattice points on the cavity's
+//! faces, in neither the fluid nor the wall: a gap of 2 dx at every side).
 //!
 //! - A point in a wall's solid part (inside an obstacle; outside a container, but not beyond
 //!   its open faces) belongs to the first such wall listed, and becomes a wall particle when
@@ -116,7 +121,8 @@ pub fn fill<const D: usize>(case: &Case) -> Result<Filled<D>> {
         .map(|b| CaseShape::new(&b.shape, case))
         .collect();
     let reach = case.boundary_layers as f64 * case.dx;
-    let (start, counts) = lattice_span::<D>(case, reach);
+    let origin = lattice_origin::<D>(case);
+    let (start, counts) = lattice_span::<D>(case, &origin, reach);
     let total: usize = counts.iter().product();
     let points: Vec<(Vector<D>, Point<D>)> = (0..total)
         .into_par_iter()
@@ -125,7 +131,7 @@ pub fn fill<const D: usize>(case: &Case) -> Result<Filled<D>> {
             let x: Vector<D> = std::array::from_fn(|k| {
                 let i = (rest % counts[k]) as i64;
                 rest /= counts[k];
-                case.domain.min[k] + ((start[k] + i) as f64 + 0.5) * case.dx
+                origin[k] + ((start[k] + i) as f64 + 0.5) * case.dx
             });
             classify(case, bodies, &shapes, &x, reach).map(|p| (x, p))
         })
@@ -150,9 +156,30 @@ pub fn fill<const D: usize>(case: &Case) -> Result<Filled<D>> {
     Ok(filled)
 }
 
-/// The lattice indices to visit: the domain and every body's bounds, widened by `reach` on the
-/// non-periodic axes; exactly one period on a periodic axis.
-fn lattice_span<const D: usize>(case: &Case, reach: f64) -> ([i64; D], [usize; D]) {
+/// The lattice's origin (module doc): the lowest corner of the material bodies' bounds on
+/// the axes that are not periodic, domain.min on the periodic ones and without material.
+pub fn lattice_origin<const D: usize>(case: &Case) -> Vector<D> {
+    std::array::from_fn(|k| {
+        let material = case
+            .bodies
+            .iter()
+            .filter(|b| b.kind.is_material())
+            .map(|b| b.shape.bounds().0[k])
+            .reduce(f64::min);
+        match material {
+            Some(lo) if !case.is_periodic(k) => lo,
+            _ => case.domain.min[k],
+        }
+    })
+}
+
+/// The lattice indices from `origin` to visit: the domain and every body's bounds, widened by
+/// `reach` on the non-periodic axes; exactly one period on a periodic axis.
+fn lattice_span<const D: usize>(
+    case: &Case,
+    origin: &Vector<D>,
+    reach: f64,
+) -> ([i64; D], [usize; D]) {
     let mut lo: Vector<D> = std::array::from_fn(|k| case.domain.min[k]);
     let mut hi: Vector<D> = std::array::from_fn(|k| case.domain.max[k]);
     for b in &case.bodies {
@@ -170,8 +197,8 @@ fn lattice_span<const D: usize>(case: &Case, reach: f64) -> ([i64; D], [usize; D
             start[k] = 0;
             counts[k] = (case.domain.extent(k) / dx).round() as usize;
         } else {
-            let first = ((lo[k] - reach - case.domain.min[k]) / dx).floor() as i64 - 1;
-            let last = ((hi[k] + reach - case.domain.min[k]) / dx).ceil() as i64 + 1;
+            let first = ((lo[k] - reach - origin[k]) / dx).floor() as i64 - 1;
+            let last = ((hi[k] + reach - origin[k]) / dx).ceil() as i64 + 1;
             start[k] = first;
             counts[k] = (last - first) as usize;
         }

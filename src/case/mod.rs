@@ -125,6 +125,8 @@ pub struct Analytic {
     pub l2_tolerance: Option<f64>,
     pub max_tolerance: Option<f64>,
     pub corner_radius: f64,
+    /// `ghia`: the centreline profiles are averaged from this time to the end.
+    pub average_from: f64,
 }
 
 /// The largest case a run builds unless told otherwise: the default of `--max-particles`.
@@ -634,7 +636,8 @@ impl Case {
             Some(a) => Some(check_analytic(a, &case)?),
             None => None,
         };
-        let case = Case { analytic, ..case };
+        let mut case = Case { analytic, ..case };
+        add_ghia_observers(raw.analytic.as_ref(), &mut case)?;
         if !case.regions_hold_a_centre() {
             return Err(Error::input(
                 "the regions hold no particle centre: nothing to simulate",
@@ -1064,6 +1067,10 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         if let Err(why) = crate::analytic::ExactSolution::from_bodies(case, a.solution) {
             return fail(&why);
         }
+    } else if a.solution == Solution::Ghia {
+        if let Err(why) = crate::ghia::Cavity::of(case) {
+            return fail(&why);
+        }
     } else if a.solution == Solution::Volume {
         let first = case.bodies.iter().find(|b| b.kind.is_material());
         if first.is_none_or(|b| b.shape.volume().is_none()) {
@@ -1081,6 +1088,7 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         | Solution::Pipe
         | Solution::Volume => None,
         Solution::None => None,
+        Solution::Ghia => Some(Physics::Fluid),
         Solution::Plate | Solution::HeatSource => Some(Physics::Heat),
         Solution::Poiseuille | Solution::Couette => Some(Physics::Fluid),
     };
@@ -1098,7 +1106,8 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         | Solution::Annulus
         | Solution::TaylorCouette
         | Solution::Pipe
-        | Solution::Volume => {}
+        | Solution::Volume
+        | Solution::Ghia => {}
         Solution::Plate => {
             if case.dim != 2 {
                 return fail("is a 2D solution");
@@ -1179,6 +1188,27 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
             a.corner_radius
         )));
     }
+    let ghia_only = [
+        ("analytic.average_from", a.average_from),
+        ("analytic.interval", a.interval),
+    ];
+    if a.solution != Solution::Ghia
+        && let Some((key, _)) = ghia_only.iter().find(|(_, v)| v.is_some())
+    {
+        return Err(Error::input(format!(
+            "{key}: is a key of analytic.solution = \"ghia\" only"
+        )));
+    }
+    let average_from = a.average_from.unwrap_or(0.5 * case.time.end);
+    if !(0.0..case.time.end).contains(&average_from) {
+        return Err(Error::input(format!(
+            "analytic.average_from = {average_from}: expected 0 <= t < time.end = {}",
+            case.time.end
+        )));
+    }
+    if let Some(interval) = a.interval {
+        positive("analytic.interval", interval)?;
+    }
     Ok(Analytic {
         solution: a.solution,
         terms: a.terms,
@@ -1186,7 +1216,30 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         l2_tolerance: a.l2_tolerance,
         max_tolerance: a.max_tolerance,
         corner_radius: a.corner_radius,
+        average_from,
     })
+}
+
+/// `ghia`: the centreline observers it compares (src/ghia.rs), sampling every
+/// `analytic.interval` (default L / (100 U)); their names must be free.
+fn add_ghia_observers(raw: Option<&schema::RawAnalytic>, case: &mut Case) -> Result<()> {
+    let Some(raw) = raw.filter(|a| a.solution == Solution::Ghia) else {
+        return Ok(());
+    };
+    let cavity = crate::ghia::Cavity::of(case).expect("checked by check_analytic");
+    let interval = raw
+        .interval
+        .unwrap_or(0.01 * cavity.length / cavity.lid_speed);
+    for o in cavity.observers(interval) {
+        if case.observers.iter().any(|p| p.name == o.name) {
+            return Err(Error::input(format!(
+                "observer `{}`: analytic.solution = \"ghia\" adds an observer of this name; rename yours",
+                o.name
+            )));
+        }
+        case.observers.push(o);
+    }
+    Ok(())
 }
 
 /// `particles.shifting`, `particles.transport_velocity` and `particles.background_pressure`:

@@ -133,6 +133,8 @@ pub enum Solution {
     /// Contract v2: the first material body's filled volume against its shape's exact volume
     /// (a mesh's by the divergence theorem): the geometry, not a field.
     Volume,
+    /// Contract v2: the lid-driven cavity against Ghia, Ghia & Shin 1982's tables (src/ghia.rs).
+    Ghia,
     None,
 }
 
@@ -148,6 +150,7 @@ impl Solution {
             Solution::TaylorCouette => "taylor-couette",
             Solution::Pipe => "pipe",
             Solution::Volume => "volume",
+            Solution::Ghia => "ghia",
             Solution::None => "none",
         }
     }
@@ -405,6 +408,11 @@ pub struct RawAnalytic {
     /// the `*_away_from_corners` errors.
     #[serde(default = "default_corner_radius")]
     pub corner_radius: f64,
+    /// `ghia`: the time from which the centreline profiles are averaged (default half of
+    /// time.end).
+    pub average_from: Option<f64>,
+    /// `ghia`: seconds between the centreline samples (default L / (100 U)).
+    pub interval: Option<f64>,
 }
 
 fn default_terms() -> usize {

@@ -10,8 +10,8 @@ use rayon::prelude::*;
 
 use super::eos::Eos;
 use super::terms::{
-    ArtificialViscosity, BodyForce, ConcentrationGradient, Continuity, Diffusion, Pair, PairTerm,
-    Particle, PressureGradient, Rates, SignalSpeed, TransportVelocity, Viscosity,
+    ArtificialViscosity, BodyForce, ConcentrationGradient, Continuity, DensitySummation, Diffusion,
+    Pair, PairTerm, Particle, PressureGradient, Rates, SignalSpeed, TransportVelocity, Viscosity,
 };
 use crate::body::fill::Surface;
 use crate::body::wall::SurfaceWalls;
@@ -319,6 +319,27 @@ impl<const D: usize> FluidPairs<'_, D> {
         drhodt.par_iter_mut().enumerate().for_each(|(i, drhodt_i)| {
             *drhodt_i = self.density_rate_for(i);
         });
+    }
+
+    /// rho of every fluid particle (the first `rho.len()` records) by summation, the first
+    /// pass of a step under the transport velocity (`DensitySummation`).
+    pub fn summed_densities(&self, rho: &mut [f64]) {
+        rho.par_iter_mut().enumerate().for_each(|(i, rho_i)| {
+            *rho_i = match self.kernel.kind {
+                KernelKind::Cubic => self.summed_density(i, CubicSpline),
+                KernelKind::Quintic => self.summed_density(i, QuinticSpline),
+                KernelKind::WendlandC2 => self.summed_density(i, WendlandC2),
+            };
+        });
+    }
+
+    #[inline(always)]
+    fn summed_density<K: Kernel>(&self, i: usize, shape: K) -> f64 {
+        let term = DensitySummation {
+            kernel: self.kernel,
+            shape,
+        };
+        self.particle_rates(i, &term.shape, &term).summed_density
     }
 
     /// dv/dt of every fluid particle (the first `dvdt.len()` records), the momentum equation

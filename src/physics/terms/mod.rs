@@ -18,6 +18,7 @@ mod body_force;
 mod concentration;
 mod continuity;
 mod density_diffusion;
+mod density_summation;
 mod pressure;
 mod signal_speed;
 mod transport_velocity;
@@ -31,6 +32,7 @@ pub use density_diffusion::{
     DensityDiffusion, Diffusion, HydrostaticDensityDiffusion, RenormalisedDensityDiffusion,
     renormalised_density_gradients,
 };
+pub use density_summation::DensitySummation;
 pub use pressure::PressureGradient;
 pub use signal_speed::SignalSpeed;
 pub use transport_velocity::TransportVelocity;
@@ -120,6 +122,8 @@ pub struct Rates<const D: usize> {
     pub acceleration: Vector<D>,
     /// d rho_i/dt
     pub density_rate: f64,
+    /// rho_i = sum_j m_j W_ij (`DensitySummation`).
+    pub summed_density: f64,
     /// FPM fell back to the decoupled gradient at i.
     pub fell_back: bool,
     /// max_j |h v_ij . r_ij / (r^2 + eta^2)| (`SignalSpeed`; 0 without it).
@@ -135,6 +139,7 @@ impl<const D: usize> Rates<D> {
         Rates {
             acceleration: [0.0; D],
             density_rate: 0.0,
+            summed_density: 0.0,
             fell_back: false,
             pair_speed: 0.0,
             transport_acceleration: [0.0; D],

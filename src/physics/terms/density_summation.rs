@@ -1,0 +1,37 @@
+//! The density by summation, which the transport-velocity formulation takes in place of the
+//! continuity equation (Adami, Hu & Adams 2013, Eq. 2; Monaghan 1992):
+//!   rho_i = sum_j m_j W_ij, j = i included, walls and buffers at their own mass.
+//! The density then follows the arrangement itself: particles that bunch up are pressed
+//! apart, where the continuity equation would remember a bunched start as its rest state and
+//! pull the background pressure's rearrangement back (a jittered fluid at rest under the
+//! transport velocity collapsed into pairs with it).
+
+use super::{Pair, PairTerm, Particle, Rates, lanes};
+use crate::kernel::{Kernel, SmoothingKernel};
+use crate::lanes::{F64x4, Real};
+
+pub struct DensitySummation<'a, K> {
+    pub kernel: &'a SmoothingKernel,
+    pub shape: K,
+}
+
+impl<K: Kernel, const D: usize> PairTerm<D> for DensitySummation<'_, K> {
+    /// sum_{j != i} m_j W_ij
+    type Sum = F64x4;
+
+    #[inline(always)]
+    fn start(&self, _: &Particle<D>) -> F64x4 {
+        F64x4::splat(0.0)
+    }
+
+    #[inline(always)]
+    fn add(&self, density: &mut F64x4, _: &Particle<D>, pair: &Pair<'_, D>) {
+        let w = self.kernel.w_of(&self.shape, pair.r);
+        *density = lanes(&pair.other, |o| o.mass).mul_add(w, *density);
+    }
+
+    #[inline(always)]
+    fn finish(&self, density: F64x4, i: &Particle<D>, rates: &mut Rates<D>) {
+        rates.summed_density = density.sum() + i.record.mass * self.kernel.w(0.0);
+    }
+}
