@@ -31,6 +31,7 @@ pub const CASES: &[Bundled] = bundled![
     "dam-break-dsph",
     "dam-break-3d",
     "cavity-100",
+    "cavity-1000",
 ];
 
 /// Where a bundled case's files are looked up: the name stands for `ASSETS`, compiled in, so

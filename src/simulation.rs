@@ -296,11 +296,67 @@ impl<const D: usize> Simulation<D> {
             }
             Physics::Fluid => {
                 sim.rebuild_lists();
+                if case.relax_steps > 0 {
+                    sim.relax(case.relax_steps)?;
+                }
                 sim.compute_fluid_rates();
                 sim.max_acceleration = sim.largest_acceleration();
             }
         }
         Ok(sim)
+    }
+
+    /// `particles.relax_steps`: packs the fluid before t = 0. A lattice is an ordered crystal:
+    /// sheared, it holds the strain and gives it back all at once (a Taylor-Green vortex started
+    /// on the lattice loses a third of its energy by t = 0.3 as the stretched lattice gives);
+    /// packed, the particles are in the glassy order the flow itself leaves them in (SPHinXsys
+    /// relaxes its bodies so too). Each step is one of the transport velocity at p_b =
+    /// rho0 c0^2 with the velocities set to 0 before it: the background pressure and the
+    /// summed density's pressure push the particles down their gradients, walls in place.
+    /// A lattice is an equilibrium of that push: `particles.jitter` unsettles it first. The
+    /// case's initial fields are then set at the packed positions.
+    fn relax(&mut self, steps: usize) -> Result<()> {
+        let n = self.particles.n_material;
+        let m = self.case.material.clone();
+        let (rho0, c0) = (m.density, m.sound_speed);
+        let disorder = self.case.disorder;
+        self.case.disorder = Disorder::TransportVelocity(rho0 * c0 * c0);
+        self.particles.transport_acceleration = vec![[0.0; D]; self.particles.len()];
+        let dt = crate::integrate::stable_dt(&self.case);
+        let p = &mut self.particles;
+        p.v[..n].fill([0.0; D]);
+        self.compute_fluid_rates();
+        for step in 0..steps {
+            self.particles.v[..n].fill([0.0; D]);
+            if let Some(i) = self.advance_fluid(dt) {
+                let bad = self.describe_instability(i);
+                return Err(Error::input(format!(
+                    "particles.relax_steps: the packing went unstable at its step {}: particle {} has {} = {}",
+                    step + 1,
+                    bad.particle,
+                    bad.quantity,
+                    bad.value
+                )));
+            }
+        }
+        self.case.disorder = disorder;
+        let p = &mut self.particles;
+        if !matches!(disorder, Disorder::TransportVelocity(_)) {
+            p.transport_acceleration = Vec::new();
+        }
+        p.transport_acceleration
+            .iter_mut()
+            .for_each(|a| *a = [0.0; D]);
+        p.v[..n].fill([0.0; D]);
+        p.rho[..n].fill(rho0);
+        p.p[..n].fill(0.0);
+        set_initial_fields(&self.case, p, &m)?;
+        if let BoundaryModel::Surfaces(walls) = &mut self.boundary {
+            walls.set_motion(&self.case, p, 0.0);
+        }
+        self.previous = p.rollback_copy();
+        self.rebuild_lists();
+        Ok(())
     }
 
     /// The scheme's correction of every material particle, from its kernel moments, folded

@@ -155,6 +155,8 @@ pub struct Case {
     pub kernel: KernelKind,
     pub scheme: Scheme,
     pub jitter: f64,
+    /// Fluid of bodies: steps of packing before t = 0 (`Simulation::relax`).
+    pub relax_steps: usize,
     pub seed: u64,
     /// Fluid: material particles stored in cell order at every neighbour-list rebuild.
     pub reorder: bool,
@@ -439,6 +441,14 @@ impl Case {
             boundary_layers,
         )?;
 
+        if p.relax_steps > 0
+            && (physics != Physics::Fluid || !with_bodies || free_surface || !buffers.is_empty())
+        {
+            return Err(Error::input(format!(
+                "particles.relax_steps = {}: packing is for an enclosed flow of bodies (a fluid without gravity or open boundaries)",
+                p.relax_steps
+            )));
+        }
         let body_force = match &raw.forces.body {
             Some(b) => check_vector(b, dim, "forces.body")?,
             None => vec![0.0; dim],
@@ -609,6 +619,7 @@ impl Case {
             kernel,
             scheme: p.scheme,
             jitter: p.jitter,
+            relax_steps: p.relax_steps,
             seed: p.seed,
             reorder: p.reorder,
             boundary_layers,

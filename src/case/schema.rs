@@ -211,6 +211,9 @@ pub struct RawParticles {
     pub scheme: Scheme,
     #[serde(default)]
     pub jitter: f64,
+    /// Fluid of bodies: steps of packing before t = 0 (`Simulation::relax`).
+    #[serde(default)]
+    pub relax_steps: usize,
     #[serde(default = "default_seed")]
     pub seed: u64,
     /// Fluid: store the particles in cell order at every list rebuild.
