@@ -308,7 +308,7 @@ impl<const D: usize> Simulation<D> {
 
     /// `particles.relax_steps`: packs the fluid before t = 0. A lattice is an ordered crystal:
     /// sheared, it holds the strain and gives it back all at once (a Taylor-Green vortex started
-    /// on the lattice loses a third of its energy by t = 0.3 as the stretched lattice gives);
+    /// on the lattice keeps 0.38 of the exact energy at t = 0.4: docs/validation.md §8);
     /// packed, the particles are in the glassy order the flow itself leaves them in (SPHinXsys
     /// relaxes its bodies so too). Each step is one of the transport velocity at p_b =
     /// rho0 c0^2 with the velocities set to 0 before it: the background pressure and the

@@ -119,6 +119,12 @@ const TABLES: &[Table] = &[
                 "random shift of interior particles, fraction of dx (< 0.5); default 0",
             ),
             key(
+                "relax_steps",
+                Off("0"),
+                Off("200"),
+                "fluid of bodies, no gravity: steps packing the particles before t = 0 (with jitter); default 0",
+            ),
+            key(
                 "seed",
                 Set("1"),
                 Set("1"),
@@ -667,6 +673,18 @@ const TABLES: &[Table] = &[
                 Set("0.1"),
                 Off("0.1"),
                 "plate: corner zone left out of *_away_from_corners, fraction of width",
+            ),
+            key(
+                "average_from",
+                Off("5.0"),
+                Off("5.0"),
+                "ghia: profiles averaged from this time to the end, s; default time.end / 2",
+            ),
+            key(
+                "interval",
+                Off("0.01"),
+                Off("0.01"),
+                "ghia: seconds between the centreline samples; default L / (100 U)",
             ),
         ],
     },

@@ -158,7 +158,7 @@ pub fn fill<const D: usize>(case: &Case) -> Result<Filled<D>> {
 
 /// The lattice's origin (module doc): the lowest corner of the material bodies' bounds on
 /// the axes that are not periodic, domain.min on the periodic ones and without material.
-pub fn lattice_origin<const D: usize>(case: &Case) -> Vector<D> {
+fn lattice_origin<const D: usize>(case: &Case) -> Vector<D> {
     std::array::from_fn(|k| {
         let material = case
             .bodies
