@@ -211,6 +211,23 @@ impl SmoothingKernel {
         self.support_radius
     }
 
+    /// dx^D sum_j W(|x_j|) over the lattice of spacing `dx` around a lattice point, itself
+    /// included: the partition of unity, 1 to within the kernel's consistency (quintic,
+    /// h = dx: 1 + 6.3e-5 in 2D; Wendland C2, h = 1.5 dx: 1 + 5.1e-3).
+    pub fn lattice_sum(&self, dx: f64) -> f64 {
+        let n = (self.support_radius / dx).ceil() as i64 + 1;
+        let depth = if self.dim == 3 { n } else { 0 };
+        let mut sum = 0.0;
+        for i in -n..=n {
+            for j in -n..=n {
+                for l in -depth..=depth {
+                    sum += self.w(dx * ((i * i + j * j + l * l) as f64).sqrt());
+                }
+            }
+        }
+        sum * dx.powi(self.dim as i32)
+    }
+
     /// W(r, h), of one r or of lanes of them.
     #[inline(always)]
     pub fn w<R: Real>(&self, r: R) -> R {
@@ -302,19 +319,7 @@ mod tests {
 
     /// Sum of V W over a regular lattice (dx = 1) around a lattice point: the partition of unity.
     fn lattice_sum(kind: KernelKind, h_ratio: f64, dim: usize) -> f64 {
-        let k = SmoothingKernel::new(kind, h_ratio, dim);
-        let n = k.support_radius().ceil() as i64 + 1;
-        let mut s = 0.0;
-        let zr = if dim == 3 { -n..=n } else { 0..=0 };
-        for i in -n..=n {
-            for j in -n..=n {
-                for l in zr.clone() {
-                    let r = ((i * i + j * j + l * l) as f64).sqrt();
-                    s += k.w(r);
-                }
-            }
-        }
-        s
+        SmoothingKernel::new(kind, h_ratio, dim).lattice_sum(1.0)
     }
 
     #[test]

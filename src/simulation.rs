@@ -763,7 +763,8 @@ impl<const D: usize> Simulation<D> {
         let summation = matches!(self.case.disorder, Disorder::TransportVelocity(_));
         if summation {
             let mut rho = std::mem::take(&mut self.particles.rho);
-            self.fluid_pairs().summed_densities(&mut rho[..n]);
+            self.fluid_pairs()
+                .summed_densities(&mut rho[..n], self.case.dx);
             self.particles.rho = rho;
         } else {
             self.density_rates();

@@ -322,22 +322,25 @@ impl<const D: usize> FluidPairs<'_, D> {
     }
 
     /// rho of every fluid particle (the first `rho.len()` records) by summation, the first
-    /// pass of a step under the transport velocity (`DensitySummation`).
-    pub fn summed_densities(&self, rho: &mut [f64]) {
+    /// pass of a step under the transport velocity (`DensitySummation`), for particles filled
+    /// on the lattice of spacing `dx`.
+    pub fn summed_densities(&self, rho: &mut [f64], dx: f64) {
+        let inverse = 1.0 / self.kernel.lattice_sum(dx);
         rho.par_iter_mut().enumerate().for_each(|(i, rho_i)| {
             *rho_i = match self.kernel.kind {
-                KernelKind::Cubic => self.summed_density(i, CubicSpline),
-                KernelKind::Quintic => self.summed_density(i, QuinticSpline),
-                KernelKind::WendlandC2 => self.summed_density(i, WendlandC2),
+                KernelKind::Cubic => self.summed_density(i, CubicSpline, inverse),
+                KernelKind::Quintic => self.summed_density(i, QuinticSpline, inverse),
+                KernelKind::WendlandC2 => self.summed_density(i, WendlandC2, inverse),
             };
         });
     }
 
     #[inline(always)]
-    fn summed_density<K: Kernel>(&self, i: usize, shape: K) -> f64 {
+    fn summed_density<K: Kernel>(&self, i: usize, shape: K, inverse_lattice_sum: f64) -> f64 {
         let term = DensitySummation {
             kernel: self.kernel,
             shape,
+            inverse_lattice_sum,
         };
         self.particle_rates(i, &term.shape, &term).summed_density
     }

@@ -1,6 +1,8 @@
 //! The density by summation, which the transport-velocity formulation takes in place of the
 //! continuity equation (Adami, Hu & Adams 2013, Eq. 2; Monaghan 1992):
-//!   rho_i = sum_j m_j W_ij, j = i included, walls and buffers at their own mass.
+//!   rho_i = sum_j m_j W_ij / sigma_0, j = i included, walls and buffers at their own mass,
+//! sigma_0 = dx^D sum W over the lattice (`SmoothingKernel::lattice_sum`), so that the lattice
+//! the bodies are filled on is at rho0 exactly (SPHinXsys divides by its lattice's sum too).
 //! The density then follows the arrangement itself: particles that bunch up are pressed
 //! apart, where the continuity equation would remember a bunched start as its rest state and
 //! pull the background pressure's rearrangement back (a jittered fluid at rest under the
@@ -13,6 +15,8 @@ use crate::lanes::{F64x4, Real};
 pub struct DensitySummation<'a, K> {
     pub kernel: &'a SmoothingKernel,
     pub shape: K,
+    /// 1 / sigma_0
+    pub inverse_lattice_sum: f64,
 }
 
 impl<K: Kernel, const D: usize> PairTerm<D> for DensitySummation<'_, K> {
@@ -32,6 +36,7 @@ impl<K: Kernel, const D: usize> PairTerm<D> for DensitySummation<'_, K> {
 
     #[inline(always)]
     fn finish(&self, density: F64x4, i: &Particle<D>, rates: &mut Rates<D>) {
-        rates.summed_density = density.sum() + i.record.mass * self.kernel.w(0.0);
+        rates.summed_density =
+            (density.sum() + i.record.mass * self.kernel.w(0.0)) * self.inverse_lattice_sum;
     }
 }
