@@ -4,7 +4,7 @@
 
 mod common;
 
-use sph::{Case, Override, RunOptions};
+use sph::{Case, Override};
 
 /// The bundled cavity-100 at 25 across to t = 8, its time mean from t = 4, with the text
 /// changed by `edits` (from, to) and `sets` on top.
@@ -15,19 +15,8 @@ fn cavity(edits: &[(&str, &str)], sets: &[&str]) -> sph::output::summary::Summar
         assert!(text.contains(from), "{from}");
         text = text.replace(from, to);
     }
-    let overrides: Vec<Override> = sets
-        .iter()
-        .chain(&["output.vtk=false"])
-        .map(|s| Override::parse(s).unwrap())
-        .collect();
-    let case = Case::parse(&text, "cavity-100", &overrides).unwrap();
-    let dir = tempfile::tempdir().unwrap();
-    let options = RunOptions {
-        out_dir: Some(dir.path().to_path_buf()),
-        quiet: true,
-        ..RunOptions::default()
-    };
-    sph::run(&case, &options).unwrap()
+    let sets: Vec<&str> = sets.iter().copied().chain(["output.vtk=false"]).collect();
+    common::run_text(&text, "cavity-100", &sets).0
 }
 
 const COARSE: [&str; 3] = ["particles.dx=0.04", "time.end=8", "analytic.average_from=4"];

@@ -1,7 +1,9 @@
 //! The remedies against disorder (issue: flows at Re 100-1000): what each does to particles
 //! that are out of order.
 
-use sph::{Case, Override, RunOptions};
+mod common;
+
+use sph::{Case, Override};
 
 /// A periodic unit square of fluid at rest, 25 x 25 particles jittered by 0.3 dx.
 const JITTERED: &str = r#"
@@ -69,17 +71,8 @@ fn closest_pair(dir: &std::path::Path, dx: f64) -> f64 {
 }
 
 fn run(sets: &[&str]) -> (sph::output::summary::Summary, f64) {
-    let overrides: Vec<Override> = sets.iter().map(|s| Override::parse(s).unwrap()).collect();
-    let case = Case::parse(JITTERED, "jittered", &overrides).unwrap();
-    let dir = tempfile::tempdir().unwrap();
-    let options = RunOptions {
-        out_dir: Some(dir.path().to_path_buf()),
-        quiet: true,
-        ..RunOptions::default()
-    };
-    let s = sph::run(&case, &options).unwrap();
-    let closest = closest_pair(dir.path(), case.dx);
-    (s, closest)
+    let (s, dir) = common::run_text(JITTERED, "jittered", sets);
+    (s, closest_pair(dir.path(), 0.04))
 }
 
 #[test]
@@ -109,19 +102,12 @@ fn packing_spreads_the_particles_before_t_0_and_sets_the_initial_fields_there() 
         "[time]",
         "[initial]\nvelocity = [\"sin(2*pi*y)\", \"0\"]\n\n[time]",
     );
-    let overrides: Vec<Override> = ["particles.relax_steps=300", "time.end=1e-9", "time.dt=1e-9"]
-        .iter()
-        .map(|s| Override::parse(s).unwrap())
-        .collect();
-    let case = Case::parse(&text, "packed", &overrides).unwrap();
-    let dir = tempfile::tempdir().unwrap();
-    let options = RunOptions {
-        out_dir: Some(dir.path().to_path_buf()),
-        quiet: true,
-        ..RunOptions::default()
-    };
-    sph::run(&case, &options).unwrap();
-    let closest = closest_pair(dir.path(), case.dx);
+    let (_, dir) = common::run_text(
+        &text,
+        "packed",
+        &["particles.relax_steps=300", "time.end=1e-9", "time.dt=1e-9"],
+    );
+    let closest = closest_pair(dir.path(), 0.04);
     assert!(closest > 0.6, "closest pair after packing {closest} dx");
     let text = std::fs::read_to_string(dir.path().join("final.csv")).unwrap();
     for line in text.lines().skip(1) {

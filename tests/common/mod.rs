@@ -7,6 +7,20 @@ use sph::case::Override;
 use sph::output::summary::Summary;
 use sph::{Case, RunOptions};
 
+/// Runs a case text named `name` with overrides in a temporary folder, which it returns with
+/// the summary (the run's files are there).
+pub fn run_text(text: &str, name: &str, sets: &[&str]) -> (Summary, tempfile::TempDir) {
+    let overrides: Vec<Override> = sets.iter().map(|s| Override::parse(s).unwrap()).collect();
+    let case = Case::parse(text, name, &overrides).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let options = RunOptions {
+        out_dir: Some(dir.path().to_path_buf()),
+        quiet: true,
+        ..RunOptions::default()
+    };
+    (sph::run(&case, &options).unwrap(), dir)
+}
+
 /// Runs a bundled case with overrides (and no VTK) in a temporary folder.
 pub fn run_bundled(name: &str, sets: &[&str]) -> Summary {
     run_bundled_in(name, sets, tempfile::tempdir().unwrap().path())
