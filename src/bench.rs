@@ -137,8 +137,8 @@ pub fn median(mut runs: Vec<BenchResult>) -> BenchResult {
     }
 }
 
-/// Runs one benchmark for about `particle_steps` particle-steps (at least 5 steps).
-pub fn run_bench(bench: &Bench, particle_steps: f64) -> Result<BenchResult> {
+/// The case a benchmark runs: its bundled case with its overrides, compared with nothing.
+fn bench_case(bench: &Bench) -> Result<Case> {
     let bundled = Bundled::find(bench.case)
         .ok_or_else(|| Error::input(format!("no bundled case {}", bench.case)))?;
     let mut overrides: Vec<Override> = bench
@@ -148,7 +148,12 @@ pub fn run_bench(bench: &Bench, particle_steps: f64) -> Result<BenchResult> {
         .collect::<Result<_>>()?;
     overrides.push(Override::parse("analytic.solution=none")?);
     overrides.push(Override::parse("analytic.times=[]")?);
-    let case = Case::parse(bundled.text, bench.case, &overrides)?;
+    Case::parse(bundled.text, bench.case, &overrides)
+}
+
+/// Runs one benchmark for about `particle_steps` particle-steps (at least 5 steps).
+pub fn run_bench(bench: &Bench, particle_steps: f64) -> Result<BenchResult> {
+    let case = bench_case(bench)?;
     // On a pool worker, as `run` does (src/run.rs).
     rayon::scope(|_| match bench.dim {
         2 => measure::<2>(bench, &case, particle_steps),
@@ -254,13 +259,7 @@ mod tests {
     #[test]
     fn every_bench_case_is_valid_and_near_its_size() {
         for b in benches(false) {
-            let bundled = Bundled::find(b.case).unwrap();
-            let o: Vec<Override> = b
-                .overrides
-                .iter()
-                .map(|s| Override::parse(s).unwrap())
-                .collect();
-            let c = Case::parse(bundled.text, b.case, &o).unwrap();
+            let c = bench_case(&b).unwrap();
             if b.name == "dam-break-3d" {
                 // the bundled case at its own size: 1.7e5 particles, 8.04e4 of them fluid
                 let all = c.material_particle_estimate() as f64;

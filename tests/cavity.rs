@@ -102,7 +102,7 @@ fn ghia_refuses_a_cavity_it_has_no_table_for() {
     let e = Case::parse(
         &bundled
             .text
-            .replace("solution = \"ghia\"", "solution = \"none\""),
+            .replace("solution = \"ghia\"", "solution = \"volume\""),
         "cavity-100",
         &[],
     )

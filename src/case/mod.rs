@@ -1203,7 +1203,8 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         ("analytic.average_from", a.average_from),
         ("analytic.interval", a.interval),
     ];
-    if a.solution != Solution::Ghia
+    // (`none` compares with nothing: the keys of the others lie idle, as `sph bench` leaves them)
+    if !matches!(a.solution, Solution::Ghia | Solution::None)
         && let Some((key, _)) = ghia_only.iter().find(|(_, v)| v.is_some())
     {
         return Err(Error::input(format!(
