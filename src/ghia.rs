@@ -26,7 +26,7 @@ pub const POINTS: usize = 129;
 pub const OBSERVERS: [&str; 2] = ["ghia-u", "ghia-v"];
 
 /// A case's cavity.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Cavity {
     pub table: &'static GhiaTable,
     pub lid_speed: f64,

@@ -30,7 +30,7 @@ pub fn martin_moyce_front(width: f64, g: f64) -> Vec<(f64, f64)> {
 /// k L / 128 from the bottom-left corner), with u / U on the vertical centreline x = L/2
 /// at y = k L / 128, and v / U on the horizontal centreline y = L/2 at x = k L / 128; the
 /// walls' points (k = 0 and 128) included.
-#[derive(Debug)]
+#[derive(Debug, PartialEq)]
 pub struct GhiaTable {
     pub reynolds: f64,
     /// (k, u / U) on x = L/2

@@ -412,10 +412,7 @@ fn volume_error<const D: usize>(p: &Particles<D>, case: &Case) -> ErrorReport {
 /// `ghia`: the time-mean centreline profiles against Ghia's table (src/ghia.rs).
 fn ghia_error(case: &Case, series: &[observe::Series]) -> Option<ErrorReport> {
     let a = case.analytic.as_ref()?;
-    if a.solution != Solution::Ghia {
-        return None;
-    }
-    let cavity = crate::ghia::Cavity::of(case).expect("checked by Case");
+    let cavity = a.cavity?;
     let of = |name: &str| {
         let i = case.observers.iter().position(|o| o.name == name);
         &series[i.expect("the ghia observers are added by Case")]

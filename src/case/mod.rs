@@ -127,6 +127,8 @@ pub struct Analytic {
     pub corner_radius: f64,
     /// `ghia`: the centreline profiles are averaged from this time to the end.
     pub average_from: f64,
+    /// `ghia`: the cavity, read once from the bodies.
+    pub cavity: Option<crate::ghia::Cavity>,
 }
 
 /// The largest case a run builds unless told otherwise: the default of `--max-particles`.
@@ -1068,6 +1070,7 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         _ => None,
     };
     let resting_wall = |s: usize| matches!(&case.sides[s], Side::Wall { velocity } if velocity.iter().all(|v| *v == 0.0));
+    let mut cavity = None;
     if matches!(
         a.solution,
         Solution::Disc | Solution::Annulus | Solution::TaylorCouette | Solution::Pipe
@@ -1079,8 +1082,9 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
             return fail(&why);
         }
     } else if a.solution == Solution::Ghia {
-        if let Err(why) = crate::ghia::Cavity::of(case) {
-            return fail(&why);
+        match crate::ghia::Cavity::of(case) {
+            Ok(c) => cavity = Some(c),
+            Err(why) => return fail(&why),
         }
     } else if a.solution == Solution::Volume {
         let first = case.bodies.iter().find(|b| b.kind.is_material());
@@ -1229,16 +1233,16 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         max_tolerance: a.max_tolerance,
         corner_radius: a.corner_radius,
         average_from,
+        cavity,
     })
 }
 
 /// `ghia`: the centreline observers it compares (src/ghia.rs), sampling every
 /// `analytic.interval` (default L / (100 U)); their names must be free.
 fn add_ghia_observers(raw: Option<&schema::RawAnalytic>, case: &mut Case) -> Result<()> {
-    let Some(raw) = raw.filter(|a| a.solution == Solution::Ghia) else {
+    let (Some(raw), Some(cavity)) = (raw, case.analytic.as_ref().and_then(|a| a.cavity)) else {
         return Ok(());
     };
-    let cavity = crate::ghia::Cavity::of(case).expect("checked by check_analytic");
     let interval = raw
         .interval
         .unwrap_or(0.01 * cavity.length / cavity.lid_speed);
