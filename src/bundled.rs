@@ -32,6 +32,8 @@ pub const CASES: &[Bundled] = bundled![
     "dam-break-3d",
     "cavity-100",
     "cavity-1000",
+    "cylinder-20",
+    "cylinder-100",
 ];
 
 /// Where a bundled case's files are looked up: the name stands for `ASSETS`, compiled in, so

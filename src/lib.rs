@@ -24,6 +24,7 @@ pub mod bundled;
 pub mod case;
 pub mod checkpoint;
 pub mod convergence;
+pub mod cylinder;
 pub mod error;
 pub mod expr;
 pub mod fields;

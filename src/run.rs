@@ -230,8 +230,11 @@ fn run_in<const D: usize>(
         .analytic
         .as_ref()
         .is_some_and(|a| a.solution == Solution::Volume);
+    let coefficients = cylinder_coefficients(case, &record.observers);
     let error = if volume_check {
         Some(volume_error(&sim.particles, case))
+    } else if let Some((cylinder, c)) = &coefficients {
+        Some(cylinder.error(c))
     } else {
         ghia_error(case, &record.observers)
     };
@@ -314,6 +317,7 @@ fn run_in<const D: usize>(
         max_density_deviation: (case.physics == Physics::Fluid)
             .then_some(sim.max_density_deviation),
         observers: observe::summaries(case, &record.observers),
+        coefficients: coefficients.map(|(_, c)| c),
         profiles: record.profiles,
     };
     let json = serde_json::to_string_pretty(&summary).expect("summaries serialise");
@@ -419,6 +423,21 @@ fn ghia_error(case: &Case, series: &[observe::Series]) -> Option<ErrorReport> {
     };
     let [u, v] = crate::ghia::OBSERVERS;
     Some(cavity.error([of(u), of(v)], a.average_from))
+}
+
+/// `schaefer-turek`: the cylinder's force coefficients from its observer (src/cylinder.rs).
+fn cylinder_coefficients(
+    case: &Case,
+    series: &[observe::Series],
+) -> Option<(crate::cylinder::Cylinder, crate::cylinder::Coefficients)> {
+    let a = case.analytic.as_ref()?;
+    let cylinder = a.cylinder?;
+    let i = case
+        .observers
+        .iter()
+        .position(|o| o.name == crate::cylinder::OBSERVER)
+        .expect("the schaefer-turek observer is added by Case");
+    Some((cylinder, cylinder.coefficients(&series[i], a.average_from)))
 }
 
 fn final_errors<const D: usize>(

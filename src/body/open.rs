@@ -19,8 +19,9 @@
 //! After each good step (`exchange`): an inflow particle past the inner face becomes fluid (same
 //! id), and a new inflow particle with a fresh id (a counter, never reused) takes its place one
 //! buffer thickness behind it; a fluid particle past an outflow's inner face becomes an outflow
-//! particle; an outflow particle past the outer face is removed and counted (`removed`), as is an
-//! inflow particle pushed out of the back of its buffer. Particles are stored fluid first, then
+//! particle; an outflow particle past the outer face is removed and counted (`removed`), as are an
+//! inflow particle pushed out of the back of its buffer and a buffer particle out through one of
+//! its buffer's side faces. Particles are stored fluid first, then
 //! walls, then buffer particles (`first_buffer`).
 
 use rayon::prelude::*;
@@ -238,7 +239,8 @@ impl<const D: usize> OpenBoundaries<D> {
         let mut sources: Vec<(usize, usize)> = Vec::new();
         let mut gone = vec![false; p.len()];
         for b in first..p.len() {
-            let buffer = self.buffer_of(p, b);
+            let k = self.of_body[p.body[b] as usize].expect("a buffer particle");
+            let buffer = &self.buffers[k];
             let s = buffer.inside(&p.x[b]);
             let inflow = matches!(case.bodies[buffer.body].open, Some(OpenFlow::Velocity(_)));
             if s >= 0.0 {
@@ -246,7 +248,9 @@ impl<const D: usize> OpenBoundaries<D> {
                 if inflow {
                     sources.push((p.id[b], b));
                 }
-            } else if s < -buffer.thickness {
+            } else if s < -buffer.thickness || !self.laterally_in(k, &p.x[b]) {
+                // past the outer face, or out through a side face (an outflow particle next
+                // to a wall, carried across it by the fluid's velocity at its mirror point)
                 gone[b] = true;
             }
         }

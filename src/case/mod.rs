@@ -125,10 +125,13 @@ pub struct Analytic {
     pub l2_tolerance: Option<f64>,
     pub max_tolerance: Option<f64>,
     pub corner_radius: f64,
-    /// `ghia`: the centreline profiles are averaged from this time to the end.
+    /// `ghia`, `schaefer-turek`: the centreline profiles or the force coefficients are
+    /// averaged from this time to the end.
     pub average_from: f64,
     /// `ghia`: the cavity, read once from the bodies.
     pub cavity: Option<crate::ghia::Cavity>,
+    /// `schaefer-turek`: the cylinder and its channel, read once from the bodies.
+    pub cylinder: Option<crate::cylinder::Cylinder>,
 }
 
 /// The largest case a run builds unless told otherwise: the default of `--max-particles`.
@@ -650,7 +653,7 @@ impl Case {
             None => None,
         };
         let mut case = Case { analytic, ..case };
-        add_ghia_observers(raw.analytic.as_ref(), &mut case)?;
+        add_solution_observers(raw.analytic.as_ref(), &mut case)?;
         if !case.regions_hold_a_centre() {
             return Err(Error::input(
                 "the regions hold no particle centre: nothing to simulate",
@@ -1070,7 +1073,7 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         _ => None,
     };
     let resting_wall = |s: usize| matches!(&case.sides[s], Side::Wall { velocity } if velocity.iter().all(|v| *v == 0.0));
-    let mut cavity = None;
+    let (mut cavity, mut cylinder) = (None, None);
     if matches!(
         a.solution,
         Solution::Disc | Solution::Annulus | Solution::TaylorCouette | Solution::Pipe
@@ -1084,6 +1087,11 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
     } else if a.solution == Solution::Ghia {
         match crate::ghia::Cavity::of(case) {
             Ok(c) => cavity = Some(c),
+            Err(why) => return fail(&why),
+        }
+    } else if a.solution == Solution::SchaeferTurek {
+        match crate::cylinder::Cylinder::of(case) {
+            Ok(c) => cylinder = Some(c),
             Err(why) => return fail(&why),
         }
     } else if a.solution == Solution::Volume {
@@ -1103,7 +1111,7 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         | Solution::Pipe
         | Solution::Volume => None,
         Solution::None => None,
-        Solution::Ghia => Some(Physics::Fluid),
+        Solution::Ghia | Solution::SchaeferTurek => Some(Physics::Fluid),
         Solution::Plate | Solution::HeatSource => Some(Physics::Heat),
         Solution::Poiseuille | Solution::Couette => Some(Physics::Fluid),
     };
@@ -1122,7 +1130,8 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         | Solution::TaylorCouette
         | Solution::Pipe
         | Solution::Volume
-        | Solution::Ghia => {}
+        | Solution::Ghia
+        | Solution::SchaeferTurek => {}
         Solution::Plate => {
             if case.dim != 2 {
                 return fail("is a 2D solution");
@@ -1203,16 +1212,18 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
             a.corner_radius
         )));
     }
-    let ghia_only = [
+    let averaged_only = [
         ("analytic.average_from", a.average_from),
         ("analytic.interval", a.interval),
     ];
     // (`none` compares with nothing: the keys of the others lie idle, as `sph bench` leaves them)
-    if !matches!(a.solution, Solution::Ghia | Solution::None)
-        && let Some((key, _)) = ghia_only.iter().find(|(_, v)| v.is_some())
+    if !matches!(
+        a.solution,
+        Solution::Ghia | Solution::SchaeferTurek | Solution::None
+    ) && let Some((key, _)) = averaged_only.iter().find(|(_, v)| v.is_some())
     {
         return Err(Error::input(format!(
-            "{key}: is a key of analytic.solution = \"ghia\" only"
+            "{key}: is a key of analytic.solution = \"ghia\" and \"schaefer-turek\" only"
         )));
     }
     let average_from = a.average_from.unwrap_or(0.5 * case.time.end);
@@ -1234,22 +1245,35 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         corner_radius: a.corner_radius,
         average_from,
         cavity,
+        cylinder,
     })
 }
 
-/// `ghia`: the centreline observers it compares (src/ghia.rs), sampling every
-/// `analytic.interval` (default L / (100 U)); their names must be free.
-fn add_ghia_observers(raw: Option<&schema::RawAnalytic>, case: &mut Case) -> Result<()> {
-    let (Some(raw), Some(cavity)) = (raw, case.analytic.as_ref().and_then(|a| a.cavity)) else {
+/// The observers a solution compares, sampling every `analytic.interval`: `ghia`'s
+/// centreline lines (src/ghia.rs; default interval L / (100 U)), `schaefer-turek`'s force on
+/// the cylinder (src/cylinder.rs; default D / (100 U)). Their names must be free.
+fn add_solution_observers(raw: Option<&schema::RawAnalytic>, case: &mut Case) -> Result<()> {
+    let (Some(raw), Some(analytic)) = (raw, case.analytic.as_ref()) else {
         return Ok(());
     };
-    let interval = raw
-        .interval
-        .unwrap_or(0.01 * cavity.length / cavity.lid_speed);
-    for o in cavity.observers(interval) {
+    let added = if let Some(cavity) = analytic.cavity {
+        let interval = raw
+            .interval
+            .unwrap_or(0.01 * cavity.length / cavity.lid_speed);
+        cavity.observers(interval).to_vec()
+    } else if let Some(cylinder) = analytic.cylinder {
+        let interval = raw
+            .interval
+            .unwrap_or(0.01 * cylinder.diameter / cylinder.mean_speed);
+        vec![cylinder.observer(interval)]
+    } else {
+        return Ok(());
+    };
+    let solution = analytic.solution.name();
+    for o in added {
         if case.observers.iter().any(|p| p.name == o.name) {
             return Err(Error::input(format!(
-                "observer `{}`: analytic.solution = \"ghia\" adds an observer of this name; rename yours",
+                "observer `{}`: analytic.solution = \"{solution}\" adds an observer of this name; rename yours",
                 o.name
             )));
         }

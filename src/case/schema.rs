@@ -135,6 +135,9 @@ pub enum Solution {
     Volume,
     /// Contract v2: the lid-driven cavity against Ghia, Ghia & Shin 1982's tables (src/ghia.rs).
     Ghia,
+    /// Contract v2: flow past a cylinder in a channel against Schaefer & Turek 1996
+    /// (src/cylinder.rs).
+    SchaeferTurek,
     None,
 }
 
@@ -151,6 +154,7 @@ impl Solution {
             Solution::Pipe => "pipe",
             Solution::Volume => "volume",
             Solution::Ghia => "ghia",
+            Solution::SchaeferTurek => "schaefer-turek",
             Solution::None => "none",
         }
     }
@@ -411,8 +415,8 @@ pub struct RawAnalytic {
     /// the `*_away_from_corners` errors.
     #[serde(default = "default_corner_radius")]
     pub corner_radius: f64,
-    /// `ghia`: the time from which the centreline profiles are averaged (default half of
-    /// time.end).
+    /// `ghia`, `schaefer-turek`: the time from which the centreline profiles or the force
+    /// coefficients are averaged (default half of time.end).
     pub average_from: Option<f64>,
     /// `ghia`: seconds between the centreline samples (default L / (100 U)).
     pub interval: Option<f64>,

@@ -68,4 +68,7 @@ pub struct Summary {
     pub profiles: Vec<ProfileError>,
     /// Each observer's number of samples and last values (contract v2).
     pub observers: std::collections::BTreeMap<String, crate::observe::ObserverSummary>,
+    /// `schaefer-turek`: the cylinder's drag and lift coefficients and Strouhal number.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub coefficients: Option<crate::cylinder::Coefficients>,
 }

@@ -1,0 +1,67 @@
+//! Flow past a cylinder in a channel against Schaefer & Turek 1996 (issue: flows at Re
+//! 100-1000): the coefficients `analytic.solution = "schaefer-turek"` reports and what it
+//! refuses. The bundled cylinder-20 at 20 particles across runs in `sph validate cylinder-20`
+//! (docs/validation.md); here 10 across, for 1 s.
+
+mod common;
+
+use sph::{Case, Override};
+
+fn bundled() -> &'static str {
+    sph::bundled::Bundled::find("cylinder-20").unwrap().text
+}
+
+#[test]
+fn a_coarse_cylinder_reports_its_drag_and_lift() {
+    let sets = [
+        "particles.dx=0.01025",
+        "time.end=1",
+        "analytic.average_from=0.5",
+        "output.vtk=false",
+    ];
+    let (s, _dir) = common::run_text(bundled(), "cylinder-20", &sets);
+    let c = s.coefficients.expect("schaefer-turek reports coefficients");
+    // Cd over t = 0.5-1 at 10 across (measured 5.2 over t = 2-6, docs/validation.md): the
+    // drag of the right size and direction, the lift small beside it.
+    assert!(c.drag > 4.0 && c.drag < 7.0, "{c:?}");
+    assert!(c.lift.abs() < 0.2 * c.drag, "{c:?}");
+    // A steady benchmark: no Strouhal number, no largest values of a period.
+    assert!(c.strouhal.is_none() && c.drag_max.is_none() && c.lift_max.is_none());
+    let e = s.error.unwrap();
+    assert_eq!(e.solution, "schaefer-turek");
+    assert!((e.l2_relative - (c.drag / 5.5795 - 1.0).abs()).abs() < 1e-12);
+    assert_eq!(e.l2_relative, e.max_relative);
+    // The observer it adds samples every D / (100 U) = 5 ms.
+    assert!(s.observers["schaefer-turek"].samples >= 200);
+    assert!(s.particles.removed > 0 && s.particles.lost == 0);
+}
+
+#[test]
+fn schaefer_turek_refuses_a_channel_it_has_no_benchmark_for() {
+    let parse = |text: &str, sets: &[&str]| {
+        let o: Vec<Override> = sets.iter().map(|s| Override::parse(s).unwrap()).collect();
+        Case::parse(text, "cylinder-20", &o)
+            .unwrap_err()
+            .to_string()
+    };
+    let e = parse(bundled(), &["material.kinematic_viscosity=2e-3"]);
+    assert!(
+        e.contains("analytic.solution = \"schaefer-turek\"") && e.contains("Re = U D / nu = 10"),
+        "{e}"
+    );
+    let no_cylinder = bundled().replace(
+        "shape = { type = \"circle\", center = [0.2, 0.2], radius = 0.05 }",
+        "shape = { type = \"box\", min = [0.15, 0.15], max = [0.25, 0.25] }",
+    );
+    let e = parse(&no_cylinder, &[]);
+    assert!(e.contains("circular wall body"), "{e}");
+    let clash = bundled().replace(
+        "[analytic]",
+        "[[observer]]\nname = \"schaefer-turek\"\nkind = \"energy\"\n\n[analytic]",
+    );
+    let e = parse(&clash, &[]);
+    assert!(
+        e.contains("observer `schaefer-turek`") && e.contains("rename"),
+        "{e}"
+    );
+}
