@@ -356,7 +356,10 @@ mod tests {
         assert!((got.strouhal.unwrap() / 0.3 - 1.0).abs() < 0.003, "{got:?}");
         // The fit's coefficients carry the noise's sigma sqrt(2 / N) = 0.02 each (sigma 1.15,
         // N = 6000 samples): the largest value of the fitted period is about 1 % high.
-        assert!((got.drag_max.unwrap() / 3.23 - 1.0).abs() < 0.015, "{got:?}");
+        assert!(
+            (got.drag_max.unwrap() / 3.23 - 1.0).abs() < 0.015,
+            "{got:?}"
+        );
         assert!((got.lift_max.unwrap() - 1.0).abs() < 0.05, "{got:?}");
         let e = c.error(&got);
         assert!(e.l2_relative < 0.003 && e.max_relative < 0.015, "{e:?}");

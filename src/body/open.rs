@@ -191,10 +191,25 @@ impl<const D: usize> OpenBoundaries<D> {
                 let mut weights = Vec::new();
                 let found = fluid.weights_at(&mirror, neighbors, kernel, &mut weights);
                 let (mut sum_p, mut sum_v) = (0.0, [0.0; D]);
+                // The range of the values the fit is made from: a mirror point next to a wall
+                // has fluid on one side only, where the linear fit extrapolates and can
+                // overshoot (outflow particles at 5-7 m/s in a flow of 0.5 m/s at the floor of
+                // the Re = 100 channel); its value is limited to that range, as a slope
+                // limiter keeps a reconstruction within its neighbours' values.
+                let (mut p_range, mut v_range) = ((f64::MAX, f64::MIN), [(f64::MAX, f64::MIN); D]);
+                let widen = |r: &mut (f64, f64), value: f64| *r = (r.0.min(value), r.1.max(value));
                 for &(f, c) in &weights {
                     sum_p += c * p_fluid[f];
+                    widen(&mut p_range, p_fluid[f]);
                     for k in 0..D {
                         sum_v[k] += c * v_fluid[f][k];
+                        widen(&mut v_range[k], v_fluid[f][k]);
+                    }
+                }
+                if found {
+                    sum_p = sum_p.clamp(p_range.0, p_range.1);
+                    for k in 0..D {
+                        sum_v[k] = sum_v[k].clamp(v_range[k].0, v_range[k].1);
                     }
                 }
                 match case.bodies[buffer.body]
