@@ -66,8 +66,8 @@ pub struct Coefficients {
     /// Time means over t >= `analytic.average_from`.
     pub drag: f64,
     pub lift: f64,
-    /// 2D-2: St, and the largest Cd and Cl over a period of their fit by harmonics of f (`periodic`); None
-    /// for the steady 2D-1, and while fewer than two periods have been sampled.
+    /// 2D-2: St, and the largest Cd and Cl over a period of their fit by harmonics of f
+    /// (`periodic`); None for the steady 2D-1, and while fewer than two periods are sampled.
     pub strouhal: Option<f64>,
     pub drag_max: Option<f64>,
     pub lift_max: Option<f64>,
@@ -128,9 +128,14 @@ impl Cylinder {
                 "needs the inflow to carry fluid in (its mean u at t = time.end is {mean_speed})"
             ));
         }
-        let cylinder = &case.bodies[body];
+        // The fluid's material (the cylinder's wall body carries one too)
+        let fluid = case
+            .bodies
+            .iter()
+            .find(|b| b.kind == BodyKind::Fluid)
+            .map_or(&case.material, |b| &b.material);
         let diameter = 2.0 * radius;
-        let reynolds = mean_speed * diameter / cylinder.material.kinematic_viscosity;
+        let reynolds = mean_speed * diameter / fluid.kinematic_viscosity;
         let Some(benchmark) = BENCHMARKS
             .iter()
             .find(|b| (reynolds / b.reynolds - 1.0).abs() <= 0.01)
@@ -139,18 +144,13 @@ impl Cylinder {
                 "Schaefer & Turek's benchmarks are at Re = 20 and 100; this channel has Re = U D / nu = {reynolds:.6} (U = {mean_speed:.6}, the inflow's mean speed)"
             ));
         };
-        let density = case
-            .bodies
-            .iter()
-            .find(|b| b.kind == BodyKind::Fluid)
-            .map_or(case.material.density, |b| b.material.density);
         Ok(Cylinder {
             benchmark,
             body,
             diameter,
             center: [center[0], center[1]],
             mean_speed,
-            density,
+            density: fluid.density,
         })
     }
 

@@ -417,11 +417,8 @@ fn volume_error<const D: usize>(p: &Particles<D>, case: &Case) -> ErrorReport {
 fn ghia_error(case: &Case, series: &[observe::Series]) -> Option<ErrorReport> {
     let a = case.analytic.as_ref()?;
     let cavity = a.cavity?;
-    let of = |name: &str| {
-        let i = case.observers.iter().position(|o| o.name == name);
-        &series[i.expect("the ghia observers are added by Case")]
-    };
     let [u, v] = crate::ghia::OBSERVERS;
+    let of = |name| added_series(case, series, name);
     Some(cavity.error([of(u), of(v)], a.average_from))
 }
 
@@ -432,12 +429,14 @@ fn cylinder_coefficients(
 ) -> Option<(crate::cylinder::Cylinder, crate::cylinder::Coefficients)> {
     let a = case.analytic.as_ref()?;
     let cylinder = a.cylinder?;
-    let i = case
-        .observers
-        .iter()
-        .position(|o| o.name == crate::cylinder::OBSERVER)
-        .expect("the schaefer-turek observer is added by Case");
-    Some((cylinder, cylinder.coefficients(&series[i], a.average_from)))
+    let force = added_series(case, series, crate::cylinder::OBSERVER);
+    Some((cylinder, cylinder.coefficients(force, a.average_from)))
+}
+
+/// The series of observer `name`, one that the case's solution added (`Case` checks that).
+fn added_series<'a>(case: &Case, series: &'a [observe::Series], name: &str) -> &'a observe::Series {
+    let i = case.observers.iter().position(|o| o.name == name);
+    &series[i.expect("a solution's observers are added by Case")]
 }
 
 fn final_errors<const D: usize>(
