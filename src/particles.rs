@@ -33,8 +33,9 @@ crate::fields::particle_fields! {
     v: Vector<D> => "velocity" ["vx", "vy", "vz"] [Rollback, Output],
     /// Density.
     rho: f64 => "rho" ["rho"] [Rollback, Output],
-    /// Pressure (fluid: from the density by the equation of state; walls: extrapolated).
-    p: f64 => "p" ["p"] [Output],
+    /// Pressure (fluid: from the density by the equation of state, or evolved by EDAC;
+    /// walls: extrapolated).
+    p: f64 => "p" ["p"] [Rollback, Output],
     /// Temperature.
     temperature: f64 => "T" ["T"] [Rollback, Output],
     /// Fluid: dv/dt at the current state (Eq. 5), which the next step's first kick uses.

@@ -27,6 +27,10 @@ pub struct Progress {
     sink: Sink,
     end_time: f64,
     particles: usize,
+    /// The step and time this process started from (a resumed run's checkpoint): the rate
+    /// and the time left count this process's steps only.
+    first_step: u64,
+    start_time: f64,
     started: Instant,
     last: Instant,
 }
@@ -42,8 +46,15 @@ pub struct StepState {
 }
 
 impl Progress {
-    /// A bar if stderr is a terminal, plain lines otherwise, nothing when `quiet`.
-    pub fn new(end_time: f64, particles: usize, quiet: bool) -> Self {
+    /// A bar if stderr is a terminal, plain lines otherwise, nothing when `quiet`; the run
+    /// starts at `first_step` and `start_time` (0 and 0 unless resumed).
+    pub fn new(
+        end_time: f64,
+        particles: usize,
+        quiet: bool,
+        first_step: u64,
+        start_time: f64,
+    ) -> Self {
         let sink = if quiet {
             Sink::Silent
         } else if std::io::stderr().is_terminal() {
@@ -67,6 +78,8 @@ impl Progress {
             sink,
             end_time,
             particles,
+            first_step,
+            start_time,
             started: now,
             last: now,
         }
@@ -84,10 +97,11 @@ impl Progress {
         }
         self.last = now;
         let elapsed = now.duration_since(self.started).as_secs_f64();
-        let rate = self.particles as f64 * s.step as f64 / elapsed;
+        let rate = self.particles as f64 * s.step.saturating_sub(self.first_step) as f64 / elapsed;
         match &self.sink {
             Sink::Bar(bar) => {
-                bar.set_position((self.fraction(s.time) * BAR_LENGTH as f64) as u64);
+                let done = (s.time / self.end_time).clamp(0.0, 1.0);
+                bar.set_position((done * BAR_LENGTH as f64) as u64);
                 bar.set_message(self.status(s, rate));
             }
             Sink::Log => eprintln!(
@@ -99,8 +113,13 @@ impl Progress {
         }
     }
 
+    /// The fraction of this process's stretch of time done.
     fn fraction(&self, time: f64) -> f64 {
-        (time / self.end_time).clamp(0.0, 1.0)
+        let stretch = self.end_time - self.start_time;
+        if stretch <= 0.0 {
+            return 1.0;
+        }
+        ((time - self.start_time) / stretch).clamp(0.0, 1.0)
     }
 
     fn status(&self, s: StepState, rate: f64) -> String {
@@ -156,8 +175,16 @@ mod tests {
     }
 
     #[test]
+    fn a_resumed_run_counts_what_is_left_from_its_checkpoint() {
+        let p = Progress::new(2.0, 100, true, 1000, 1.0);
+        assert_eq!(p.fraction(1.5), 0.5);
+        assert_eq!(p.fraction(0.5), 0.0);
+        assert_eq!(Progress::new(1.0, 100, true, 10, 1.0).fraction(1.0), 1.0);
+    }
+
+    #[test]
     fn the_status_line_names_step_time_dt_and_rate() {
-        let p = Progress::new(2.0, 100, true);
+        let p = Progress::new(2.0, 100, true, 0, 0.0);
         let s = StepState {
             step: 7,
             time: 0.5,

@@ -150,7 +150,13 @@ fn run_in<const D: usize>(
         TimeMethod::Explicit => {
             let every = case.output.checkpoint_interval;
             let mut next_checkpoint = every.map(|i| checkpoint_after(sim.time, i));
-            let mut progress = Progress::new(case.time.end, sim.particles.len(), options.quiet);
+            let mut progress = Progress::new(
+                case.time.end,
+                sim.particles.len(),
+                options.quiet,
+                first_step,
+                sim.time,
+            );
             while !(sim.is_steady() || schedule.finished()) {
                 let nominal = if case.time.adaptive {
                     sim.adaptive_dt()

@@ -8,7 +8,7 @@ use crate::body::fill::{self, Filled};
 use crate::body::open::{OpenBoundaries, OpenState};
 use crate::body::wall::{self, SurfaceWalls};
 use crate::boundary::{self, GhostRules, WallParticle};
-use crate::case::{Case, DensityDiffusionModel, Disorder, Physics, Scheme, geometry};
+use crate::case::{Case, DensityDiffusionModel, Disorder, Physics, Pressure, Scheme, geometry};
 use crate::error::{Error, Result};
 use crate::fields::SavedField;
 use crate::kernel::SmoothingKernel;
@@ -18,8 +18,8 @@ use crate::physics::eos::Eos;
 use crate::physics::fluid;
 use crate::physics::heat::ConductionOperator;
 use crate::physics::terms::{
-    DensityDiffusion, Diffusion, HydrostaticDensityDiffusion, RenormalisedDensityDiffusion,
-    TransportVelocity,
+    DensityDiffusion, Diffusion, EdacPressure, HydrostaticDensityDiffusion,
+    RenormalisedDensityDiffusion, TransportVelocity,
 };
 use crate::reorder::Permutation;
 use crate::vector::{Vector, from_slice};
@@ -113,6 +113,8 @@ pub struct Simulation<const D: usize> {
     /// Fluid with a disorder remedy: the transport velocity's v~ - v over the step in
     /// progress, or shifting's concentration gradients at the end of the step.
     remedy: Vec<Vector<D>>,
+    /// Fluid with EDAC: the pressure pass's rates of the step (`fluid::PressureRates`).
+    pressure_rates: Vec<fluid::PressureRates<D>>,
     /// Fluid: the cell order of the material particles and its scratch (`rebuild_lists`).
     cell_order: Permutation,
     /// FPM fallbacks to the decoupled gradient: particles (heat) or particle-steps (fluid).
@@ -269,6 +271,7 @@ impl<const D: usize> Simulation<D> {
             fell_back: vec![false; n],
             density_gradients: Vec::new(),
             remedy: Vec::new(),
+            pressure_rates: Vec::new(),
             cell_order: Permutation::default(),
             scheme_fallbacks: 0,
             previous,
@@ -695,6 +698,7 @@ impl<const D: usize> Simulation<D> {
         // the walls' densities, which the last step's extrapolation wrote into the buffer that
         // is now the last good one.
         self.particles.swap_rollback(prev);
+        self.particles.p.copy_from_slice(&prev.p);
         let Particles {
             x,
             v,
@@ -725,8 +729,7 @@ impl<const D: usize> Simulation<D> {
                     None => *v,
                 };
                 *x = wrap.apply(std::array::from_fn(|k| prev.x[i][k] + dt * moves_with[k]));
-                // rho (and p, which is not double-buffered) of the last good state, until the
-                // continuity pass moves them
+                // rho and p of the last good state, until the continuity pass moves them
                 *rho = prev.rho[i];
                 *record = fluid::FluidRecord::fluid(*x, moves_with, mass[i], *rho, pressure[i]);
                 neighbors.has_moved_too_far(i, x)
@@ -778,6 +781,7 @@ impl<const D: usize> Simulation<D> {
             ..
         } = &mut self.particles;
         let (eos, v, drho, prev) = (&self.eos, &*v, &*drho, &self.previous);
+        let edac = matches!(self.case.pressure, Pressure::Edac { .. });
         rho[..n]
             .par_iter_mut()
             .zip(pressure[..n].par_iter_mut())
@@ -787,7 +791,10 @@ impl<const D: usize> Simulation<D> {
                 if !summation {
                     *rho = prev.rho[i] + dt * drho[i];
                 }
-                *pressure = eos.pressure(*rho);
+                // EDAC: p of the last good state, which its pass moves next
+                if !edac {
+                    *pressure = eos.pressure(*rho);
+                }
                 *record = fluid::FluidRecord::fluid(record.x, v[i], record.mass, *rho, *pressure);
             });
         if !transport.is_empty() {
@@ -797,6 +804,21 @@ impl<const D: usize> Simulation<D> {
                 .par_iter_mut()
                 .zip(&transport[..n])
                 .for_each(|(dv, t)| *dv = t.map(|t| half * t));
+        }
+        if edac {
+            // p' = p + dt dp/dt at the new positions and densities (Ramachandran & Puri 2019)
+            self.pressure_rates();
+            let Particles { rho, p, .. } = &mut self.particles;
+            let rho = &*rho;
+            let (rates, prev) = (&self.pressure_rates, &self.previous);
+            p[..n]
+                .par_iter_mut()
+                .zip(self.records[..n].par_iter_mut())
+                .enumerate()
+                .for_each(|(i, (p, record))| {
+                    *p = prev.p[i] + dt * rates[i].rate;
+                    record.p_over_rho2 = *p / (rho[i] * rho[i]);
+                });
         }
         self.accelerations();
         let rho0 = self.eos.rho0;
@@ -925,12 +947,15 @@ impl<const D: usize> Simulation<D> {
         if self.neighbors.needs_rebuild(&self.particles.x) {
             self.rebuild_lists();
         }
-        fluid::update_pressure(&mut self.particles, &self.eos);
+        if self.case.pressure == Pressure::EquationOfState {
+            fluid::update_pressure(&mut self.particles, &self.eos);
+        }
         fluid::pack_fluid(&self.particles, &mut self.records);
         self.set_wall_velocities();
         self.set_open_states();
         self.refresh_wall_records();
         self.density_rates();
+        self.pressure_rates();
         self.accelerations();
     }
 
@@ -1159,6 +1184,25 @@ impl<const D: usize> Simulation<D> {
         self.particles.density_rate = rates;
     }
 
+    /// EDAC's pass (src/physics/terms/edac.rs) at the current records; nothing under the
+    /// equation of state.
+    fn pressure_rates(&mut self) {
+        let Pressure::Edac { alpha } = self.case.pressure else {
+            return;
+        };
+        let c0 = self.case.material.sound_speed;
+        let edac = EdacPressure {
+            sound_speed_squared: c0 * c0,
+            damping: alpha * self.kernel.h * c0 / 8.0,
+            support_radius: self.kernel.support_radius(),
+        };
+        let n = self.particles.n_material;
+        let mut rates = std::mem::take(&mut self.pressure_rates);
+        rates.resize(n, fluid::PressureRates::ZERO);
+        self.fluid_pairs().pressure_rates(&edac, &mut rates);
+        self.pressure_rates = rates;
+    }
+
     /// The second pass: wall extrapolation and the wall records from the fluid's current
     /// pressures and velocities, then dv/dt of the fluid (Eq. 5).
     fn accelerations(&mut self) {
@@ -1216,6 +1260,18 @@ impl<const D: usize> Simulation<D> {
             &mut fell_back[..n],
             &mut remedy_out,
         );
+        if matches!(self.case.pressure, Pressure::Edac { .. }) {
+            // The neighbours' mean pressure out of the pressure gradient (Basa, Quinlan &
+            // Lastiwka 2009): p~_i G_i (src/physics/terms/edac.rs).
+            acceleration[..n]
+                .par_iter_mut()
+                .zip(&self.pressure_rates[..n])
+                .for_each(|(a, r)| {
+                    for k in 0..D {
+                        a[k] += r.mean * r.unit_gradient[k];
+                    }
+                });
+        }
         self.particles.acceleration = acceleration;
         self.fell_back = fell_back;
         match self.case.disorder {

@@ -56,6 +56,16 @@ pub enum Disorder {
     TransportVelocity(f64),
 }
 
+/// Fluid: what sets the pressure (`particles.pressure`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Pressure {
+    /// The equation of state, from the density.
+    EquationOfState,
+    /// EDAC's evolution equation (Ramachandran & Puri 2019), nu_e = alpha h c0 / 8
+    /// (src/physics/terms/edac.rs).
+    Edac { alpha: f64 },
+}
+
 #[derive(Debug, Clone, PartialEq)]
 pub enum Side {
     /// Heat: the temperature is held at `temperature` (mirrored ghosts, T_g = 2 T_w - T_i).
@@ -180,6 +190,8 @@ pub struct Case {
     pub max_lost: f64,
     /// Fluid: what keeps the particles ordered in shear.
     pub disorder: Disorder,
+    /// Fluid: what sets the pressure.
+    pub pressure: Pressure,
     /// One per side, in `SIDE_NAMES` order (4 in 2D, 6 in 3D).
     pub sides: Vec<Side>,
     pub material: Material,
@@ -495,6 +507,7 @@ impl Case {
         }
         let enclosed = with_bodies && physics == Physics::Fluid && !free_surface;
         let disorder = check_disorder(p, &material, free_surface, enclosed)?;
+        let pressure = check_pressure(p, physics, free_surface, !buffers.is_empty())?;
         let initial = bodies::check_initial(&raw.initial, dim, &gravity, free_surface)?;
         if !with_bodies
             && (initial.velocity.is_some()
@@ -635,6 +648,7 @@ impl Case {
             artificial_viscosity,
             max_lost,
             disorder,
+            pressure,
             sides,
             material,
             body_force,
@@ -1324,6 +1338,46 @@ fn check_disorder(
     } else {
         Disorder::None
     })
+}
+
+/// `particles.pressure` and `particles.edac_alpha`. EDAC is built for enclosed and periodic
+/// flows: a free surface needs p = 0 where the fluid ends, and the open boundaries set the
+/// pressure of their buffers from the equation of state; both are refused, by name.
+fn check_pressure(
+    p: &schema::RawParticles,
+    physics: Physics,
+    free_surface: bool,
+    open: bool,
+) -> Result<Pressure> {
+    match p.pressure {
+        schema::PressureKind::Eos => {
+            if p.edac_alpha.is_some() {
+                return Err(Error::input(
+                    "particles.edac_alpha is EDAC's damping: it needs particles.pressure = \"edac\"",
+                ));
+            }
+            Ok(Pressure::EquationOfState)
+        }
+        schema::PressureKind::Edac => {
+            let alpha = p.edac_alpha.unwrap_or(0.5);
+            positive("particles.edac_alpha", alpha)?;
+            let refused = if physics != Physics::Fluid {
+                Some("a heat case has no fluid pressure")
+            } else if free_surface {
+                Some("a free surface (forces.gravity) is not built for it yet")
+            } else if open {
+                Some("open boundaries are not built for it yet")
+            } else {
+                None
+            };
+            match refused {
+                Some(why) => Err(Error::input(format!(
+                    "particles.pressure = \"edac\": {why}"
+                ))),
+                None => Ok(Pressure::Edac { alpha }),
+            }
+        }
+    }
 }
 
 #[cfg(test)]

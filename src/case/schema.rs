@@ -70,6 +70,17 @@ pub enum EquationOfState {
     Tait,
 }
 
+/// `particles.pressure`: what sets the fluid's pressure.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PressureKind {
+    /// The equation of state from the density (`material.equation_of_state`).
+    #[default]
+    Eos,
+    /// Ramachandran & Puri 2019's evolution equation (src/physics/terms/edac.rs).
+    Edac,
+}
+
 /// `particles.density_diffusion_model`: the diffusive term added to the continuity equation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -239,6 +250,11 @@ pub struct RawParticles {
     pub density_diffusion: Option<f64>,
     /// Which density diffusion: default Fourtakas for a free-surface flow, Molteni otherwise.
     pub density_diffusion_model: Option<DensityDiffusionModel>,
+    /// What sets the pressure: the equation of state (default) or EDAC.
+    #[serde(default)]
+    pub pressure: PressureKind,
+    /// EDAC's damping alpha, nu_e = alpha h c0 / 8; default 0.5.
+    pub edac_alpha: Option<f64>,
     /// Monaghan 1992's artificial viscosity alpha; default: 0.02 for a free-surface flow, 0
     /// otherwise.
     pub artificial_viscosity: Option<f64>,

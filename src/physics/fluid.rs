@@ -11,7 +11,8 @@ use rayon::prelude::*;
 use super::eos::Eos;
 use super::terms::{
     ArtificialViscosity, BodyForce, ConcentrationGradient, Continuity, DensitySummation, Diffusion,
-    Pair, PairTerm, Particle, PressureGradient, Rates, SignalSpeed, TransportVelocity, Viscosity,
+    EdacPressure, Pair, PairTerm, Particle, PressureGradient, Rates, SignalSpeed,
+    TransportVelocity, Viscosity,
 };
 use crate::body::fill::Surface;
 use crate::body::wall::SurfaceWalls;
@@ -300,6 +301,25 @@ pub struct FluidPairs<'a, const D: usize> {
     pub remedy: Remedy<'a, D>,
 }
 
+/// What the EDAC pass gives a fluid particle (`EdacPressure`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PressureRates<const D: usize> {
+    /// dp_i/dt
+    pub rate: f64,
+    /// p~_i, the neighbours' mean pressure
+    pub mean: f64,
+    /// G_i, the symmetric gradient of a uniform unit pressure
+    pub unit_gradient: Vector<D>,
+}
+
+impl<const D: usize> PressureRates<D> {
+    pub const ZERO: Self = PressureRates {
+        rate: 0.0,
+        mean: 0.0,
+        unit_gradient: [0.0; D],
+    };
+}
+
 /// The momentum pass's part of a disorder remedy (`particles.shifting`,
 /// `particles.transport_velocity`).
 pub enum Remedy<'a, const D: usize> {
@@ -343,6 +363,23 @@ impl<const D: usize> FluidPairs<'_, D> {
             inverse_lattice_sum,
         };
         self.particle_rates(i, &term.shape, &term).summed_density
+    }
+
+    /// EDAC's dp/dt, mean pressure and unit-pressure gradient of every fluid particle (the
+    /// first `out.len()` records), a pass of its own after the density's.
+    pub fn pressure_rates(&self, edac: &EdacPressure, out: &mut [PressureRates<D>]) {
+        out.par_iter_mut().enumerate().for_each(|(i, out_i)| {
+            let rates = match self.kernel.kind {
+                KernelKind::Cubic => self.particle_rates(i, &CubicSpline, edac),
+                KernelKind::Quintic => self.particle_rates(i, &QuinticSpline, edac),
+                KernelKind::WendlandC2 => self.particle_rates(i, &WendlandC2, edac),
+            };
+            *out_i = PressureRates {
+                rate: rates.pressure_rate,
+                mean: rates.mean_pressure,
+                unit_gradient: rates.unit_pressure_gradient,
+            };
+        });
     }
 
     /// dv/dt of every fluid particle (the first `dvdt.len()` records), the momentum equation

@@ -19,6 +19,7 @@ mod concentration;
 mod continuity;
 mod density_diffusion;
 mod density_summation;
+mod edac;
 mod pressure;
 mod signal_speed;
 mod transport_velocity;
@@ -33,6 +34,7 @@ pub use density_diffusion::{
     renormalised_density_gradients,
 };
 pub use density_summation::DensitySummation;
+pub use edac::EdacPressure;
 pub use pressure::PressureGradient;
 pub use signal_speed::SignalSpeed;
 pub use transport_velocity::TransportVelocity;
@@ -132,6 +134,12 @@ pub struct Rates<const D: usize> {
     pub transport_acceleration: Vector<D>,
     /// grad C_i, what particle shifting moves i down (`ConcentrationGradient`).
     pub concentration_gradient: Vector<D>,
+    /// dp_i/dt of EDAC (`EdacPressure`).
+    pub pressure_rate: f64,
+    /// The mean pressure of i's neighbours, p~_i (`EdacPressure`).
+    pub mean_pressure: f64,
+    /// G_i, the symmetric gradient of a uniform unit pressure (`EdacPressure`).
+    pub unit_pressure_gradient: Vector<D>,
 }
 
 impl<const D: usize> Rates<D> {
@@ -144,6 +152,9 @@ impl<const D: usize> Rates<D> {
             pair_speed: 0.0,
             transport_acceleration: [0.0; D],
             concentration_gradient: [0.0; D],
+            pressure_rate: 0.0,
+            mean_pressure: 0.0,
+            unit_pressure_gradient: [0.0; D],
         }
     }
 }
