@@ -276,7 +276,9 @@ impl ExactSolution {
         let width = case.domain.extent(0);
         let height = case.domain.extent(1);
         Some(match a.solution {
-            Solution::None | Solution::Ghia | Solution::SchaeferTurek => return None,
+            Solution::None | Solution::Ghia | Solution::SchaeferTurek | Solution::TaylorGreen => {
+                return None;
+            }
             Solution::Plate => {
                 let Side::Dirichlet { temperature } = case.sides[2] else {
                     unreachable!("checked by Case: plate has a Dirichlet bottom side")

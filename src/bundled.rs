@@ -34,6 +34,7 @@ pub const CASES: &[Bundled] = bundled![
     "cavity-1000",
     "cylinder-20",
     "cylinder-100",
+    "taylor-green",
 ];
 
 /// Where a bundled case's files are looked up: the name stands for `ASSETS`, compiled in, so

@@ -47,6 +47,7 @@ pub mod run;
 pub mod simulation;
 pub mod starter;
 pub mod steady;
+pub mod taylor_green;
 pub mod validate;
 pub mod vector;
 

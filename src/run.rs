@@ -237,10 +237,13 @@ fn run_in<const D: usize>(
         .as_ref()
         .is_some_and(|a| a.solution == Solution::Volume);
     let coefficients = cylinder_coefficients(case, &record.observers);
+    let vortex = vortex_measures(case, &record.observers);
     let error = if volume_check {
         Some(volume_error(&sim.particles, case))
     } else if let Some((cylinder, c)) = &coefficients {
         Some(cylinder.error(c))
+    } else if let Some(m) = &vortex {
+        Some(crate::taylor_green::Vortex::error(m))
     } else {
         ghia_error(case, &record.observers)
     };
@@ -324,6 +327,7 @@ fn run_in<const D: usize>(
             .then_some(sim.max_density_deviation),
         observers: observe::summaries(case, &record.observers),
         coefficients: coefficients.map(|(_, c)| c),
+        taylor_green: vortex,
         profiles: record.profiles,
     };
     let json = serde_json::to_string_pretty(&summary).expect("summaries serialise");
@@ -440,6 +444,16 @@ fn cylinder_coefficients(
 }
 
 /// The series of observer `name`, one that the case's solution added (`Case` checks that).
+/// `taylor-green`: the vortex's measures from its observer (src/taylor_green.rs).
+fn vortex_measures(
+    case: &Case,
+    series: &[observe::Series],
+) -> Option<crate::taylor_green::Measures> {
+    let vortex = case.analytic.as_ref()?.vortex?;
+    let rows = added_series(case, series, crate::taylor_green::OBSERVER);
+    Some(vortex.measures(rows))
+}
+
 fn added_series<'a>(case: &Case, series: &'a [observe::Series], name: &str) -> &'a observe::Series {
     let i = case.observers.iter().position(|o| o.name == name);
     &series[i.expect("a solution's observers are added by Case")]

@@ -387,6 +387,8 @@ pub enum ObserverKind {
     },
     /// The height of the free surface above `at`, along -gravity.
     Height { at: Vec<f64> },
+    /// The Taylor-Green vortex's measures (src/taylor_green.rs): added by its solution only.
+    TaylorGreen(crate::taylor_green::Vortex),
 }
 
 /// An experiment a front observer is drawn with (`observer.reference`).

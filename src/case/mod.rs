@@ -142,6 +142,8 @@ pub struct Analytic {
     pub cavity: Option<crate::ghia::Cavity>,
     /// `schaefer-turek`: the cylinder and its channel, read once from the bodies.
     pub cylinder: Option<crate::cylinder::Cylinder>,
+    /// `taylor-green`: the vortex, read once from the domain and `initial.velocity`.
+    pub vortex: Option<crate::taylor_green::Vortex>,
 }
 
 /// The largest case a run builds unless told otherwise: the default of `--max-particles`.
@@ -1087,7 +1089,7 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         _ => None,
     };
     let resting_wall = |s: usize| matches!(&case.sides[s], Side::Wall { velocity } if velocity.iter().all(|v| *v == 0.0));
-    let (mut cavity, mut cylinder) = (None, None);
+    let (mut cavity, mut cylinder, mut vortex) = (None, None, None);
     if matches!(
         a.solution,
         Solution::Disc | Solution::Annulus | Solution::TaylorCouette | Solution::Pipe
@@ -1108,6 +1110,11 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
             Ok(c) => cylinder = Some(c),
             Err(why) => return fail(&why),
         }
+    } else if a.solution == Solution::TaylorGreen {
+        match crate::taylor_green::Vortex::of(case) {
+            Ok(v) => vortex = Some(v),
+            Err(why) => return fail(&why),
+        }
     } else if a.solution == Solution::Volume {
         let first = case.bodies.iter().find(|b| b.kind.is_material());
         if first.is_none_or(|b| b.shape.volume().is_none()) {
@@ -1125,7 +1132,7 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         | Solution::Pipe
         | Solution::Volume => None,
         Solution::None => None,
-        Solution::Ghia | Solution::SchaeferTurek => Some(Physics::Fluid),
+        Solution::Ghia | Solution::SchaeferTurek | Solution::TaylorGreen => Some(Physics::Fluid),
         Solution::Plate | Solution::HeatSource => Some(Physics::Heat),
         Solution::Poiseuille | Solution::Couette => Some(Physics::Fluid),
     };
@@ -1145,7 +1152,8 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         | Solution::Pipe
         | Solution::Volume
         | Solution::Ghia
-        | Solution::SchaeferTurek => {}
+        | Solution::SchaeferTurek
+        | Solution::TaylorGreen => {}
         Solution::Plate => {
             if case.dim != 2 {
                 return fail("is a 2D solution");
@@ -1226,19 +1234,20 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
             a.corner_radius
         )));
     }
-    let averaged_only = [
-        ("analytic.average_from", a.average_from),
-        ("analytic.interval", a.interval),
-    ];
     // (`none` compares with nothing: the keys of the others lie idle, as `sph bench` leaves them)
-    if !matches!(
+    let averaged = matches!(
         a.solution,
         Solution::Ghia | Solution::SchaeferTurek | Solution::None
-    ) && let Some((key, _)) = averaged_only.iter().find(|(_, v)| v.is_some())
-    {
-        return Err(Error::input(format!(
-            "{key}: is a key of analytic.solution = \"ghia\" and \"schaefer-turek\" only"
-        )));
+    );
+    if !averaged && a.average_from.is_some() {
+        return Err(Error::input(
+            "analytic.average_from: is a key of analytic.solution = \"ghia\" and \"schaefer-turek\" only",
+        ));
+    }
+    if !(averaged || a.solution == Solution::TaylorGreen) && a.interval.is_some() {
+        return Err(Error::input(
+            "analytic.interval: is a key of analytic.solution = \"ghia\", \"schaefer-turek\" and \"taylor-green\" only",
+        ));
     }
     let average_from = a.average_from.unwrap_or(0.5 * case.time.end);
     if !(0.0..case.time.end).contains(&average_from) {
@@ -1260,12 +1269,14 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         average_from,
         cavity,
         cylinder,
+        vortex,
     })
 }
 
 /// The observers a solution compares, sampling every `analytic.interval`: `ghia`'s
 /// centreline lines (src/ghia.rs; default interval L / (100 U)), `schaefer-turek`'s force on
-/// the cylinder (src/cylinder.rs; default D / (100 U)). Their names must be free.
+/// the cylinder (src/cylinder.rs; default D / (100 U)), `taylor-green`'s measures
+/// (src/taylor_green.rs; default L / (100 U)). Their names must be free.
 fn add_solution_observers(raw: Option<&schema::RawAnalytic>, case: &mut Case) -> Result<()> {
     let (Some(raw), Some(analytic)) = (raw, case.analytic.as_ref()) else {
         return Ok(());
@@ -1280,6 +1291,11 @@ fn add_solution_observers(raw: Option<&schema::RawAnalytic>, case: &mut Case) ->
             .interval
             .unwrap_or(0.01 * cylinder.diameter / cylinder.mean_speed);
         vec![cylinder.observer(interval)]
+    } else if let Some(vortex) = analytic.vortex {
+        let interval = raw
+            .interval
+            .unwrap_or(0.01 * vortex.length / vortex.amplitude.abs());
+        vec![vortex.observer(interval)]
     } else {
         return Ok(());
     };

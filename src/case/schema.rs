@@ -149,6 +149,8 @@ pub enum Solution {
     /// Contract v2: flow past a cylinder in a channel against Schaefer & Turek 1996
     /// (src/cylinder.rs).
     SchaeferTurek,
+    /// Contract v2: the Taylor-Green vortex against its exact decay (src/taylor_green.rs).
+    TaylorGreen,
     None,
 }
 
@@ -166,6 +168,7 @@ impl Solution {
             Solution::Volume => "volume",
             Solution::Ghia => "ghia",
             Solution::SchaeferTurek => "schaefer-turek",
+            Solution::TaylorGreen => "taylor-green",
             Solution::None => "none",
         }
     }

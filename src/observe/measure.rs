@@ -59,7 +59,28 @@ pub fn measure<const D: usize>(sim: &Simulation<D>, o: &Observer) -> Vec<Vec<f64
         ObserverKind::Energy => vec![energy(&sim.particles, &from_slice(&sim.case.gravity))],
         ObserverKind::Front { axis, .. } => vec![vec![front(&sim.particles, *axis)]],
         ObserverKind::Height { at } => vec![vec![height(sim, &from_slice(at))]],
+        ObserverKind::TaylorGreen(vortex) => {
+            let (p, n) = (&sim.particles, sim.particles.n_material);
+            let closest = closest_pair(sim) / sim.case.dx;
+            vec![vortex.row(&p.x[..n], &p.v[..n], sim.time, closest)]
+        }
     }
+}
+
+/// The smallest distance between two fluid particles (nearest images across periodic sides),
+/// from the neighbour lists; infinite with fewer than two.
+fn closest_pair<const D: usize>(sim: &Simulation<D>) -> f64 {
+    let (p, lists) = (&sim.particles, sim.neighbors());
+    let n = p.n_material;
+    let mut closest = f64::INFINITY;
+    for i in 0..n {
+        lists.for_each_neighbor(&p.x, i, |j, _, r2| {
+            if j < n {
+                closest = closest.min(r2);
+            }
+        });
+    }
+    closest.sqrt()
 }
 
 /// The quantities at `point`, interpolated exactly for linear fields from every particle

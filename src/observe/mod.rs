@@ -49,6 +49,7 @@ pub fn columns(o: &Observer, dim: usize) -> Vec<String> {
         ObserverKind::Energy => owned(&["kinetic", "potential"]),
         ObserverKind::Front { .. } => owned(&["front"]),
         ObserverKind::Height { .. } => owned(&["height"]),
+        ObserverKind::TaylorGreen(_) => owned(&["max_speed", "l1", "closest"]),
     }
 }
 
@@ -194,6 +195,7 @@ fn kind_name(kind: &ObserverKind) -> &'static str {
         ObserverKind::Energy => "energy",
         ObserverKind::Front { .. } => "front",
         ObserverKind::Height { .. } => "height",
+        ObserverKind::TaylorGreen(_) => "taylor-green",
     }
 }
 

@@ -71,4 +71,7 @@ pub struct Summary {
     /// `schaefer-turek`: the cylinder's drag and lift coefficients and Strouhal number.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub coefficients: Option<crate::cylinder::Coefficients>,
+    /// `taylor-green`: the vortex's worst decay and L1 errors and its closest pair.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub taylor_green: Option<crate::taylor_green::Measures>,
 }
