@@ -173,6 +173,18 @@ const TABLES: &[Table] = &[
                 "fluid: \"molteni\" | \"fourtakas\" (gravity: the default) | \"antuono\" (delta-SPH)",
             ),
             key(
+                "pressure",
+                Off("\"eos\""),
+                Off("\"eos\""),
+                "fluid: \"eos\" (equation of state) | \"edac\" (Ramachandran & Puri 2019; enclosed flows); default \"eos\"",
+            ),
+            key(
+                "edac_alpha",
+                Off("0.5"),
+                Off("0.5"),
+                "fluid with pressure = \"edac\": damping alpha, nu_e = alpha h c0 / 8; default 0.5",
+            ),
+            key(
                 "artificial_viscosity",
                 Off("0.0"),
                 Off("0.0"),
