@@ -20,7 +20,7 @@ fn parse_error(text: &str, sets: &[&str]) -> String {
 fn the_vortex_decays_as_the_exact_solution_without_clumping() {
     let (s, _dir) = common::run_text(bundled(), "taylor-green", &["output.vtk=false"]);
     let m = s.taylor_green.expect("taylor-green reports its measures");
-    // The limits, the worst over 200 samples (measured: 1.08 %, 1.89 %, 0.527 dx;
+    // The limits, the worst over 200 samples (measured: 1.08 %, 1.89 %, 0.519 dx;
     // docs/validation.md §8).
     assert!(m.max_speed_error <= 0.02, "{m:?}");
     assert!(m.l1_error <= 0.03, "{m:?}");

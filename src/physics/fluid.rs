@@ -906,6 +906,93 @@ mod tests {
         }
     }
 
+    /// EDAC's pass against its formulas (src/physics/terms/edac.rs), one neighbour at a time,
+    /// on jittered particles by a moving wall: dp/dt, the neighbours' mean pressure (i among
+    /// them) and the gradient of a uniform unit pressure.
+    #[test]
+    fn edac_sums_match_their_formulas() {
+        let set: Vec<Override> = ["particles.dx=5e-5", "particles.jitter=0.1"]
+            .iter()
+            .map(|s| Override::parse(s).unwrap())
+            .collect();
+        let case = Case::parse(Bundled::find("couette").unwrap().text, "couette", &set).unwrap();
+        let kernel = SmoothingKernel::new(case.kernel, case.h, 2);
+        let (p, _, neighbors, records, wall_records) = fixture::<2>(&case, &kernel);
+        let n = p.n_material;
+        let pairs = FluidPairs {
+            records: &records,
+            wall_records: &wall_records,
+            neighbors: &neighbors,
+            kernel: &kernel,
+            dynamic_viscosity: 1e-3,
+            body_force: [0.0; 2],
+            scheme: Scheme::Sph,
+            diffusion: Diffusion::None,
+            artificial_viscosity: 0.0,
+            pair_speed: false,
+            remedy: Remedy::None,
+        };
+        let edac = EdacPressure {
+            sound_speed_squared: 4.0,
+            damping: 3e-4,
+            support_radius: kernel.support_radius(),
+        };
+        let mut out = vec![PressureRates::ZERO; n];
+        pairs.pressure_rates(&edac, &mut out);
+        let eta2 = super::super::eta2(kernel.h);
+        let state = |r: &FluidRecord<2>| {
+            let rho = r.mass / r.volume;
+            (rho, r.p_over_rho2 * rho * rho)
+        };
+        let (mut divergence, mut laplacian, mut mean, mut unit) = (vec![], vec![], vec![], vec![]);
+        for i in 0..n {
+            let (rho_i, p_i) = state(&records[i]);
+            let (mut d, mut l, mut sum, mut count, mut g) = (0.0, 0.0, p_i, 1.0, [0.0; 2]);
+            neighbors.for_each_neighbor(&p.x, i, |j, rij, r2| {
+                let r = r2.sqrt();
+                let grad: Vector<2> = std::array::from_fn(|k| rij[k] * kernel.dw_dr(r) / r);
+                let (rho_j, p_j) = state(&records[j]);
+                let (vj, mj) = (records[j].volume, records[j].mass);
+                let vij: Vector<2> = std::array::from_fn(|k| records[i].v[k] - records[j].v[k]);
+                d += vj * dot(&vij, &grad);
+                // Brookshaw: 2 sum_j V_j (p_i - p_j) r dW/dr / (r^2 + eta^2)
+                l += vj * (p_i - p_j) * r * kernel.dw_dr(r) / (r2 + eta2);
+                sum += p_j;
+                count += 1.0;
+                for k in 0..2 {
+                    g[k] += mj * (1.0 / (rho_i * rho_i) + 1.0 / (rho_j * rho_j)) * grad[k];
+                }
+            });
+            divergence.push(rho_i * edac.sound_speed_squared * d);
+            laplacian.push(2.0 * edac.damping * l);
+            mean.push(sum / count);
+            unit.push(g);
+        }
+        let scale = |v: &[f64]| v.iter().fold(0.0, |m: f64, c| m.max(c.abs()));
+        let (sd, sl) = (scale(&divergence), scale(&laplacian));
+        assert!(sd > 0.0 && sl > 0.0 && sl > 1e-3 * sd, "{sd} {sl}");
+        let su = unit.iter().flatten().fold(0.0, |m: f64, c| m.max(c.abs()));
+        for i in 0..n {
+            let rate = divergence[i] + laplacian[i];
+            assert!(
+                (out[i].rate - rate).abs() <= 1e-11 * (sd + sl),
+                "dp/dt at {i}"
+            );
+            assert!(
+                (out[i].mean - mean[i]).abs() <= 1e-12 * scale(&mean),
+                "mean at {i}: {} {}",
+                out[i].mean,
+                mean[i]
+            );
+            for k in 0..2 {
+                assert!(
+                    (out[i].unit_gradient[k] - unit[i][k]).abs() <= 1e-11 * su,
+                    "G at {i}"
+                );
+            }
+        }
+    }
+
     /// The disorder remedies' sums against their formulas, one neighbour at a time, on
     /// jittered particles by a moving wall: shifting's concentration gradient (which adds
     /// nothing to dv/dt), and the transport velocity's push a~ and the acceleration its stress

@@ -31,7 +31,7 @@ pub struct EdacSums<const D: usize> {
     divergence: F64x4,
     /// sum_j V_j (p_i - p_j) F_ij
     laplacian: F64x4,
-    /// sum_j p_j and the count of j within the support
+    /// sum_j p_j and the count of the neighbours j within the support
     pressure_sum: F64x4,
     count: F64x4,
     /// sum_j m_j (1/rho_i^2 + 1/rho_j^2) grad_i W_ij
@@ -78,12 +78,9 @@ impl<const D: usize> PairTerm<D> for EdacPressure {
     fn finish(&self, sums: EdacSums<D>, i: &Particle<D>, rates: &mut Rates<D>) {
         rates.pressure_rate = i.rho * self.sound_speed_squared * sums.divergence.sum()
             + 2.0 * self.damping * sums.laplacian.sum();
-        let count = sums.count.sum();
-        rates.mean_pressure = if count > 0.0 {
-            sums.pressure_sum.sum() / count
-        } else {
-            0.0
-        };
+        // i itself among them (the lists hold its neighbours only)
+        let p_i = i.record.p_over_rho2 * i.rho * i.rho;
+        rates.mean_pressure = (sums.pressure_sum.sum() + p_i) / (sums.count.sum() + 1.0);
         rates.unit_pressure_gradient = sums.unit_gradient.map(|g| g.sum());
     }
 }
