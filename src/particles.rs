@@ -350,7 +350,11 @@ mod tests {
         p.p[0] = -1.0;
         p.swap_rollback(&mut last_good);
         assert_eq!((p.x[0][0], last_good.x[0][0]), (tag(0, 0, 0), -1.0));
-        assert_eq!(p.p[0], -1.0, "p is not rolled back: it follows from rho");
+        assert_eq!(
+            (p.p[0], last_good.p[0]),
+            (tag(3, 0, 0), -1.0),
+            "p is rolled back: EDAC evolves it"
+        );
     }
 
     #[test]

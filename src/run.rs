@@ -51,15 +51,16 @@ pub fn run(case: &Case, options: &RunOptions) -> Result<Summary> {
 
 /// Continues the run checkpointed in `dir` (dir/checkpoint.bin) and writes the usual outputs
 /// there. The case is re-validated from the text and overrides the checkpoint holds, with
-/// `overrides` on top; they may change `time.end` and `output.*` keys only.
+/// `overrides` on top; they may change `time.end`, `output.*` and `particles.max_lost` only
+/// (the last moves only the threshold at which escaped particles fail the run: the steps
+/// taken before it are the same under any limit).
 pub fn resume(dir: &Path, overrides: &[Override], options: &RunOptions) -> Result<Summary> {
     let checkpoint = Checkpoint::read(dir)?;
-    if let Some(o) = overrides
-        .iter()
-        .find(|o| o.path != ["time", "end"] && o.path[0] != "output")
-    {
+    if let Some(o) = overrides.iter().find(|o| {
+        o.path != ["time", "end"] && o.path != ["particles", "max_lost"] && o.path[0] != "output"
+    }) {
         return Err(Error::input(format!(
-            "--set {}: a resumed run may change only time.end and output.* keys; anything else would not continue the same run",
+            "--set {}: a resumed run may change only time.end, particles.max_lost and output.* keys; anything else would not continue the same run",
             o.path.join(".")
         )));
     }

@@ -137,6 +137,14 @@ fn a_resume_may_change_only_the_end_and_outputs() {
     let e = resume(d, &["material.density=2.0"]).unwrap_err();
     assert_eq!(e.exit_code(), 2);
     assert!(e.to_string().contains("--set material.density"), "{e}");
+    // the loss threshold may move: it changes no step already taken
+    let e = resume(d, &["particles.max_lost=1.5"])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("max_lost = 1.5") && !e.contains("may change only"),
+        "{e}"
+    );
     let e = resume(d, &["time.end=1e-9"]).unwrap_err();
     assert!(e.to_string().contains("past time.end"), "{e}");
     let e = resume(d, &["output.interval=-1.0"]).unwrap_err();
