@@ -315,7 +315,8 @@ impl<const D: usize> Simulation<D> {
     /// packed, the particles are in the glassy order the flow itself leaves them in (SPHinXsys
     /// relaxes its bodies so too). Each step is one of the transport velocity at p_b =
     /// rho0 c0^2 with the velocities set to 0 before it: the background pressure and the
-    /// summed density's pressure push the particles down their gradients, walls in place.
+    /// case's pressure (the summed density's, or EDAC's) push the particles down their
+    /// gradients, walls in place.
     /// A lattice is an equilibrium of that push: `particles.jitter` unsettles it first. The
     /// case's initial fields are then set at the packed positions.
     fn relax(&mut self, steps: usize) -> Result<()> {
