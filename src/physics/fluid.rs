@@ -906,32 +906,49 @@ mod tests {
         }
     }
 
-    /// EDAC's pass against its formulas (src/physics/terms/edac.rs), one neighbour at a time,
-    /// on jittered particles by a moving wall: dp/dt, the neighbours' mean pressure (i among
-    /// them) and the gradient of a uniform unit pressure.
-    #[test]
-    fn edac_sums_match_their_formulas() {
+    /// The Couette channel at dx = 5e-5 with its fluid jittered by 0.1 dx, and its kernel.
+    fn jittered_couette() -> (Case, SmoothingKernel) {
         let set: Vec<Override> = ["particles.dx=5e-5", "particles.jitter=0.1"]
             .iter()
             .map(|s| Override::parse(s).unwrap())
             .collect();
         let case = Case::parse(Bundled::find("couette").unwrap().text, "couette", &set).unwrap();
         let kernel = SmoothingKernel::new(case.kernel, case.h, 2);
-        let (p, _, neighbors, records, wall_records) = fixture::<2>(&case, &kernel);
-        let n = p.n_material;
-        let pairs = FluidPairs {
-            records: &records,
-            wall_records: &wall_records,
-            neighbors: &neighbors,
-            kernel: &kernel,
+        (case, kernel)
+    }
+
+    /// Plain sph with the laminar viscosity only, and `remedy`.
+    fn laminar_pairs<'a>(
+        records: &'a [FluidRecord<2>],
+        wall_records: &'a [WallRecord<2>],
+        neighbors: &'a NeighborList<2>,
+        kernel: &'a SmoothingKernel,
+        remedy: Remedy<'a, 2>,
+    ) -> FluidPairs<'a, 2> {
+        FluidPairs {
+            records,
+            wall_records,
+            neighbors,
+            kernel,
             dynamic_viscosity: 1e-3,
             body_force: [0.0; 2],
             scheme: Scheme::Sph,
             diffusion: Diffusion::None,
             artificial_viscosity: 0.0,
             pair_speed: false,
-            remedy: Remedy::None,
-        };
+            remedy,
+        }
+    }
+
+    /// EDAC's pass against its formulas (src/physics/terms/edac.rs), one neighbour at a time,
+    /// on jittered particles by a moving wall: dp/dt, the neighbours' mean pressure (i among
+    /// them) and the gradient of a uniform unit pressure.
+    #[test]
+    fn edac_sums_match_their_formulas() {
+        let (case, kernel) = jittered_couette();
+        let (p, _, neighbors, records, wall_records) = fixture::<2>(&case, &kernel);
+        let n = p.n_material;
+        let pairs = laminar_pairs(&records, &wall_records, &neighbors, &kernel, Remedy::None);
         let edac = EdacPressure {
             sound_speed_squared: 4.0,
             damping: 3e-4,
@@ -999,12 +1016,7 @@ mod tests {
     /// term adds (src/physics/terms/concentration.rs, transport_velocity.rs).
     #[test]
     fn remedy_sums_match_their_formulas() {
-        let set: Vec<Override> = ["particles.dx=5e-5", "particles.jitter=0.1"]
-            .iter()
-            .map(|s| Override::parse(s).unwrap())
-            .collect();
-        let case = Case::parse(Bundled::find("couette").unwrap().text, "couette", &set).unwrap();
-        let kernel = SmoothingKernel::new(case.kernel, case.h, 2);
+        let (case, kernel) = jittered_couette();
         let (p, _, neighbors, records, wall_records) = fixture::<2>(&case, &kernel);
         let n = p.n_material;
         // a made-up v~ - v (large, so that its stress term stands out of the rounding of
@@ -1012,19 +1024,7 @@ mod tests {
         let transport: Vec<Vector<2>> = (0..n)
             .map(|i| [(i as f64).sin(), 2.0 * (0.7 * i as f64).cos()])
             .collect();
-        let pairs = |remedy| FluidPairs {
-            records: &records,
-            wall_records: &wall_records,
-            neighbors: &neighbors,
-            kernel: &kernel,
-            dynamic_viscosity: 1e-3,
-            body_force: [0.0; 2],
-            scheme: Scheme::Sph,
-            diffusion: Diffusion::None,
-            artificial_viscosity: 0.0,
-            pair_speed: false,
-            remedy,
-        };
+        let pairs = |remedy| laminar_pairs(&records, &wall_records, &neighbors, &kernel, remedy);
         let rates = |remedy| {
             let (mut dvdt, mut fell_back, mut out) =
                 (vec![[0.0; 2]; n], vec![false; n], vec![[0.0; 2]; n]);
