@@ -437,8 +437,8 @@ pub struct RawAnalytic {
     /// `ghia`, `schaefer-turek`: the time from which the centreline profiles or the force
     /// coefficients are averaged (default half of time.end).
     pub average_from: Option<f64>,
-    /// `ghia`, `schaefer-turek`: seconds between the samples of the observers it adds
-    /// (default L / (100 U), D / (100 U)).
+    /// `ghia`, `schaefer-turek`, `taylor-green`: seconds between the samples of the observers
+    /// it adds (default L / (100 U), D / (100 U), L / (100 U)).
     pub interval: Option<f64>,
 }
 

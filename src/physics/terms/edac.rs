@@ -11,7 +11,8 @@
 //! with p - p~_i in place of p at i and its neighbours, the symmetric gradient of Eq. 5 gains
 //! p~_i G_i, G_i = sum_j m_j (1/rho_i^2 + 1/rho_j^2) grad_i W_ij, the gradient of a uniform
 //! unit pressure, which vanishes on an even arrangement and is the gradient's zeroth-order
-//! error on an uneven one.
+//! error on an uneven one. (The mean is of the pressures this pass reads, the step's last good
+//! ones, while the gradient takes the step's new ones: they differ by dt dp/dt.)
 
 use super::{Pair, PairTerm, Particle, Rates, dot, lanes};
 use crate::lanes::{F64x4, Real};
