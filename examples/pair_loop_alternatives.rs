@@ -21,7 +21,7 @@ use sph::kernel::SmoothingKernel;
 use sph::neighbors::NeighborList;
 use sph::particles::{Kind, Particles};
 use sph::physics::fluid::{FluidPairs, FluidRecord, Remedy, pack};
-use sph::physics::terms::Diffusion;
+use sph::physics::terms::{Diffusion, WallRepulsion};
 use sph::{Case, Override};
 use std::time::Instant;
 
@@ -202,6 +202,7 @@ fn main() {
         scheme: Scheme::Sph,
         diffusion: Diffusion::None,
         artificial_viscosity: 0.0,
+        wall_repulsion: WallRepulsion::NONE,
         pair_speed: false,
         remedy: Remedy::None,
     };

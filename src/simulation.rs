@@ -19,7 +19,7 @@ use crate::physics::fluid;
 use crate::physics::heat::ConductionOperator;
 use crate::physics::terms::{
     DensityDiffusion, Diffusion, EdacPressure, HydrostaticDensityDiffusion,
-    RenormalisedDensityDiffusion, TransportVelocity,
+    RenormalisedDensityDiffusion, TransportVelocity, WallRepulsion,
 };
 use crate::reorder::Permutation;
 use crate::vector::{Vector, from_slice};
@@ -1117,6 +1117,15 @@ impl<const D: usize> Simulation<D> {
             scheme: case.scheme,
             diffusion,
             artificial_viscosity: case.artificial_viscosity * c0 * h,
+            wall_repulsion: {
+                let n = self.particles.n_material;
+                let walls = match &self.boundary {
+                    BoundaryModel::Ghosts(_) => 0,
+                    BoundaryModel::Walls(walls) => walls.len(),
+                    BoundaryModel::Surfaces(walls) => walls.surface.len(),
+                };
+                WallRepulsion::new(case.wall_repulsion, case.dx, c0, n..n + walls)
+            },
             pair_speed: case.time.adaptive,
             remedy: match case.disorder {
                 Disorder::None => fluid::Remedy::None,

@@ -191,6 +191,12 @@ const TABLES: &[Table] = &[
                 "fluid: Monaghan's alpha; default 0.02 under a free surface, 0 otherwise",
             ),
             key(
+                "wall_repulsion",
+                Off("0.0"),
+                Off("0.0"),
+                "fluid: r0 / dx of the repulsive wall force; default 0.55 (2D) or 0.75 (3D) under a free surface, 0 otherwise",
+            ),
+            key(
                 "max_lost",
                 Off("0.0"),
                 Off("0.0"),

@@ -371,6 +371,67 @@ fn the_3d_dam_break_with_its_post_runs() {
     assert!(s.max_density_deviation.unwrap() < 0.03);
 }
 
+/// The walls hold the 3D dam break's water at the post's first impact and the splash that
+/// follows (4x the case's dx, 7 917 particles, to t = 0.6 s): no fluid particle is more than
+/// dx / 2 past the tank's walls (where their first layer lies) or dx / 4 inside the post. Without
+/// the repulsive wall force, 3 were past the tank's walls and 1 inside the post at t = 0.6
+/// (at 2 dx, 72 inside the post by t = 0.5; docs/validation.md §7).
+#[test]
+fn the_3d_dam_break_keeps_its_water_out_of_the_walls() {
+    let dx = 0.04;
+    let dir = tempfile::tempdir().unwrap();
+    let s = common::run_bundled_in(
+        "dam-break-3d",
+        &["particles.dx=0.04", "time.end=0.6", "output.plots=false"],
+        dir.path(),
+    );
+    assert_eq!(s.particles.lost, 0);
+    let rows = read_csv(&dir.path().join("final.csv"));
+    let (mut through_tank, mut in_post) = (0, 0);
+    for r in rows.iter().filter(|r| r["kind"] == "fluid") {
+        let (x, y, z) = (num(r, "x"), num(r, "y"), num(r, "z"));
+        let past = [-x, x - 1.6, -y, y - 0.67, -z]
+            .into_iter()
+            .fold(f64::MIN, f64::max);
+        if z < 0.4 && past > 0.5 * dx {
+            through_tank += 1;
+        }
+        let inside = [x - 0.9, 1.02 - x, y - 0.275, 0.395 - y, 0.45 - z]
+            .into_iter()
+            .fold(f64::MAX, f64::min);
+        if inside > 0.25 * dx {
+            in_post += 1;
+        }
+    }
+    assert_eq!(
+        (through_tank, in_post),
+        (0, 0),
+        "fluid particles through the tank's walls, in the post"
+    );
+}
+
+/// The repulsive wall force's range is refused at 1 dx and more (it would push the fluid at
+/// rest) and below 0, naming the key; 0 turns it off.
+#[test]
+fn the_wall_repulsion_range_is_checked() {
+    let bundled = sph::bundled::Bundled::find("dam-break").unwrap();
+    let parse = |set: &str| {
+        let set = sph::case::Override::parse(set).unwrap();
+        Case::parse(bundled.text, "dam-break", &[set])
+    };
+    for bad in ["1.0", "1.5", "-0.1"] {
+        let e = parse(&format!("particles.wall_repulsion={bad}"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("particles.wall_repulsion"), "{bad}: {e}");
+    }
+    assert_eq!(
+        parse("particles.wall_repulsion=0").unwrap().wall_repulsion,
+        0.0
+    );
+    assert_eq!(parse("particles.dx=0.02").unwrap().wall_repulsion, 0.55);
+}
+
 /// delta-SPH's diffusion (Antuono et al. 2010, renormalised gradients) keeps still water
 /// still too: measured 20 deep, p 0.9-1.4 % RMS (Fourtakas's, the default: 0.6 %), speeds 0.4 %
 /// of sqrt(g H).

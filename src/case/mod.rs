@@ -188,6 +188,8 @@ pub struct Case {
     pub density_diffusion_model: DensityDiffusionModel,
     /// Fluid: alpha of Monaghan 1992's artificial viscosity (0: none).
     pub artificial_viscosity: f64,
+    /// Fluid: r0 / dx of the repulsive wall force (0: none).
+    pub wall_repulsion: f64,
     /// Fluid: the fraction of the fluid particles that may leave the domain.
     pub max_lost: f64,
     /// Fluid: what keeps the particles ordered in shear.
@@ -494,6 +496,21 @@ impl Case {
             0.02,
         )?;
         let max_lost = by_rule(p.max_lost, "particles.max_lost", 0.01)?;
+        // Just past the largest gap between a box wall's first-layer particles (dx / 2 in
+        // 2D, dx / sqrt 2 in 3D), so that no fluid particle slips between them, and no
+        // further: at 0.75 dx in 2D the dam break's front particles, pushed off the floor,
+        // were torn off the front and went unstable in tension (docs/validation.md §7).
+        let repulsion_range = if dim == 3 { 0.75 } else { 0.55 };
+        let wall_repulsion = by_rule(
+            p.wall_repulsion,
+            "particles.wall_repulsion",
+            repulsion_range,
+        )?;
+        if wall_repulsion >= 1.0 {
+            return Err(Error::input(format!(
+                "particles.wall_repulsion = {wall_repulsion}: r0 / dx must be below 1, or the wall would push the fluid at rest, one dx from its first layer"
+            )));
+        }
         if physics == Physics::Fluid
             && material.kinematic_viscosity == 0.0
             && artificial_viscosity == 0.0
@@ -648,6 +665,7 @@ impl Case {
             density_diffusion,
             density_diffusion_model,
             artificial_viscosity,
+            wall_repulsion,
             max_lost,
             disorder,
             pressure,

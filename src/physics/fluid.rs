@@ -12,7 +12,7 @@ use super::eos::Eos;
 use super::terms::{
     ArtificialViscosity, BodyForce, ConcentrationGradient, Continuity, DensitySummation, Diffusion,
     EdacPressure, Pair, PairTerm, Particle, PressureGradient, Rates, SignalSpeed,
-    TransportVelocity, Viscosity,
+    TransportVelocity, Viscosity, WallRepulsion,
 };
 use crate::body::fill::Surface;
 use crate::body::wall::SurfaceWalls;
@@ -295,6 +295,9 @@ pub struct FluidPairs<'a, const D: usize> {
     pub diffusion: Diffusion<'a, D>,
     /// alpha c0 h of Monaghan 1992's artificial viscosity (0: none).
     pub artificial_viscosity: f64,
+    /// Monaghan 1994's repulsive wall force (`WallRepulsion::NONE`: none), in the
+    /// free-surface set of terms.
+    pub wall_repulsion: WallRepulsion,
     /// Measure the pair speed of Monaghan & Kos's adaptive step (`SignalSpeed`).
     pub pair_speed: bool,
     /// What keeps the particles ordered, summed in the momentum pass.
@@ -481,16 +484,20 @@ impl<const D: usize> FluidPairs<'_, D> {
                     periodic: self.neighbors.periodic(),
                 };
                 let body_force = BodyForce(self.body_force);
-                if self.artificial_viscosity != 0.0 || self.pair_speed {
+                if self.artificial_viscosity != 0.0
+                    || self.pair_speed
+                    || self.wall_repulsion.is_on()
+                {
                     let artificial = ArtificialViscosity {
                         coefficient: self.artificial_viscosity,
                         fluid_records: n,
                     };
                     let speed = SignalSpeed(self.kernel.h);
+                    let pressure = (PressureGradient, self.wall_repulsion);
                     if self.dynamic_viscosity == 0.0 {
-                        with_remedy!($shape, (PressureGradient, artificial, speed, body_force))
+                        with_remedy!($shape, (pressure, artificial, speed, body_force))
                     } else {
-                        let terms = (PressureGradient, viscosity, artificial, speed, body_force);
+                        let terms = (pressure, viscosity, artificial, speed, body_force);
                         with_remedy!($shape, terms)
                     }
                 } else {
@@ -853,6 +860,7 @@ mod tests {
                     scheme,
                     diffusion,
                     artificial_viscosity: free.map_or(0.0, |f| f.alpha_c0_h),
+                    wall_repulsion: WallRepulsion::NONE,
                     pair_speed: free.is_some(),
                     remedy: Remedy::None,
                 };
@@ -935,9 +943,64 @@ mod tests {
             scheme: Scheme::Sph,
             diffusion: Diffusion::None,
             artificial_viscosity: 0.0,
+            wall_repulsion: WallRepulsion::NONE,
             pair_speed: false,
             remedy,
         }
+    }
+
+    /// The repulsive wall force (src/physics/terms/wall_repulsion.rs) against its formula, one
+    /// wall neighbour at a time, on jittered particles by a moving wall: what it adds to
+    /// dv/dt is D ((r0 / r)^12 - (r0 / r)^4) r_ib / r^2 over the approaching walls closer
+    /// than r0, and nothing where none is.
+    #[test]
+    fn wall_repulsion_adds_its_formula() {
+        let (case, kernel) = jittered_couette();
+        let (p, _, neighbors, records, wall_records) = fixture::<2>(&case, &kernel);
+        let n = p.n_material;
+        let repulsion = WallRepulsion::new(1.5, case.dx, 10.0, n..records.len());
+        let mut without = laminar_pairs(&records, &wall_records, &neighbors, &kernel, Remedy::None);
+        // The free-surface set of terms with no artificial viscosity, with and without the
+        // repulsion, so that the two differ by it alone.
+        without.pair_speed = true;
+        let mut with = laminar_pairs(&records, &wall_records, &neighbors, &kernel, Remedy::None);
+        with.pair_speed = true;
+        with.wall_repulsion = repulsion;
+        let (mut a0, mut a1) = (vec![[0.0; 2]; n], vec![[0.0; 2]; n]);
+        let mut fell_back = vec![false; n];
+        without.accelerations(&mut a0, &mut fell_back, &mut []);
+        with.accelerations(&mut a1, &mut fell_back, &mut []);
+        let r0 = 1.5 * case.dx;
+        let (mut pushed, mut largest) = (0, 0.0_f64);
+        for i in 0..n {
+            let mut expected = [0.0; 2];
+            neighbors.for_each_neighbor(&p.x, i, |j, rij, r2| {
+                let vij: Vector<2> = std::array::from_fn(|k| records[i].v[k] - records[j].v[k]);
+                if j >= n && r2 < r0 * r0 && dot(&vij, &rij) < 0.0 {
+                    let q4 = (r0 * r0 / r2).powi(2);
+                    for k in 0..2 {
+                        expected[k] += repulsion.strength * (q4 * q4 * q4 - q4) * rij[k] / r2;
+                    }
+                }
+            });
+            if expected != [0.0; 2] {
+                pushed += 1;
+            }
+            for k in 0..2 {
+                largest = largest.max(expected[k].abs());
+                let added = a1[i][k] - a0[i][k];
+                let tolerance = 1e-12 * (a0[i][k].abs() + expected[k].abs()) + 1e-300;
+                assert!(
+                    (added - expected[k]).abs() <= tolerance,
+                    "particle {i}: {added} {}",
+                    expected[k]
+                );
+            }
+        }
+        assert!(
+            pushed > 0 && pushed < n && largest > 0.0,
+            "{pushed} of {n} pushed"
+        );
     }
 
     /// EDAC's pass against its formulas (src/physics/terms/edac.rs), one neighbour at a time,

@@ -24,6 +24,7 @@ mod pressure;
 mod signal_speed;
 mod transport_velocity;
 pub mod viscosity;
+mod wall_repulsion;
 
 pub use artificial_viscosity::ArtificialViscosity;
 pub use body_force::BodyForce;
@@ -39,6 +40,7 @@ pub use pressure::PressureGradient;
 pub use signal_speed::SignalSpeed;
 pub use transport_velocity::TransportVelocity;
 pub use viscosity::Viscosity;
+pub use wall_repulsion::WallRepulsion;
 
 /// Particle i, whose rates the pass sums.
 pub struct Particle<const D: usize> {
