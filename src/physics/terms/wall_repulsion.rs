@@ -60,18 +60,20 @@ impl<const D: usize> PairTerm<D> for WallRepulsion {
 
     #[inline(always)]
     fn add(&self, sum: &mut [F64x4; D], _: &Particle<D>, pair: &Pair<'_, D>) {
-        let r2 = pair.r2.to_array();
-        let approach = dot(&pair.vij, &pair.rij).to_array();
+        // Nearly every pair is fluid-fluid or farther than r0: one test of the indices first.
         let (first, end) = self.walls;
-        let close = |l: usize| {
-            (first..end).contains(&pair.j[l])
-                && r2[l] < self.range_squared
-                && r2[l] > 0.0
-                && approach[l] < 0.0
-        };
-        if !(0..4).any(close) {
+        if !pair.j.iter().any(|j| (first..end).contains(j)) {
             return;
         }
+        let r2 = pair.r2.to_array();
+        let near = |l: usize| {
+            (first..end).contains(&pair.j[l]) && r2[l] < self.range_squared && r2[l] > 0.0
+        };
+        if !(0..4).any(near) {
+            return;
+        }
+        let approach = dot(&pair.vij, &pair.rij).to_array();
+        let close = |l: usize| near(l) && approach[l] < 0.0;
         let factor = F64x4::from_fn(|l| {
             if close(l) {
                 let q4 = (self.range_squared / r2[l]).powi(2);
