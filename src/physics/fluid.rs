@@ -493,11 +493,12 @@ impl<const D: usize> FluidPairs<'_, D> {
                         fluid_records: n,
                     };
                     let speed = SignalSpeed(self.kernel.h);
-                    let pressure = (PressureGradient, self.wall_repulsion);
+                    // the pressure and the walls' push on the particles that come too close
+                    let normal = (PressureGradient, self.wall_repulsion);
                     if self.dynamic_viscosity == 0.0 {
-                        with_remedy!($shape, (pressure, artificial, speed, body_force))
+                        with_remedy!($shape, (normal, artificial, speed, body_force))
                     } else {
-                        let terms = (pressure, viscosity, artificial, speed, body_force);
+                        let terms = (normal, viscosity, artificial, speed, body_force);
                         with_remedy!($shape, terms)
                     }
                 } else {

@@ -62,13 +62,12 @@ impl<const D: usize> PairTerm<D> for WallRepulsion {
     fn add(&self, sum: &mut [F64x4; D], _: &Particle<D>, pair: &Pair<'_, D>) {
         // Nearly every pair is fluid-fluid or farther than r0: one test of the indices first.
         let (first, end) = self.walls;
-        if !pair.j.iter().any(|j| (first..end).contains(j)) {
+        let wall = |l: usize| (first..end).contains(&pair.j[l]);
+        if !(0..4).any(wall) {
             return;
         }
         let r2 = pair.r2.to_array();
-        let near = |l: usize| {
-            (first..end).contains(&pair.j[l]) && r2[l] < self.range_squared && r2[l] > 0.0
-        };
+        let near = |l: usize| wall(l) && r2[l] < self.range_squared && r2[l] > 0.0;
         if !(0..4).any(near) {
             return;
         }
