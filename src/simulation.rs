@@ -8,7 +8,9 @@ use crate::body::fill::{self, Filled};
 use crate::body::open::{OpenBoundaries, OpenState};
 use crate::body::wall::{self, SurfaceWalls};
 use crate::boundary::{self, GhostRules, WallParticle};
-use crate::case::{Case, DensityDiffusionModel, Disorder, Physics, Pressure, Scheme, geometry};
+use crate::case::{
+    Case, DensityDiffusionModel, Disorder, Physics, Pressure, Scheme, ViscousLaplacian, geometry,
+};
 use crate::error::{Error, Result};
 use crate::fields::SavedField;
 use crate::kernel::SmoothingKernel;
@@ -1084,6 +1086,7 @@ impl<const D: usize> Simulation<D> {
     /// The pair loops' view of the case and the current records.
     fn fluid_pairs(&self) -> fluid::FluidPairs<'_, D> {
         let case = &self.case;
+        let second_order = case.viscous_laplacian == ViscousLaplacian::SecondOrder;
         let c0 = case.material.sound_speed;
         let h = self.kernel.h;
         let diffusion = match (case.density_diffusion, case.density_diffusion_model) {
@@ -1112,9 +1115,18 @@ impl<const D: usize> Simulation<D> {
             wall_records: &self.wall_records,
             neighbors: &self.neighbors,
             kernel: &self.kernel,
-            dynamic_viscosity: case.material.density * case.material.kinematic_viscosity,
+            // The second-order viscous Laplacian has a pass of its own (`accelerations`).
+            dynamic_viscosity: if second_order {
+                0.0
+            } else {
+                self.dynamic_viscosity()
+            },
             body_force: self.body_force,
-            scheme: case.scheme,
+            scheme: if second_order {
+                Scheme::Sph
+            } else {
+                case.scheme
+            },
             diffusion,
             artificial_viscosity: case.artificial_viscosity * c0 * h,
             wall_repulsion: {
@@ -1270,6 +1282,18 @@ impl<const D: usize> Simulation<D> {
             &mut fell_back[..n],
             &mut remedy_out,
         );
+        if self.case.viscous_laplacian == ViscousLaplacian::SecondOrder {
+            crate::physics::terms::viscosity::add_second_order_viscosity(
+                self.case.scheme,
+                self.dynamic_viscosity(),
+                &self.particles,
+                (&self.records, &self.wall_records),
+                &self.neighbors,
+                &self.kernel,
+                &mut acceleration[..n],
+                &mut fell_back[..n],
+            );
+        }
         if matches!(self.case.pressure, Pressure::Edac { .. }) {
             // The neighbours' mean pressure out of the pressure gradient (Basa, Quinlan &
             // Lastiwka 2009): p~_i G_i (src/physics/terms/edac.rs).
@@ -1292,6 +1316,11 @@ impl<const D: usize> Simulation<D> {
         if self.case.scheme == Scheme::Fpm {
             self.scheme_fallbacks += self.fell_back.iter().filter(|f| **f).count() as u64;
         }
+    }
+
+    /// mu = rho0 nu of the fluid.
+    fn dynamic_viscosity(&self) -> f64 {
+        self.case.material.density * self.case.material.kinematic_viscosity
     }
 
     /// Swaps the last good state back in after a refused step.

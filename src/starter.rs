@@ -208,6 +208,12 @@ const TABLES: &[Table] = &[
                 Off("\"mirror\""),
                 "walls of any shape, no-slip viscous velocity: \"mirror\" (mirror point) | \"adami\" | \"morris\"",
             ),
+            key(
+                "viscous_laplacian",
+                Off("\"scalar\""),
+                Off("\"scalar\""),
+                "fluid, fpm and dfpm: the viscous Laplacian's form, \"scalar\" (pair loop) | \"second-order\" (the scheme's own, a pass of its own)",
+            ),
         ],
     },
     Table {

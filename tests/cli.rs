@@ -173,6 +173,14 @@ fn bad_values_exit_2_naming_the_key() {
         ("particles.h_ratio=abc", "particles.h_ratio"),
         ("particles.kernel=gaussian", "particles.kernel"),
         ("particles.scheme=magic", "particles.scheme"),
+        (
+            "particles.viscous_laplacian=second-order",
+            "needs particles.scheme = \"fpm\" or \"dfpm\"",
+        ),
+        (
+            "particles.viscous_laplacian=exact",
+            "particles.viscous_laplacian",
+        ),
         ("particles.boundary_layers=1", "particles.boundary_layers"),
         ("physics.x=1", "physics"),
     ] {

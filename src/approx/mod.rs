@@ -356,6 +356,51 @@ impl<const D: usize> LaplacianWeights<D> {
     }
 }
 
+/// One particle's Laplacian as coefficients of its neighbour differences,
+///   lap f_i = sum_j a_ij (f_j - f_i),
+///   a_ij = V_j F_ij w_i(r_ji) + p_i . (a0 V_j W_ij + A1 V_j grad_i W_ij),
+/// from its correction's `LaplacianWeights` (w, p) and gradient map grad f_i = a0 s0 + A1 s1,
+/// s0 = sum_j V_j W_ij (f_j - f_i), s1 = sum_j V_j grad_i W_ij (f_j - f_i). Plain SPH: w = -2,
+/// p = 0; the scalar form: w = -2 / n_i, p = 2 q_i / n_i.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LaplacianCoefficients<const D: usize> {
+    weights: LaplacianWeights<D>,
+    a0: Vector<D>,
+    a1: [[f64; D]; D],
+    uses_gradient: bool,
+}
+
+impl<const D: usize> LaplacianCoefficients<D> {
+    pub fn new(correction: &Correction<D>) -> Self {
+        let (a0, a1) = correction.gradient.linear_map();
+        let weights = correction.weights();
+        LaplacianCoefficients {
+            uses_gradient: weights.p.iter().any(|&p| p != 0.0),
+            weights,
+            a0,
+            a1,
+        }
+    }
+
+    /// a_ij for the neighbour at r_ij = x_i - x_j, r2 = |r_ij|^2, of volume `vj`, with W_ij,
+    /// dW/dr and F_ij = r dW/dr / (r^2 + eta^2).
+    #[inline(always)]
+    pub fn of(&self, vj: f64, rij: &Vector<D>, r2: f64, w: f64, dw_dr: f64, f_ij: f64) -> f64 {
+        let mut a = vj * f_ij * self.weights.pair(rij, r2);
+        if self.uses_gradient {
+            let r = r2.sqrt();
+            for (alpha, p_alpha) in self.weights.p.iter().enumerate() {
+                let mut g = self.a0[alpha] * w;
+                for b in 0..D {
+                    g += self.a1[alpha][b] * rij[b] * dw_dr / r;
+                }
+                a += p_alpha * vj * g;
+            }
+        }
+        a
+    }
+}
+
 /// How a scheme turns raw neighbour sums into a gradient at one particle, built once from the
 /// particle's moments.
 #[derive(Debug, Clone, Copy, PartialEq)]

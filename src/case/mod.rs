@@ -14,7 +14,8 @@ pub use bodies::{
 };
 pub use overrides::Override;
 pub use schema::{
-    DensityDiffusionModel, EquationOfState, Physics, Scheme, Solution, TimeMethod, WallVelocity,
+    DensityDiffusionModel, EquationOfState, Physics, Scheme, Solution, TimeMethod,
+    ViscousLaplacian, WallVelocity,
 };
 
 use crate::error::{Error, Result};
@@ -180,6 +181,8 @@ pub struct Case {
     pub boundary_layers: usize,
     /// Walls of any shape: what their no-slip viscous velocity mirrors.
     pub wall_velocity: WallVelocity,
+    /// Fluid: the corrected schemes' form of the viscous Laplacian.
+    pub viscous_laplacian: ViscousLaplacian,
     /// Fluid: a free-surface flow, by the rule of docs/case-format.md: a fluid under gravity
     /// (`forces.gravity` not zero). It sets the defaults of the free-surface keys.
     pub free_surface: bool,
@@ -511,6 +514,14 @@ impl Case {
                 "particles.wall_repulsion = {wall_repulsion}: r0 / dx must be below 1, or the wall would push the fluid at rest, one dx from its first layer"
             )));
         }
+        if p.viscous_laplacian == ViscousLaplacian::SecondOrder
+            && !matches!(p.scheme, Scheme::Fpm | Scheme::Dfpm)
+        {
+            return Err(Error::input(format!(
+                "particles.viscous_laplacian = \"second-order\" is fpm's and dfpm's own form: it needs particles.scheme = \"fpm\" or \"dfpm\" (not \"{}\")",
+                p.scheme.name()
+            )));
+        }
         if physics == Physics::Fluid
             && material.kinematic_viscosity == 0.0
             && artificial_viscosity == 0.0
@@ -661,6 +672,7 @@ impl Case {
             reorder: p.reorder,
             boundary_layers,
             wall_velocity: p.wall_velocity,
+            viscous_laplacian: p.viscous_laplacian,
             free_surface,
             density_diffusion,
             density_diffusion_model,

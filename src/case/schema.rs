@@ -270,6 +270,22 @@ pub struct RawParticles {
     /// Walls of any shape: what their no-slip viscous velocity is built from.
     #[serde(default = "default_wall_velocity")]
     pub wall_velocity: WallVelocity,
+    /// Fluid: which form of the scheme's viscous Laplacian.
+    #[serde(default)]
+    pub viscous_laplacian: ViscousLaplacian,
+}
+
+/// `particles.viscous_laplacian`: the corrected schemes' form of the fluid's viscous term
+/// (src/approx, docs/schemes.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ViscousLaplacian {
+    /// (L_i v + 2 grad v_i . q_i) / n_i, summed in the momentum pair loop: every scheme.
+    #[default]
+    Scalar,
+    /// fpm's and dfpm's own second-order Laplacian, exact for quadratic fields (fpm), in a
+    /// pass of its own after the pair loop.
+    SecondOrder,
 }
 
 /// `particles.wall_velocity`: what the viscous term's velocity of a no-slip wall particle of

@@ -147,6 +147,13 @@ impl<const D: usize> WallPlane<D> {
         offset: 0.0,
     };
 
+    /// d_b / d_f for a fluid particle at `x` (its image nearest b on periodic axes), capped at
+    /// 1.5 as `morris_ratio` does (src/physics/terms/viscosity.rs); 0 without a plane.
+    pub fn ratio(&self, x: &Vector<D>) -> f64 {
+        let d_f = self.offset - dot(&self.normal, x);
+        (self.depth / d_f.max(f64::MIN_POSITIVE)).min(1.5)
+    }
+
     /// The plane of a box side: `axis` at coordinate `plane`, on the `high` side. The offset
     /// is the plane's coordinate itself (not n_b . (x_b - d_b n_b), which rounds), so that d_f
     /// is exactly |x_i[axis] - plane| for fluid inside the domain.
@@ -947,6 +954,72 @@ mod tests {
             wall_repulsion: WallRepulsion::NONE,
             pair_speed: false,
             remedy,
+        }
+    }
+
+    /// fpm's second-order viscous Laplacian (`particles.viscous_laplacian = "second-order"`)
+    /// is exact for a quadratic velocity on jittered particles whose support is full, where
+    /// the scalar form of the pair loop errs by the jitter (6 % at 0.1 dx); dfpm's two sweeps
+    /// come within 7e-4.
+    #[test]
+    fn the_second_order_viscous_laplacian_is_exact_for_quadratic_velocities() {
+        let (case, kernel) = jittered_couette();
+        let (mut p, _, neighbors, mut records, wall_records) = fixture::<2>(&case, &kernel);
+        let n = p.n_material;
+        let length = case.domain.max[1] - case.domain.min[1];
+        // v = (y^2, 3 y^2 - y) / L^2: lap v = (2, 6) / L^2 (x is periodic)
+        let field = |x: &Vector<2>| {
+            let y = x[1] / length;
+            [y * y, 3.0 * y * y - y]
+        };
+        for i in 0..n {
+            p.v[i] = field(&p.x[i]);
+            records[i].v = p.v[i];
+            records[i].p_over_rho2 = 0.0;
+        }
+        let mu = 1e-3;
+        let interior: Vec<usize> = (0..n)
+            .filter(|&i| {
+                let y = p.x[i][1];
+                y > kernel.support_radius() && y < length - kernel.support_radius()
+            })
+            .collect();
+        assert!(interior.len() > n / 4);
+        // The largest error over the interior, relative to mu / rho |lap v|.
+        let error = |a: &[Vector<2>]| {
+            interior
+                .iter()
+                .map(|&i| {
+                    let exact = [2.0, 6.0].map(|l| mu / p.rho[i] * l / (length * length));
+                    let e = ((a[i][0] - exact[0]).powi(2) + (a[i][1] - exact[1]).powi(2)).sqrt();
+                    e / (exact[0].hypot(exact[1]))
+                })
+                .fold(0.0, f64::max)
+        };
+        for (scheme, bound) in [(Scheme::Fpm, 1e-9), (Scheme::Dfpm, 2e-3)] {
+            let mut second_order = vec![[0.0; 2]; n];
+            let mut fell_back = vec![false; n];
+            crate::physics::terms::viscosity::add_second_order_viscosity(
+                scheme,
+                mu,
+                &p,
+                (&records, &wall_records),
+                &neighbors,
+                &kernel,
+                &mut second_order,
+                &mut fell_back,
+            );
+            let mut scalar = vec![[0.0; 2]; n];
+            let mut pairs =
+                laminar_pairs(&records, &wall_records, &neighbors, &kernel, Remedy::None);
+            pairs.dynamic_viscosity = mu;
+            pairs.scheme = scheme;
+            pairs.accelerations(&mut scalar, &mut fell_back, &mut []);
+            let (e2, e_scalar) = (error(&second_order), error(&scalar));
+            assert!(
+                e2 <= bound && e_scalar > 0.02,
+                "{scheme:?}: second-order {e2:e}, scalar {e_scalar:e}"
+            );
         }
     }
 

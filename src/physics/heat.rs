@@ -13,7 +13,7 @@ use std::collections::HashMap;
 
 use rayon::prelude::*;
 
-use crate::approx::Correction;
+use crate::approx::{Correction, LaplacianCoefficients};
 use crate::case::Material;
 use crate::kernel::SmoothingKernel;
 use crate::neighbors::NeighborList;
@@ -62,15 +62,8 @@ impl PatternTable {
 }
 
 impl ConductionOperator {
-    /// The coefficients of each material particle's Laplacian under its scheme correction.
-    /// Every scheme's Laplacian is the linear form (src/approx, `LaplacianWeights`)
-    ///   lap T_i = sum_j V_j F_ij w_i(r_ji) (T_j - T_i) + p_i . grad T_i,
-    /// and its gradient the linear map grad T_i = a0 s0 + A1 s1 with s0 = sum_j V_j W_ij (T_j - T_i),
-    /// s1 = sum_j V_j grad_i W_ij (T_j - T_i). Collecting the factor of each T_j - T_i:
-    ///   a_ij = V_j F_ij w_i(r_ji) + p_i . (a0 V_j W_ij + A1 V_j grad_i W_ij).
-    /// Plain SPH: w = -2, p = 0. The scalar form (cspm; fpm and dfpm where their second-order
-    /// system is unusable): w = -2 / n_i, p = 2 q_i / n_i, i.e.
-    /// a_ij = (-2 V_j F_ij + 2 q_i . (a0 V_j W_ij + A1 V_j grad_i W_ij)) / n_i.
+    /// The coefficients a_ij of each material particle's Laplacian under its scheme
+    /// correction, lap T_i = sum_j a_ij (T_j - T_i) (src/approx, `LaplacianCoefficients`).
     pub fn new<const D: usize>(
         particles: &Particles<D>,
         lists: &NeighborList<D>,
@@ -84,28 +77,14 @@ impl ConductionOperator {
         let eta2 = super::eta2(kernel.h);
         let (x, m, rho) = (&particles.x, &particles.mass, &particles.rho);
         let row = |i: usize| {
-            let c = &corrections[i];
-            let (a0, a1) = c.gradient.linear_map();
-            let weights = c.weights();
-            let uses_gradient = weights.p.iter().any(|&p| p != 0.0);
+            let coefficients = LaplacianCoefficients::new(&corrections[i]);
             let mut row = Vec::new();
             lists.for_each_neighbor(x, i, |j, rij, r2| {
                 let r = r2.sqrt();
-                let dw = kernel.dw_dr(r);
-                let vj = m[j] / rho[j];
+                let (w, dw) = (kernel.w(r), kernel.dw_dr(r));
                 // (r_ij . grad_i W_ij) / (r^2 + eta^2) = r dW/dr / (r^2 + eta^2)
                 let f_ij = r * dw / (r2 + eta2);
-                let mut a = vj * f_ij * weights.pair(&rij, r2);
-                if uses_gradient {
-                    let w = kernel.w(r);
-                    for (alpha, p_alpha) in weights.p.iter().enumerate() {
-                        let mut g = a0[alpha] * w;
-                        for b in 0..D {
-                            g += a1[alpha][b] * rij[b] * dw / r;
-                        }
-                        a += p_alpha * vj * g;
-                    }
-                }
+                let a = coefficients.of(m[j] / rho[j], &rij, r2, w, dw, f_ij);
                 row.push((j as i32 - i as i32, a.to_bits()));
             });
             row

@@ -9,7 +9,7 @@
 //! the `viscous_shift` of the other rules at walls of any shape (src/body/wall.rs).
 
 use super::{Pair, PairTerm, Particle, Rates, dot};
-use crate::approx::{Correction, Moments};
+use crate::approx::{Correction, LaplacianCoefficients, Moments};
 use crate::case::Scheme;
 use crate::kernel::{Kernel, SmoothingKernel};
 use crate::lanes::{F64x4, LANES, Real};
@@ -157,4 +157,68 @@ fn morris_ratio<const D: usize>(
     // 1 / d_f stays finite, so that d_b = 0 gives 0 (not 0 * inf) and d_f <= 0 the cap.
     let inverse_d_f = F64x4::splat(1.0) / d_f.max(F64x4::splat(f64::MIN_POSITIVE));
     (F64x4::from_fn(|l| plane(l).depth) * inverse_d_f).min(F64x4::splat(1.5))
+}
+
+/// The viscous term with fpm's or dfpm's own second-order Laplacian
+/// (`particles.viscous_laplacian = "second-order"`, src/approx `HessianMoments`):
+///   dv_i/dt += (mu / rho_i) sum_j a_ij (v_j - v_i),
+/// a_ij the scheme's coefficients (`LaplacianCoefficients`; exact for quadratic fields with
+/// fpm), and a wall neighbour's v_i - v_j the pair loop's, (1 + d_b / d_f) (v_ib + shift). A
+/// pass of its own after the pair loop: each particle's moments need all its neighbours before
+/// the first coefficient. `fell_back` records fpm's fallbacks.
+#[allow(clippy::too_many_arguments)]
+pub fn add_second_order_viscosity<const D: usize>(
+    scheme: Scheme,
+    dynamic_viscosity: f64,
+    particles: &crate::particles::Particles<D>,
+    (records, wall_records): (&[FluidRecord<D>], &[WallRecord<D>]),
+    neighbors: &crate::neighbors::NeighborList<D>,
+    kernel: &SmoothingKernel,
+    acceleration: &mut [Vector<D>],
+    fell_back: &mut [bool],
+) {
+    use rayon::prelude::*;
+    let (x, rho) = (&particles.x, &particles.rho);
+    let n = particles.n_material;
+    let eta2 = crate::physics::eta2(kernel.h);
+    let periodic = neighbors.periodic();
+    let volume = |j: usize| records[j].volume;
+    acceleration
+        .par_iter_mut()
+        .zip(fell_back.par_iter_mut())
+        .enumerate()
+        .for_each(|(i, (a, fell_back))| {
+            let (m, hm) = Moments::of(i, x, volume, neighbors, kernel);
+            let correction = Correction::with_hessian(scheme, &m, &hm);
+            *fell_back = correction.fell_back;
+            let coefficients = LaplacianCoefficients::new(&correction);
+            let vi = records[i].v;
+            let mut laplacian = [0.0; D];
+            neighbors.for_each_neighbor(x, i, |j, rij, r2| {
+                let r = r2.sqrt();
+                let (w, dw) = (kernel.w(r), kernel.dw_dr(r));
+                let a_ij = coefficients.of(volume(j), &rij, r2, w, dw, r * dw / (r2 + eta2));
+                let vj = records[j].v;
+                let (ratio, shift) = match j.checked_sub(n) {
+                    None => (0.0, [0.0; D]),
+                    Some(b) => {
+                        let wall = &wall_records[b];
+                        let x_image: Vector<D> = std::array::from_fn(|k| {
+                            if periodic[k] {
+                                x[j][k] + rij[k]
+                            } else {
+                                x[i][k]
+                            }
+                        });
+                        (wall.plane.ratio(&x_image), wall.viscous_shift)
+                    }
+                };
+                for k in 0..D {
+                    laplacian[k] -= a_ij * (1.0 + ratio) * (vi[k] - vj[k] + shift[k]);
+                }
+            });
+            for k in 0..D {
+                a[k] += dynamic_viscosity / rho[i] * laplacian[k];
+            }
+        });
 }
