@@ -194,7 +194,7 @@ const TABLES: &[Table] = &[
                 "wall_repulsion",
                 Off("0.0"),
                 Off("0.0"),
-                "fluid: r0 / dx of the repulsive wall force; default 0.55 (2D) or 0.75 (3D) under a free surface, 0 otherwise",
+                "fluid: r0 / dx of the repulsive wall force; default 0.55 (2D) or 0.9 (3D) under a free surface, 0 otherwise",
             ),
             key(
                 "max_lost",

@@ -499,11 +499,13 @@ impl Case {
             0.02,
         )?;
         let max_lost = by_rule(p.max_lost, "particles.max_lost", 0.01)?;
-        // Just past the largest gap between a box wall's first-layer particles (dx / 2 in
-        // 2D, dx / sqrt 2 in 3D), so that no fluid particle slips between them, and no
-        // further: at 0.75 dx in 2D the dam break's front particles, pushed off the floor,
-        // were torn off the front and went unstable in tension (docs/validation.md §7).
-        let repulsion_range = if dim == 3 { 0.75 } else { 0.55 };
+        // Past the largest gap between a box wall's first-layer particles (dx / 2 in 2D,
+        // dx / sqrt 2 in 3D), so that no fluid particle slips between them: in 3D far enough
+        // past it (0.9 dx: a force 15 times D / r at the gap's centre, where 0.75 dx gives
+        // 0.76) that the 3D dam break's sheets do not squeeze through; in 2D no further than
+        // 0.55 dx: at 0.75 dx the dam break's front particles, pushed off the floor, were torn
+        // off the front and went unstable in tension (docs/validation.md §7).
+        let repulsion_range = if dim == 3 { 0.9 } else { 0.55 };
         let wall_repulsion = by_rule(
             p.wall_repulsion,
             "particles.wall_repulsion",

@@ -262,7 +262,7 @@ pub struct RawParticles {
     /// otherwise.
     pub artificial_viscosity: Option<f64>,
     /// r0 / dx of Monaghan 1994's repulsive wall force (src/physics/terms/wall_repulsion.rs);
-    /// default: 0.55 (2D) or 0.75 (3D) for a free-surface flow, 0 (none) otherwise.
+    /// default: 0.55 (2D) or 0.9 (3D) for a free-surface flow, 0 (none) otherwise.
     pub wall_repulsion: Option<f64>,
     /// The fraction of the fluid particles that may leave the domain (removed and counted);
     /// default: 0.01 for a free-surface flow, 0 otherwise.

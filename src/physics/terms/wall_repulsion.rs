@@ -6,8 +6,8 @@
 //! with r0 = `particles.wall_repulsion` dx and D of the order of the square of the largest
 //! velocity, D = (c0 / 10)^2, c0 being about ten times it by the case rule
 //! (docs/case-format.md). A fluid particle at rest is dx from a box wall's first layer; r0 is
-//! just past the largest gap between that layer's particles, dx / 2 in 2D and dx / sqrt 2 in
-//! 3D (0.55 and 0.75 dx under a free surface). Only approaching pairs: pushing a particle on
+//! past the largest gap between that layer's particles, dx / 2 in 2D and dx / sqrt 2 in 3D
+//! (0.55 and 0.9 dx under a free surface). Only approaching pairs: pushing a particle on
 //! its way out too made the force an elastic bounce, which tore the 2D dam break's front
 //! particles off the front at the far wall (docs/validation.md §7).
 //!
