@@ -65,3 +65,40 @@ fn schaefer_turek_refuses_a_channel_it_has_no_benchmark_for() {
         "{e}"
     );
 }
+
+/// The force observer's quadrature on the cylinder itself (20 across, the bundled case's
+/// particles): a pressure p = G x pushes it with -G pi R^2 along x (measured 0.08 % high at 20
+/// across, 0.24 % at 10), and a uniform shear, whose stress is the same everywhere, not at all.
+/// So the force measure is not what sets the drag's error (docs/validation.md §8).
+#[test]
+fn the_force_on_the_cylinder_integrates_linear_fields() {
+    let case = Case::parse(bundled(), "cylinder-20", &[]).unwrap();
+    let mut sim = sph::Simulation::<2>::new(&case).unwrap();
+    let observer = sim
+        .case
+        .observers
+        .iter()
+        .find(|o| o.name == "schaefer-turek")
+        .unwrap()
+        .clone();
+    let n = sim.particles.n_material;
+    let gradient = 1.0;
+    for i in 0..n {
+        sim.particles.p[i] = gradient * sim.particles.x[i][0];
+        sim.particles.v[i] = [0.0, 0.0];
+    }
+    let force = sph::observe::measure::measure(&sim, &observer)[0].clone();
+    let exact = -gradient * std::f64::consts::PI * 0.05f64.powi(2);
+    assert!(
+        (force[0] / exact - 1.0).abs() < 2e-3,
+        "{force:?} against {exact}"
+    );
+    assert!(force[1].abs() < 1e-3 * exact.abs(), "{force:?}");
+    for i in 0..n {
+        sim.particles.p[i] = 0.0;
+        sim.particles.v[i] = [sim.particles.x[i][1] - 0.2, 0.0];
+    }
+    let shear = sph::observe::measure::measure(&sim, &observer)[0].clone();
+    // mu = 1e-3 times a unit shear over the surface, 3e-4 N/m each way: nothing of it remains.
+    assert!(shear.iter().all(|f| f.abs() < 1e-12), "{shear:?}");
+}
