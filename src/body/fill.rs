@@ -15,6 +15,15 @@
 //!
 //! A shape that spans a periodic axis is extruded along it: its distance is taken at the
 //! middle of the period, so the faces it has on the periodic sides are not surfaces.
+//!
+//! A box obstacle that no other body's bounds come within `boundary_layers + 1` spacings of
+//! (a post in a tank that the water reaches only later) is filled on a lattice of its own,
+//! centred in the box (`own_lattice`): its first layer then lies dx/2 behind every face when
+//! the box's sides are multiples of dx, and between dx/2 and dx otherwise. On the shared
+//! lattice a face may fall on lattice points, putting the first layer on the surface itself:
+//! the 3D dam break's post, its sides at y = 0.275 and 0.395 with dx = 0.01, let fluid
+//! through there and nowhere else (docs/validation.md §7). The box keeps its place in the
+//! order of the walls: lattice points in its solid part go to it, or to a wall listed before.
 
 use rayon::prelude::*;
 
@@ -124,6 +133,9 @@ pub fn fill<const D: usize>(case: &Case) -> Result<Filled<D>> {
     let origin = lattice_origin::<D>(case);
     let (start, counts) = lattice_span::<D>(case, &origin, reach);
     let total: usize = counts.iter().product();
+    let own: Vec<bool> = (0..bodies.len())
+        .map(|b| own_lattice(case, &shapes, b, reach))
+        .collect();
     let points: Vec<(Vector<D>, Point<D>)> = (0..total)
         .into_par_iter()
         .map(|flat| {
@@ -133,7 +145,7 @@ pub fn fill<const D: usize>(case: &Case) -> Result<Filled<D>> {
                 rest /= counts[k];
                 origin[k] + ((start[k] + i) as f64 + 0.5) * case.dx
             });
-            classify(case, bodies, &shapes, &x, reach).map(|p| (x, p))
+            classify(case, bodies, &shapes, &own, &x, reach).map(|p| (x, p))
         })
         .collect::<Result<Vec<_>>>()?;
     let mut filled = Filled::default();
@@ -144,6 +156,11 @@ pub fn fill<const D: usize>(case: &Case) -> Result<Filled<D>> {
             Point::Wall(s) => filled.walls.push((x, s)),
             Point::Buffer(b) => filled.buffers.push((x, b)),
         }
+    }
+    for b in (0..bodies.len()).filter(|&b| own[b]) {
+        filled
+            .walls
+            .extend(fill_own_lattice(case, bodies, &shapes, b, reach));
     }
     for (b, body) in bodies.iter().enumerate() {
         if body.kind.is_material() && !filled.material.iter().any(|(_, m)| *m as usize == b) {
@@ -211,45 +228,22 @@ fn classify<const D: usize>(
     case: &Case,
     bodies: &[Body],
     shapes: &[CaseShape<D>],
+    own: &[bool],
     x: &Vector<D>,
     reach: f64,
 ) -> Result<Point<D>> {
     for (b, body) in bodies.iter().enumerate() {
-        let Some(wall) = &body.wall else { continue };
-        let s = shapes[b].distance(x);
-        let in_solid = if wall.container {
-            s > 0.0 && !beyond_open_face(&body.shape, &wall.open, x)
-        } else {
-            s < 0.0
-        };
-        if !in_solid {
+        let Some(depth) = solid_depth(body, &shapes[b], x) else {
             continue;
+        };
+        if own[b] {
+            // Filled by `fill_own_lattice`.
+            return Ok(Point::Nothing);
         }
-        let depth = s.abs();
         if depth <= reach {
-            let outward = shapes[b].normal(x);
-            // Into the wall: outward of a container's shape, inward of an obstacle.
-            let sign = if wall.container { 1.0 } else { -1.0 };
-            // div n by central differences of the exact normals.
-            let step = 1e-3 * case.dx;
-            let curvature = (0..D)
-                .map(|k| {
-                    let mut ahead = *x;
-                    let mut behind = *x;
-                    ahead[k] += step;
-                    behind[k] -= step;
-                    (shapes[b].normal(&ahead)[k] - shapes[b].normal(&behind)[k]) / (2.0 * step)
-                })
-                .sum::<f64>()
-                * sign;
-            return Ok(Point::Wall(Surface {
-                body: b as u16,
-                depth,
-                normal: outward.map(|n| sign * n),
-                curvature,
-            }));
+            return Ok(Point::Wall(surface(case, body, &shapes[b], b, x, depth)));
         }
-        if wall.container
+        if body.wall.as_ref().is_some_and(|w| w.container)
             && let Some(m) = material_at(case, bodies, shapes, x)?
         {
             return Err(Error::input(format!(
@@ -270,6 +264,111 @@ fn classify<const D: usize>(
         Some(b) => Point::Material(b),
         None => Point::Nothing,
     })
+}
+
+/// How deep x lies in a wall body's solid part (inside an obstacle; outside a container but
+/// not beyond its open faces), or None if it is not in it.
+fn solid_depth<const D: usize>(body: &Body, shape: &CaseShape<D>, x: &Vector<D>) -> Option<f64> {
+    let wall = body.wall.as_ref()?;
+    let s = shape.distance(x);
+    let in_solid = if wall.container {
+        s > 0.0 && !beyond_open_face(&body.shape, &wall.open, x)
+    } else {
+        s < 0.0
+    };
+    in_solid.then_some(s.abs())
+}
+
+/// A wall particle's place relative to the surface of wall body `b`, `depth` behind it.
+fn surface<const D: usize>(
+    case: &Case,
+    body: &Body,
+    shape: &CaseShape<D>,
+    b: usize,
+    x: &Vector<D>,
+    depth: f64,
+) -> Surface<D> {
+    let outward = shape.normal(x);
+    // Into the wall: outward of a container's shape, inward of an obstacle.
+    let sign = if body.wall.as_ref().is_some_and(|w| w.container) {
+        1.0
+    } else {
+        -1.0
+    };
+    // div n by central differences of the exact normals.
+    let step = 1e-3 * case.dx;
+    let curvature = (0..D)
+        .map(|k| {
+            let mut ahead = *x;
+            let mut behind = *x;
+            ahead[k] += step;
+            behind[k] -= step;
+            (shape.normal(&ahead)[k] - shape.normal(&behind)[k]) / (2.0 * step)
+        })
+        .sum::<f64>()
+        * sign;
+    Surface {
+        body: b as u16,
+        depth,
+        normal: outward.map(|n| sign * n),
+        curvature,
+    }
+}
+
+/// Whether wall body `b` is filled on a lattice of its own (module doc): a box obstacle,
+/// extruded along no periodic axis, whose bounds widened by `reach + dx` meet no other
+/// body's bounds but its containers' (whose solid part lies outside their shape).
+fn own_lattice<const D: usize>(case: &Case, shapes: &[CaseShape<D>], b: usize, reach: f64) -> bool {
+    let body = &case.bodies[b];
+    let (Some(wall), Shape::Box { min, max }) = (&body.wall, &body.shape) else {
+        return false;
+    };
+    if wall.container || shapes[b].extruded.iter().any(Option::is_some) {
+        return false;
+    }
+    let margin = reach + case.dx;
+    case.bodies.iter().enumerate().all(|(other, o)| {
+        if other == b || o.wall.as_ref().is_some_and(|w| w.container) {
+            return true;
+        }
+        let (lo, hi) = o.shape.bounds();
+        (0..D).any(|k| hi[k] < min[k] - margin || lo[k] > max[k] + margin)
+    })
+}
+
+/// The wall particles of box obstacle `b` on its own lattice, centred in the box: per axis
+/// m = floor(L / dx) points from min + (L - (m - 1) dx) / 2, those within `reach` of the
+/// surface, less those in the solid part of a wall listed before it.
+fn fill_own_lattice<const D: usize>(
+    case: &Case,
+    bodies: &[Body],
+    shapes: &[CaseShape<D>],
+    b: usize,
+    reach: f64,
+) -> Vec<(Vector<D>, Surface<D>)> {
+    let Shape::Box { min, max } = &bodies[b].shape else {
+        unreachable!("own_lattice takes boxes only")
+    };
+    let dx = case.dx;
+    let counts: [usize; D] =
+        std::array::from_fn(|k| (((max[k] - min[k]) / dx + 1e-9).floor() as usize).max(1));
+    let first: Vector<D> =
+        std::array::from_fn(|k| min[k] + 0.5 * (max[k] - min[k] - (counts[k] - 1) as f64 * dx));
+    let total: usize = counts.iter().product();
+    (0..total)
+        .filter_map(|flat| {
+            let mut rest = flat;
+            let x: Vector<D> = std::array::from_fn(|k| {
+                let i = rest % counts[k];
+                rest /= counts[k];
+                first[k] + i as f64 * dx
+            });
+            let depth = solid_depth(&bodies[b], &shapes[b], &x)?;
+            let claimed = (0..b).any(|a| solid_depth(&bodies[a], &shapes[a], &x).is_some());
+            (depth <= reach && !claimed)
+                .then(|| (x, surface(case, &bodies[b], &shapes[b], b, &x, depth)))
+        })
+        .collect()
 }
 
 /// The material body holding x inside the domain, if any; an error if two do.
@@ -321,4 +420,87 @@ pub fn count(case: &Case) -> Result<(usize, usize)> {
         }
     };
     Ok((material + walls, material))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A tank with water at one end and a post, its sides `post_y` apart, away from the water.
+    fn tank_with_post(post_y: [f64; 2], water_max_x: f64) -> Case {
+        let text = format!(
+            r#"
+name = "t"
+[domain]
+min = [0.0, 0.0]
+max = [2.0, 1.0]
+[particles]
+dx = 0.1
+[material]
+density = 1000.0
+kinematic_viscosity = 1e-6
+sound_speed = 10.0
+[[body]]
+name = "water"
+kind = "fluid"
+shape = {{ type = "box", min = [0.0, 0.0], max = [{water_max_x}, 0.5] }}
+[[body]]
+name = "tank"
+kind = "wall"
+container = true
+shape = {{ type = "box", min = [0.0, 0.0], max = [2.0, 1.0] }}
+[[body]]
+name = "post"
+kind = "wall"
+shape = {{ type = "box", min = [1.2, {}], max = [1.6, {}] }}
+[time]
+end = 0.1
+"#,
+            post_y[0], post_y[1]
+        );
+        Case::parse(&text, "t.toml", &[]).unwrap()
+    }
+
+    fn post_depths(case: &Case) -> Vec<f64> {
+        let filled = fill::<2>(case).unwrap();
+        let mut depths: Vec<f64> = filled
+            .walls
+            .iter()
+            .filter(|(_, s)| s.body == 2)
+            .map(|(_, s)| s.depth)
+            .collect();
+        depths.sort_by(f64::total_cmp);
+        depths
+    }
+
+    #[test]
+    fn a_box_obstacle_away_from_the_material_has_its_first_layer_half_a_spacing_in() {
+        // The post's faces at y = 0.25 and 0.65 fall on the shared lattice's points (centres
+        // at (i + 1/2) 0.1): its own lattice puts the first layer 0.05 behind every face.
+        let case = tank_with_post([0.25, 0.65], 0.4);
+        let depths = post_depths(&case);
+        assert!((depths[0] - 0.05).abs() < 1e-12, "{depths:?}");
+        // A 4 x 4 box of 0.1 spacing, three layers deep: all 16 points, none on the surface.
+        assert_eq!(depths.len(), 16);
+        // Sides not multiples of dx (0.37 across y): the first layer (dx + 0.07) / 2 behind
+        // the y faces, dx/2 behind the x faces.
+        let depths = post_depths(&tank_with_post([0.25, 0.62], 0.4));
+        assert!((depths[0] - 0.05).abs() < 1e-12, "{depths:?}");
+        assert!(
+            depths.iter().any(|d| (d - 0.085).abs() < 1e-12),
+            "{depths:?}"
+        );
+    }
+
+    #[test]
+    fn a_box_obstacle_near_the_material_stays_on_the_shared_lattice() {
+        // Water reaching x = 1.1, within reach + dx of the post at x = 1.2: the post takes
+        // the shared lattice, so the water and the post's layers interleave at dx.
+        let case = tank_with_post([0.25, 0.65], 1.1);
+        let filled = fill::<2>(&case).unwrap();
+        let shared = |x: f64| ((x / 0.1 - 0.5).round() + 0.5) * 0.1;
+        for (x, s) in filled.walls.iter().filter(|(_, s)| s.body == 2) {
+            assert!((x[1] - shared(x[1])).abs() < 1e-9, "{x:?} {s:?}");
+        }
+    }
 }
