@@ -55,6 +55,26 @@ pub enum ExactSolution {
         t1: f64,
         t2: f64,
     },
+    /// Slabs in series along x (local), `layers` in order, between walls at t_left and
+    /// t_right, steady: T is linear in each slab and the flux q = (t_left - t_right) /
+    /// sum (x1 - x0) / k is the same through all.
+    Slabs {
+        layers: Vec<Layer>,
+        t_left: f64,
+        t_right: f64,
+    },
+    /// Two half-spaces meeting at x = `at` (local), at t1 (left) and t2 (right) at t = 0:
+    /// T = T_c + (t1 - T_c) erf(-(x - at) / (2 sqrt(a1 t))) on the left, T_c + (t2 - T_c)
+    /// erf((x - at) / (2 sqrt(a2 t))) on the right, with the contact temperature T_c =
+    /// (e1 t1 + e2 t2) / (e1 + e2), e = sqrt(k rho c) each side's effusivity (Carslaw & Jaeger
+    /// 1959, §2.15). Exact while the heat has not reached the far ends.
+    Contact {
+        at: f64,
+        left: Layer,
+        right: Layer,
+        t1: f64,
+        t2: f64,
+    },
     /// Inner cylinder r1 at angular speed w1, outer r2 at rest, steady: u_theta = A r + B / r.
     TaylorCouette {
         center: Vec<f64>,
@@ -71,6 +91,98 @@ pub enum ExactSolution {
         f: f64,
         nu: f64,
     },
+}
+
+/// A solid slab of an exact solution: x0 < x < x1 (local), its conductivity and diffusivity.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Layer {
+    pub x0: f64,
+    pub x1: f64,
+    pub k: f64,
+    pub diffusivity: f64,
+}
+
+impl Layer {
+    /// The effusivity sqrt(k rho c) = k / sqrt(alpha).
+    fn effusivity(&self) -> f64 {
+        self.k / self.diffusivity.sqrt()
+    }
+}
+
+/// Where two materials meet in an exact solution: the plane x = `at` (local), the
+/// conductivities on its two sides and the exact temperature there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Interface {
+    pub at: f64,
+    pub k_left: f64,
+    pub k_right: f64,
+    pub temperature: f64,
+}
+
+/// The solid bodies of a case as slabs along x in order, each a box spanning the domain
+/// across; `Err` says what is not.
+fn slabs(case: &Case) -> Result<Vec<Layer>, String> {
+    let mut layers = Vec::new();
+    for b in case.bodies.iter().filter(|b| b.kind.is_material()) {
+        let Shape::Box { min, max } = &b.shape else {
+            return Err(format!("needs every solid body a box; `{}` is not", b.name));
+        };
+        let across = (1..case.dim)
+            .all(|k| min[k] <= case.domain.min[k] + 1e-9 && max[k] >= case.domain.max[k] - 1e-9);
+        if !across {
+            return Err(format!(
+                "needs every solid body to span the domain across x; `{}` does not",
+                b.name
+            ));
+        }
+        if b.material.heat_source != 0.0 {
+            return Err(format!(
+                "has no heat source; set body `{}`'s heat_source to 0",
+                b.name
+            ));
+        }
+        layers.push(Layer {
+            x0: min[0] - case.domain.min[0],
+            x1: max[0] - case.domain.min[0],
+            k: b.material.conductivity,
+            diffusivity: b.material.diffusivity(),
+        });
+    }
+    layers.sort_by(|a, b| a.x0.total_cmp(&b.x0));
+    if layers
+        .windows(2)
+        .any(|w| (w[1].x0 - w[0].x1).abs() > 1e-9 * case.dx)
+    {
+        return Err("needs the solid bodies to touch along x, without gaps or overlaps".into());
+    }
+    if layers.is_empty() {
+        return Err("needs solid bodies".into());
+    }
+    Ok(layers)
+}
+
+/// The temperature of the wall body at one end of the slabs: left of x0 (`left`) or right of x1.
+fn end_wall(case: &Case, x: f64, left: bool) -> Result<f64, String> {
+    let side = if left { "left" } else { "right" };
+    let x = x + case.domain.min[0];
+    case.bodies
+        .iter()
+        .filter_map(|b| b.wall.as_ref().map(|w| (b, w)))
+        .find(|(b, _)| {
+            let (lo, hi) = b.shape.bounds();
+            if left {
+                hi[0] <= x + 1e-9 * case.dx
+            } else {
+                lo[0] >= x - 1e-9 * case.dx
+            }
+        })
+        .ok_or(format!("needs a wall at the {side} end of the slabs"))
+        .and_then(|(_, w)| match w.thermal {
+            Thermal::Temperature(t) => Ok(t),
+            _ => Err(format!(
+                "needs the wall at the {side} end at a `temperature`"
+            )),
+        })
 }
 
 /// The ball (circle or sphere) a wall body's shape is, with the wall.
@@ -152,6 +264,50 @@ impl ExactSolution {
                     r2,
                     t1: dirichlet(inner)?,
                     t2: dirichlet(outer)?,
+                })
+            }
+            Solution::Slabs => {
+                if fluid {
+                    return Err("is a heat solution: the case needs solid bodies".into());
+                }
+                let layers = slabs(case)?;
+                let (x0, x1) = (layers[0].x0, layers[layers.len() - 1].x1);
+                Ok(ExactSolution::Slabs {
+                    t_left: end_wall(case, x0, true)?,
+                    t_right: end_wall(case, x1, false)?,
+                    layers,
+                })
+            }
+            Solution::Contact => {
+                if fluid {
+                    return Err("is a heat solution: the case needs solid bodies".into());
+                }
+                let layers = slabs(case)?;
+                let [left, right] = layers[..] else {
+                    return Err("needs two solid bodies".into());
+                };
+                if case.initial.temperature.is_some() {
+                    return Err(
+                        "takes each side's start from its material's initial_temperature; remove initial.temperature".into(),
+                    );
+                }
+                let start = |layer: &Layer| {
+                    case.bodies
+                        .iter()
+                        .find(|b| {
+                            b.kind.is_material()
+                                && (b.shape.bounds().0[0] - case.domain.min[0] - layer.x0).abs()
+                                    < 1e-12
+                        })
+                        .map(|b| b.material.initial_temperature)
+                        .expect("a layer is a body's")
+                };
+                Ok(ExactSolution::Contact {
+                    at: left.x1,
+                    t1: start(&left),
+                    t2: start(&right),
+                    left,
+                    right,
                 })
             }
             Solution::TaylorCouette => {
@@ -237,7 +393,9 @@ impl ExactSolution {
             ExactSolution::Plate { .. }
             | ExactSolution::HeatSource { .. }
             | ExactSolution::Disc { .. }
-            | ExactSolution::Annulus { .. } => temperature,
+            | ExactSolution::Annulus { .. }
+            | ExactSolution::Slabs { .. }
+            | ExactSolution::Contact { .. } => temperature,
             ExactSolution::Poiseuille { .. } | ExactSolution::Couette { .. } => v[0],
             ExactSolution::TaylorCouette { center, .. } => {
                 let (dx, dy) = (x[0] - center[0], x[1] - center[1]);
@@ -258,18 +416,45 @@ impl ExactSolution {
                 q,
                 k,
             } => t_w.min(t_w + q * r * r / (2.0 * center.len() as f64 * k)),
-            ExactSolution::Annulus { t1, t2, .. } => t1.min(t2),
+            ExactSolution::Annulus { t1, t2, .. }
+            | ExactSolution::Slabs {
+                t_left: t1,
+                t_right: t2,
+                ..
+            }
+            | ExactSolution::Contact { t1, t2, .. } => t1.min(t2),
             _ => 0.0,
+        }
+    }
+
+    /// Where materials meet, with the exact temperature there at time t (`slabs`, `contact`).
+    pub fn interfaces(&self, t: f64) -> Vec<Interface> {
+        match self {
+            ExactSolution::Slabs { layers, .. } => layers
+                .windows(2)
+                .map(|w| Interface {
+                    at: w[0].x1,
+                    k_left: w[0].k,
+                    k_right: w[1].k,
+                    temperature: self.value(&[w[0].x1], t),
+                })
+                .collect(),
+            ExactSolution::Contact {
+                at, left, right, ..
+            } => vec![Interface {
+                at: *at,
+                k_left: left.k,
+                k_right: right.k,
+                temperature: self.value(&[*at], t),
+            }],
+            _ => Vec::new(),
         }
     }
 
     /// The solution a case names in `[analytic]`, if any (the case has been checked to match it).
     pub fn for_case(case: &Case) -> Option<ExactSolution> {
         let a = case.analytic.as_ref()?;
-        if matches!(
-            a.solution,
-            Solution::Disc | Solution::Annulus | Solution::TaylorCouette | Solution::Pipe
-        ) {
+        if a.solution.of_bodies() {
             return ExactSolution::from_bodies(case, a.solution).ok();
         }
         let terms = a.terms;
@@ -303,7 +488,12 @@ impl ExactSolution {
                 nu: case.material.kinematic_viscosity,
                 terms,
             },
-            Solution::Disc | Solution::Annulus | Solution::TaylorCouette | Solution::Pipe => {
+            Solution::Disc
+            | Solution::Annulus
+            | Solution::Slabs
+            | Solution::Contact
+            | Solution::TaylorCouette
+            | Solution::Pipe => {
                 unreachable!("solutions of bodies are built above")
             }
             // A check of the geometry, not of a field (run.rs).
@@ -326,6 +516,42 @@ impl ExactSolution {
     /// heat, the x-velocity for flows.
     pub fn value(&self, x: &[f64], t: f64) -> f64 {
         match *self {
+            ExactSolution::Slabs {
+                ref layers,
+                t_left,
+                t_right,
+            } => {
+                // Series resistances: q = (T_L - T_R) / sum L / k; T falls by q L / k per slab.
+                let resistance: f64 = layers.iter().map(|l| (l.x1 - l.x0) / l.k).sum();
+                let q = (t_left - t_right) / resistance;
+                let mut temperature = t_left;
+                for l in layers {
+                    if x[0] <= l.x1 {
+                        return temperature - q * (x[0] - l.x0).max(0.0) / l.k;
+                    }
+                    temperature -= q * (l.x1 - l.x0) / l.k;
+                }
+                t_right
+            }
+            ExactSolution::Contact {
+                at,
+                left,
+                right,
+                t1,
+                t2,
+            } => {
+                let (e1, e2) = (left.effusivity(), right.effusivity());
+                let contact = (e1 * t1 + e2 * t2) / (e1 + e2);
+                let s = x[0] - at;
+                if t <= 0.0 {
+                    return if s < 0.0 { t1 } else { t2 };
+                }
+                if s < 0.0 {
+                    contact + (t1 - contact) * libm::erf(-s / (2.0 * (left.diffusivity * t).sqrt()))
+                } else {
+                    contact + (t2 - contact) * libm::erf(s / (2.0 * (right.diffusivity * t).sqrt()))
+                }
+            }
             ExactSolution::Plate { a, b, t0, terms } => {
                 // sum_{n odd} 4 T0/(n pi) sin(n pi x/a) sinh(n pi (b - y)/a) / sinh(n pi b/a),
                 // with the sinh ratio written as decaying exponentials so it never overflows.

@@ -23,6 +23,8 @@ pub const CASES: &[Bundled] = bundled![
     "poiseuille-3d",
     "heat-disc",
     "heat-annulus",
+    "two-slab",
+    "contact",
     "taylor-couette",
     "pipe",
     "heat-torus",

@@ -305,6 +305,7 @@ impl Cylinder {
             max_relative: second,
             l2_relative_away_from_corners: None,
             max_relative_away_from_corners: None,
+            interface_relative: None,
         }
     }
 }

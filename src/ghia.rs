@@ -140,6 +140,7 @@ impl Cavity {
             max_relative: max,
             l2_relative_away_from_corners: None,
             max_relative_away_from_corners: None,
+            interface_relative: None,
         }
     }
 }

@@ -8,14 +8,16 @@ use crate::vector::norm;
 /// first step, `Simulation::adaptive_dt`, is the same at rest). With the default
 /// `time.cfl = 0.25` these are Morris et al. 1997's limits,
 ///   dt <= min(0.25 h / c0, 0.125 h^2 / nu, 0.25 sqrt(h / |F|)),
-/// and for heat conduction dt <= 0.1 rho c h^2 / k. Measured on the plate problem, the explicit
+/// and for heat conduction dt <= 0.1 rho c h^2 / k (the largest k / (rho c) of the materials).
+/// Measured on the plate problem, the explicit
 /// march goes unstable near 0.37 h^2 / alpha (cubic, h = 1.2 dx), 0.55 (quintic, h = dx) and
 /// 0.33 (Wendland C2, h = 1.5 dx): the default keeps a margin of 3 or more.
 pub fn stable_dt(case: &Case) -> f64 {
     let h = case.h;
     let cfl = case.time.cfl;
     match case.physics {
-        Physics::Heat => cfl * 0.4 * h * h / case.material.diffusivity(),
+        // The most diffusive material sets it.
+        Physics::Heat => cfl * 0.4 * h * h / case.diffusivity_range().1,
         Physics::Fluid => {
             let m = &case.material;
             let top_wall_speed = case

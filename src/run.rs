@@ -421,6 +421,7 @@ fn volume_error<const D: usize>(p: &Particles<D>, case: &Case) -> ErrorReport {
         max_relative: relative,
         l2_relative_away_from_corners: None,
         max_relative_away_from_corners: None,
+        interface_relative: None,
     }
 }
 
@@ -492,13 +493,51 @@ fn final_errors<const D: usize>(
                 .map(|v| (v.1, v.2)),
         )
     });
+    let interface = interface_error(p, case, exact, t);
     ErrorReport {
         solution: analytic.solution.name().to_string(),
         l2_relative: all.l2_relative,
         max_relative: all.max_relative,
         l2_relative_away_from_corners: away.map(|e| e.l2_relative),
         max_relative_away_from_corners: away.map(|e| e.max_relative),
+        interface_relative: interface,
     }
+}
+
+/// `slabs`, `contact`: the temperature where two materials meet, from the material particles
+/// within dx of the plane on each side (the first layer, dx/2 from it on the lattice): their
+/// means T_l and T_r balanced as the series flux through the two half-layers balances them,
+/// (k_l T_l + k_r T_r) / (k_l + k_r); the largest error over the interfaces, relative to the
+/// temperature range (T - T_min at its largest). None without interfaces.
+fn interface_error<const D: usize>(
+    p: &Particles<D>,
+    case: &Case,
+    exact: &ExactSolution,
+    t: f64,
+) -> Option<f64> {
+    let interfaces = exact.interfaces(t);
+    if interfaces.is_empty() {
+        return None;
+    }
+    let base = exact.baseline();
+    let range = (0..p.n_material)
+        .map(|i| (exact.value(&case.local(&p.x[i]), t) - base).abs())
+        .fold(0.0, f64::max);
+    let error = |at: &crate::analytic::Interface| {
+        let (mut left, mut right) = ((0.0, 0usize), (0.0, 0usize));
+        for i in 0..p.n_material {
+            let s = case.local(&p.x[i])[0] - at.at;
+            if s.abs() < case.dx {
+                let side = if s < 0.0 { &mut left } else { &mut right };
+                side.0 += p.temperature[i];
+                side.1 += 1;
+            }
+        }
+        let (t_l, t_r) = (left.0 / left.1 as f64, right.0 / right.1 as f64);
+        let measured = (at.k_left * t_l + at.k_right * t_r) / (at.k_left + at.k_right);
+        (measured - at.temperature).abs() / range
+    };
+    Some(interfaces.iter().map(error).fold(0.0, f64::max))
 }
 
 #[cfg(test)]

@@ -18,7 +18,7 @@ use crate::neighbors::NeighborList;
 use crate::particles::{Kind, Particles};
 use crate::physics::eos::Eos;
 use crate::physics::fluid;
-use crate::physics::heat::ConductionOperator;
+use crate::physics::heat::{ConductionOperator, HeatProperties};
 use crate::physics::terms::{
     DensityDiffusion, Diffusion, EdacPressure, HydrostaticDensityDiffusion,
     RenormalisedDensityDiffusion, TransportVelocity, WallRepulsion,
@@ -196,7 +196,11 @@ impl<const D: usize> Simulation<D> {
                 } else {
                     x
                 };
-                particles.push(kind, x, mass, rho0, m.initial_temperature);
+                // Each body's own material (several only in a heat case).
+                let own = &case.bodies[b as usize].material;
+                let rho = own.density;
+                let mass = rho * case.dx.powi(D as i32);
+                particles.push(kind, x, mass, rho, own.initial_temperature);
                 *particles.body.last_mut().expect("just pushed") = b;
             }
             for (x, surface) in walls {
@@ -389,7 +393,19 @@ impl<const D: usize> Simulation<D> {
                 .collect()
         };
         self.scheme_fallbacks = corrections.iter().filter(|c| c.fell_back).count() as u64;
-        self.conduction = ConductionOperator::new(p, &self.neighbors, &self.kernel, &corrections);
+        let properties = if self.case.bodies.is_empty() {
+            HeatProperties::uniform(&self.case.material)
+        } else {
+            let materials: Vec<_> = self
+                .case
+                .bodies
+                .iter()
+                .map(|b| b.material.clone())
+                .collect();
+            HeatProperties::per_body(&materials, &p.body[..n])
+        };
+        self.conduction =
+            ConductionOperator::new(p, &self.neighbors, &self.kernel, &corrections, properties);
     }
 
     /// A copy of every evolving value (see `EvolvingState`), in id order.
@@ -612,12 +628,8 @@ impl<const D: usize> Simulation<D> {
     /// One explicit Euler step of Eq. 3 (a pseudo-time march to the steady state).
     fn advance_heat(&mut self, dt: f64) {
         let p = &mut self.particles;
-        self.conduction.temperature_rate(
-            &p.temperature,
-            &p.rho,
-            &self.case.material,
-            &mut p.temperature_rate,
-        );
+        self.conduction
+            .temperature_rate(&p.temperature, &p.rho, &mut p.temperature_rate);
         let n = p.n_material;
         // The other rollback fields do not change in a heat step: both buffers hold them.
         p.swap_rollback(&mut self.previous);
@@ -631,10 +643,11 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// Residual max|dT/dt| tau / max|T|, tau = L^2 / alpha (CASE_FORMAT.md,
-    /// time.steady_tolerance), from the last computed rates and the current temperatures.
+    /// time.steady_tolerance; alpha the least diffusive material's, the slowest), from the last
+    /// computed rates and the current temperatures.
     fn heat_residual(&self) -> f64 {
         let n = self.particles.n_material;
-        let tau = self.case.smallest_extent().powi(2) / self.case.material.diffusivity();
+        let tau = self.case.smallest_extent().powi(2) / self.case.diffusivity_range().0;
         let max_rate = max_of(&self.particles.temperature_rate[..n], |r| r.abs());
         let max_t = max_of(&self.particles.temperature[..n], |t| t.abs());
         scaled_residual(max_rate * tau, max_t)
@@ -652,12 +665,8 @@ impl<const D: usize> Simulation<D> {
         self.particles.temperature[..n].copy_from_slice(t);
         self.refresh_ghosts();
         let p = &mut self.particles;
-        self.conduction.temperature_rate(
-            &p.temperature,
-            &p.rho,
-            &self.case.material,
-            &mut p.temperature_rate,
-        );
+        self.conduction
+            .temperature_rate(&p.temperature, &p.rho, &mut p.temperature_rate);
         self.residual = self.heat_residual();
     }
 

@@ -693,6 +693,12 @@ const TABLES: &[Table] = &[
                 "the same for the max error; default none",
             ),
             key(
+                "interface_tolerance",
+                Off("0.005"),
+                Off("0.005"),
+                "slabs, contact: the same for the interface temperature's error; default none",
+            ),
+            key(
                 "corner_radius",
                 Set("0.1"),
                 Off("0.1"),

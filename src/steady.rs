@@ -3,7 +3,9 @@
 //!
 //! For every material particle i the scheme's Laplacian (`ConductionOperator`) gives
 //!
-//!   k sum_j a_ij (T_j - T_i) + Q = 0,
+//!   k_i sum_j a_ij (T_j - T_i) + Q_i = 0
+//!
+//! (between materials a_ij carries k_ij / k_i, src/physics/heat.rs),
 //!
 //! where a neighbour j may be a boundary particle with T_j = offset_j + sum_s w_js T_s (a
 //! mirrored ghost, w = +-1, or a wall's mirror point): its offset moves to the right-hand side
@@ -22,7 +24,6 @@
 use rayon::prelude::*;
 
 use crate::boundary::GhostRules;
-use crate::case::Material;
 use crate::error::{Error, Result};
 use crate::linsolve::{CsrMatrix, Ilu0, NotConverged, bicgstab};
 use crate::physics::heat::ConductionOperator;
@@ -38,18 +39,14 @@ pub struct SteadySystem {
 impl SteadySystem {
     /// The steady equations of every material row of `operator`; particle j >= the number of
     /// rows follows rule j - rows of `ghosts`.
-    pub fn assemble(
-        operator: &ConductionOperator,
-        ghosts: &GhostRules,
-        material: &Material,
-    ) -> Self {
+    pub fn assemble(operator: &ConductionOperator, ghosts: &GhostRules) -> Self {
         let n = operator.rows();
-        let source = material.heat_source / material.conductivity;
         let (rows, rhs): (Vec<Vec<(u32, f64)>>, Vec<f64>) = (0..n)
             .into_par_iter()
             .map(|i| {
+                let conductor = operator.conductor(i);
                 let mut row = Vec::new();
-                let (mut diagonal, mut b) = (0.0, source);
+                let (mut diagonal, mut b) = (0.0, conductor.heat_source / conductor.conductivity);
                 for (j, a) in operator.row(i) {
                     diagonal += a;
                     if j < n {
@@ -84,7 +81,7 @@ pub fn solve<const D: usize>(sim: &mut Simulation<D>) -> Result<()> {
     let BoundaryModel::Ghosts(ghosts) = sim.boundary() else {
         unreachable!("time.method = \"steady\" is validated to be heat only");
     };
-    let system = SteadySystem::assemble(sim.conduction(), ghosts, &sim.case.material);
+    let system = SteadySystem::assemble(sim.conduction(), ghosts);
     let preconditioner = Ilu0::factor(&system.matrix).map_err(|z| {
         Error::Solver(format!(
             "time.method = \"steady\": the incomplete LU factorisation has a zero pivot at particle {}; use time.method = \"explicit\"",

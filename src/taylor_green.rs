@@ -158,6 +158,7 @@ impl Vortex {
             max_relative: m.max_speed_error,
             l2_relative_away_from_corners: None,
             max_relative_away_from_corners: None,
+            interface_relative: None,
         }
     }
 }

@@ -19,6 +19,9 @@ pub struct Row {
     pub max_relative: f64,
     pub l2_tolerance: Option<f64>,
     pub max_tolerance: Option<f64>,
+    /// `slabs`, `contact`: the interface temperature's error and its limit.
+    pub interface_relative: Option<f64>,
+    pub interface_tolerance: Option<f64>,
     pub steps: u64,
     pub wall_seconds: f64,
 }
@@ -27,6 +30,9 @@ impl Row {
     pub fn passed(&self) -> bool {
         self.l2_tolerance.is_none_or(|t| self.l2_relative <= t)
             && self.max_tolerance.is_none_or(|t| self.max_relative <= t)
+            && self
+                .interface_tolerance
+                .is_none_or(|t| self.interface_relative.is_some_and(|e| e <= t))
     }
 }
 
@@ -121,6 +127,8 @@ pub fn validate(names: &[String], quick: bool, out_root: &Path, quiet: bool) -> 
             },
             l2_tolerance: a.l2_tolerance.map(|t| t * scale),
             max_tolerance: a.max_tolerance.map(|t| t * scale),
+            interface_relative: e.interface_relative,
+            interface_tolerance: a.interface_tolerance.map(|t| t * scale),
             steps: summary.steps,
             wall_seconds: summary.wall_seconds,
         });
@@ -151,6 +159,14 @@ pub fn table(rows: &[Row]) -> String {
             r.wall_seconds,
             if r.passed() { "ok" } else { "FAIL" }
         );
+        if let Some(e) = r.interface_relative {
+            let _ = writeln!(
+                s,
+                "{:<22} interface temperature error {e:.3e} (tolerance {})",
+                "",
+                tol(r.interface_tolerance)
+            );
+        }
     }
     s
 }

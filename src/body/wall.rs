@@ -68,10 +68,17 @@ pub fn mirror_rules<const D: usize>(
                 .expect("surfaces belong to walls");
             let (offset, sign) = match wall.thermal {
                 Thermal::Temperature(t_w) => (2.0 * t_w, -1.0),
-                Thermal::HeatFlux(q) => (
-                    2.0 * s.depth * q / case.bodies[s.body as usize].material.conductivity,
-                    1.0,
-                ),
+                // k of the material the heat enters: the nearest sample's body's.
+                Thermal::HeatFlux(q) => {
+                    let nearest = samples
+                        .iter()
+                        .min_by(|a, b| {
+                            crate::vector::norm(&a.1).total_cmp(&crate::vector::norm(&b.1))
+                        })
+                        .map_or(s.body, |&(j, _, _)| particles.body[j]);
+                    let k = case.bodies[nearest as usize].material.conductivity;
+                    (2.0 * s.depth * q / k, 1.0)
+                }
                 Thermal::Insulated => (0.0, 1.0),
             };
             let terms = weights.into_iter().map(|(j, c)| (j, sign * c)).collect();

@@ -135,6 +135,8 @@ pub struct Analytic {
     pub times: Vec<f64>,
     pub l2_tolerance: Option<f64>,
     pub max_tolerance: Option<f64>,
+    /// `slabs`, `contact`: the limit of `interface_relative`.
+    pub interface_tolerance: Option<f64>,
     pub corner_radius: f64,
     /// `ghia`, `schaefer-turek`: the centreline profiles or the force coefficients are
     /// averaged from this time to the end.
@@ -374,13 +376,15 @@ impl Case {
                 b.name
             )));
         }
-        // The material that sets the time step and the equation of state: the first
-        // material body's (v1: `[material]`).
+        // The material that sets the equation of state: the first material body's (v1:
+        // `[material]`). Heat conducts between materials (src/physics/heat.rs); a flow has
+        // one material so far.
         let material = match bodies.iter().find(|b| b.kind.is_material()) {
             Some(first) => {
-                if let Some(other) = bodies
-                    .iter()
-                    .find(|b| b.kind.is_material() && b.material != first.material)
+                if physics == Physics::Fluid
+                    && let Some(other) = bodies
+                        .iter()
+                        .find(|b| b.kind.is_material() && b.material != first.material)
                 {
                     return Err(Error::input(format!(
                         "body `{}` and body `{}` have different materials: bodies of several materials in one run are not built yet",
@@ -816,6 +820,18 @@ impl Case {
         std::array::from_fn(|k| x[k] - self.domain.min[k])
     }
 
+    /// The smallest and the largest thermal diffusivity k / (rho c) of the material bodies
+    /// (v1: `[material]`'s): the time scales of a heat case.
+    pub fn diffusivity_range(&self) -> (f64, f64) {
+        let materials = self
+            .bodies
+            .iter()
+            .filter(|b| b.kind.is_material())
+            .map(|b| b.material.diffusivity());
+        let one = self.material.diffusivity();
+        materials.fold((one, one), |(lo, hi), a| (lo.min(a), hi.max(a)))
+    }
+
     /// The smallest extent of the domain: the length scale L of the steady residual.
     pub fn smallest_extent(&self) -> f64 {
         (0..self.dim)
@@ -1122,10 +1138,7 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
     };
     let resting_wall = |s: usize| matches!(&case.sides[s], Side::Wall { velocity } if velocity.iter().all(|v| *v == 0.0));
     let (mut cavity, mut cylinder, mut vortex) = (None, None, None);
-    if matches!(
-        a.solution,
-        Solution::Disc | Solution::Annulus | Solution::TaylorCouette | Solution::Pipe
-    ) {
+    if a.solution.of_bodies() {
         if case.bodies.is_empty() {
             return fail("is a solution of bodies: describe the geometry with [[body]] tables");
         }
@@ -1160,6 +1173,8 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
     let needs = match a.solution {
         Solution::Disc
         | Solution::Annulus
+        | Solution::Slabs
+        | Solution::Contact
         | Solution::TaylorCouette
         | Solution::Pipe
         | Solution::Volume => None,
@@ -1180,6 +1195,8 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         Solution::None
         | Solution::Disc
         | Solution::Annulus
+        | Solution::Slabs
+        | Solution::Contact
         | Solution::TaylorCouette
         | Solution::Pipe
         | Solution::Volume
@@ -1255,10 +1272,17 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
     for (key, v) in [
         ("analytic.l2_tolerance", a.l2_tolerance),
         ("analytic.max_tolerance", a.max_tolerance),
+        ("analytic.interface_tolerance", a.interface_tolerance),
     ] {
         if let Some(v) = v {
             positive(key, v)?;
         }
+    }
+    if a.interface_tolerance.is_some() && !matches!(a.solution, Solution::Slabs | Solution::Contact)
+    {
+        return Err(Error::input(
+            "analytic.interface_tolerance: is a key of analytic.solution = \"slabs\" and \"contact\" only",
+        ));
     }
     if !(0.0..0.5).contains(&a.corner_radius) {
         return Err(Error::input(format!(
@@ -1297,6 +1321,7 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         times: a.times.clone(),
         l2_tolerance: a.l2_tolerance,
         max_tolerance: a.max_tolerance,
+        interface_tolerance: a.interface_tolerance,
         corner_radius: a.corner_radius,
         average_from,
         cavity,

@@ -137,6 +137,10 @@ pub enum Solution {
     Disc,
     /// Contract v2: heat in an annulus between two walls at T1 (inner) and T2 (outer).
     Annulus,
+    /// Contract v2: solid slabs in series along x between two walls at temperatures, steady.
+    Slabs,
+    /// Contract v2: two solid half-spaces at different temperatures put in contact at t = 0.
+    Contact,
     /// Contract v2: flow between a rotating inner cylinder and a resting outer one.
     TaylorCouette,
     /// Contract v2: Hagen-Poiseuille flow in a pipe, periodic along its axis.
@@ -155,6 +159,19 @@ pub enum Solution {
 }
 
 impl Solution {
+    /// The contract-v2 solutions built from the case's bodies (`ExactSolution::from_bodies`).
+    pub fn of_bodies(self) -> bool {
+        matches!(
+            self,
+            Solution::Disc
+                | Solution::Annulus
+                | Solution::Slabs
+                | Solution::Contact
+                | Solution::TaylorCouette
+                | Solution::Pipe
+        )
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             Solution::Plate => "plate",
@@ -163,6 +180,8 @@ impl Solution {
             Solution::Couette => "couette",
             Solution::Disc => "disc",
             Solution::Annulus => "annulus",
+            Solution::Slabs => "slabs",
+            Solution::Contact => "contact",
             Solution::TaylorCouette => "taylor-couette",
             Solution::Pipe => "pipe",
             Solution::Volume => "volume",
@@ -449,6 +468,9 @@ pub struct RawAnalytic {
     pub l2_tolerance: Option<f64>,
     /// `sph validate` fails the case when max_relative (away from corners, for `plate`) exceeds this.
     pub max_tolerance: Option<f64>,
+    /// `slabs`, `contact`: `sph validate` fails the case when the interface temperature's
+    /// error (`interface_relative`) exceeds this.
+    pub interface_tolerance: Option<f64>,
     /// `plate`: radius around the two bottom corners, as a fraction of the width a, left out of
     /// the `*_away_from_corners` errors.
     #[serde(default = "default_corner_radius")]

@@ -25,6 +25,10 @@ pub struct ErrorReport {
     pub l2_relative_away_from_corners: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_relative_away_from_corners: Option<f64>,
+    /// `slabs`, `contact`: the largest error of the temperature where two materials meet,
+    /// relative to the temperature range (src/run.rs, `interface_error`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub interface_relative: Option<f64>,
 }
 
 /// The error at one of `analytic.times` (flows), also written to profile.csv.

@@ -8,6 +8,13 @@
 //! (src/approx). Heat particles never move, so every scheme's Laplacian is a fixed linear
 //! combination lap_i T = sum_j a_ij (T_j - T_i): `ConductionOperator` builds the a_ij once and
 //! each time step is one sparse product.
+//!
+//! Where bodies of different materials touch, k_i + k_j becomes 4 k_i k_j / (k_i + k_j), twice
+//! the harmonic mean k_ij (Cleary & Monaghan 1999): the flux between two particles dx apart
+//! across an interface is then exactly the series flux through their two half-cells. The
+//! operator folds k_ij / k_i into each a_ij of a pair of different materials, so that
+//! rho_i c_i dT_i/dt = k_i sum_j a_ij (k_ij / k_i) (T_j - T_i) + Q_i; a pair of one material
+//! keeps its a_ij to the bit. Boundary particles continue the material of the row they serve.
 
 use std::collections::HashMap;
 
@@ -30,6 +37,8 @@ use crate::particles::Particles;
 /// plus one index per row. The product is the same, bit for bit, as over plain rows.
 #[derive(Debug, Clone, Default)]
 pub struct ConductionOperator {
+    /// Each row's k, c and Q.
+    properties: HeatProperties,
     /// Row i is pattern `row_pattern[i]`.
     row_pattern: Vec<u32>,
     /// Pattern p is `pattern_start[p]..pattern_start[p + 1]` of `offset` and `coefficient`.
@@ -37,6 +46,96 @@ pub struct ConductionOperator {
     /// j - i of each entry.
     offset: Vec<i32>,
     coefficient: Vec<f64>,
+}
+
+/// A conducting material's k, c and Q.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Conductor {
+    pub conductivity: f64,
+    pub specific_heat: f64,
+    pub heat_source: f64,
+}
+
+impl Conductor {
+    pub fn of(material: &Material) -> Self {
+        Conductor {
+            conductivity: material.conductivity,
+            specific_heat: material.specific_heat,
+            heat_source: material.heat_source,
+        }
+    }
+}
+
+/// The conductor of every material row: one for a case of one material (no per-row index),
+/// else row i's is `conductors[row_conductor[i]]`.
+#[derive(Debug, Clone, Default)]
+pub struct HeatProperties {
+    conductors: Vec<Conductor>,
+    row_conductor: Vec<u16>,
+}
+
+impl HeatProperties {
+    /// One material for every row.
+    pub fn uniform(material: &Material) -> Self {
+        HeatProperties {
+            conductors: vec![Conductor::of(material)],
+            row_conductor: Vec::new(),
+        }
+    }
+
+    /// Row i of the material of body `body[i]`, `bodies[b]` being body b's (contract v2).
+    pub fn per_body(bodies: &[Material], body: &[u16]) -> Self {
+        let mut conductors: Vec<Conductor> = Vec::new();
+        let of_body: Vec<u16> = bodies
+            .iter()
+            .map(|m| {
+                let c = Conductor::of(m);
+                let k = conductors.iter().position(|o| *o == c).unwrap_or_else(|| {
+                    conductors.push(c);
+                    conductors.len() - 1
+                });
+                k as u16
+            })
+            .collect();
+        let row_conductor: Vec<u16> = body.iter().map(|&b| of_body[b as usize]).collect();
+        if row_conductor.iter().all(|&c| c == row_conductor[0]) {
+            let one = row_conductor.first().map_or(0, |&c| c as usize);
+            return HeatProperties {
+                conductors: vec![conductors[one]],
+                row_conductor: Vec::new(),
+            };
+        }
+        HeatProperties {
+            conductors,
+            row_conductor,
+        }
+    }
+
+    /// Row i's conductor.
+    #[inline(always)]
+    pub fn at(&self, i: usize) -> &Conductor {
+        match self.row_conductor.get(i) {
+            Some(&c) => &self.conductors[c as usize],
+            None => &self.conductors[0],
+        }
+    }
+
+    /// k_ij / k_i between rows i and j (module doc), exactly 1 within one material.
+    #[inline(always)]
+    fn pair_factor(&self, i: usize, j: usize) -> f64 {
+        let (Some(&ci), Some(&cj)) = (self.row_conductor.get(i), self.row_conductor.get(j)) else {
+            return 1.0;
+        };
+        if ci == cj {
+            return 1.0;
+        }
+        let (ki, kj) = (
+            self.conductors[ci as usize].conductivity,
+            self.conductors[cj as usize].conductivity,
+        );
+        // k_ij = 2 k_i k_j / (k_i + k_j)
+        2.0 * kj / (ki + kj)
+    }
 }
 
 /// Rows assembled per parallel task before their patterns are merged.
@@ -63,12 +162,14 @@ impl PatternTable {
 
 impl ConductionOperator {
     /// The coefficients a_ij of each material particle's Laplacian under its scheme
-    /// correction, lap T_i = sum_j a_ij (T_j - T_i) (src/approx, `LaplacianCoefficients`).
+    /// correction, lap T_i = sum_j a_ij (T_j - T_i) (src/approx, `LaplacianCoefficients`),
+    /// times k_ij / k_i between materials (module doc).
     pub fn new<const D: usize>(
         particles: &Particles<D>,
         lists: &NeighborList<D>,
         kernel: &SmoothingKernel,
         corrections: &[Correction<D>],
+        properties: HeatProperties,
     ) -> Self {
         assert!(
             particles.len() <= i32::MAX as usize,
@@ -84,7 +185,8 @@ impl ConductionOperator {
                 let (w, dw) = (kernel.w(r), kernel.dw_dr(r));
                 // (r_ij . grad_i W_ij) / (r^2 + eta^2) = r dW/dr / (r^2 + eta^2)
                 let f_ij = r * dw / (r2 + eta2);
-                let a = coefficients.of(m[j] / rho[j], &rij, r2, w, dw, f_ij);
+                let a = coefficients.of(m[j] / rho[j], &rij, r2, w, dw, f_ij)
+                    * properties.pair_factor(i, j);
                 row.push((j as i32 - i as i32, a.to_bits()));
             });
             row
@@ -108,6 +210,7 @@ impl ConductionOperator {
             row_pattern.extend(ids.iter().map(|&k| global[k as usize]));
         }
         let mut op = ConductionOperator {
+            properties,
             row_pattern,
             pattern_start: vec![0],
             ..Default::default()
@@ -168,17 +271,21 @@ impl ConductionOperator {
         sum
     }
 
+    /// Row i's conductor.
+    pub fn conductor(&self, i: usize) -> &Conductor {
+        self.properties.at(i)
+    }
+
     /// dT/dt = (k lap T + Q) / (rho c) for every material particle, into `rate`.
-    pub fn temperature_rate(&self, t: &[f64], rho: &[f64], material: &Material, rate: &mut [f64]) {
-        let (k, c, q) = (
-            material.conductivity,
-            material.specific_heat,
-            material.heat_source,
-        );
+    pub fn temperature_rate(&self, t: &[f64], rho: &[f64], rate: &mut [f64]) {
         rate[..self.rows()]
             .par_iter_mut()
             .enumerate()
-            .for_each(|(i, r)| *r = (k * self.laplacian(t, i) + q) / (rho[i] * c));
+            .for_each(|(i, r)| {
+                let c = self.properties.at(i);
+                *r = (c.conductivity * self.laplacian(t, i) + c.heat_source)
+                    / (rho[i] * c.specific_heat);
+            });
     }
 }
 
