@@ -461,7 +461,11 @@ impl ExactSolution {
         let width = case.domain.extent(0);
         let height = case.domain.extent(1);
         Some(match a.solution {
-            Solution::None | Solution::Ghia | Solution::SchaeferTurek | Solution::TaylorGreen => {
+            Solution::None
+            | Solution::Ghia
+            | Solution::SchaeferTurek
+            | Solution::TaylorGreen
+            | Solution::DeVahlDavis => {
                 return None;
             }
             Solution::Plate => {

@@ -25,6 +25,7 @@ pub const CASES: &[Bundled] = bundled![
     "heat-annulus",
     "two-slab",
     "contact",
+    "heated-cavity-1e3",
     "taylor-couette",
     "pipe",
     "heat-torus",

@@ -40,8 +40,18 @@ pub fn stable_dt(case: &Case) -> f64 {
             } else {
                 f64::INFINITY
             };
-            cfl * acoustic.min(viscous).min(body)
+            cfl * acoustic.min(viscous).min(body).min(thermal_limit(case))
         }
+    }
+}
+
+/// A fluid that carries a temperature: 0.4 h^2 / kappa, kappa = k / (rho c), the heat
+/// step's limit (times the cfl, 0.1 h^2 / kappa by default); unbounded otherwise.
+pub fn thermal_limit(case: &Case) -> f64 {
+    if case.thermal_flow() {
+        0.4 * case.h * case.h / case.material.diffusivity()
+    } else {
+        f64::INFINITY
     }
 }
 

@@ -25,6 +25,7 @@ pub mod case;
 pub mod checkpoint;
 pub mod convergence;
 pub mod cylinder;
+pub mod de_vahl_davis;
 pub mod error;
 pub mod expr;
 pub mod fields;

@@ -176,7 +176,7 @@ fn execute(command: Command) -> sph::Result<ExitCode> {
             let case = Case::load(&case, &overrides(&set)?)?;
             case.check_particle_limit(max_particles)?;
             let (dt, warning) = sph::integrate::chosen_dt(&case);
-            if let Some(w) = warning {
+            for w in warning.into_iter().chain(case.warnings()) {
                 eprintln!("{w}");
             }
             let steps = (case.time.end / dt).ceil();

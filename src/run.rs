@@ -112,7 +112,7 @@ fn run_in<const D: usize>(
     let started = Instant::now();
     let mut sim = Simulation::<D>::new(case)?;
     let (dt, warning) = chosen_dt(case);
-    if let Some(w) = warning {
+    for w in warning.into_iter().chain(case.warnings()) {
         eprintln!("{w}");
     }
     let analytic_times = case
@@ -239,12 +239,15 @@ fn run_in<const D: usize>(
         .is_some_and(|a| a.solution == Solution::Volume);
     let coefficients = cylinder_coefficients(case, &record.observers);
     let vortex = vortex_measures(case, &record.observers);
+    let convection = convection_measures(case, &record.observers);
     let error = if volume_check {
         Some(volume_error(&sim.particles, case))
     } else if let Some((cylinder, c)) = &coefficients {
         Some(cylinder.error(c))
     } else if let Some(m) = &vortex {
         Some(crate::taylor_green::Vortex::error(m))
+    } else if let Some((cavity, c)) = &convection {
+        Some(cavity.error(c))
     } else {
         ghia_error(case, &record.observers)
     };
@@ -328,6 +331,7 @@ fn run_in<const D: usize>(
             .then_some(sim.max_density_deviation),
         observers: observe::summaries(case, &record.observers),
         coefficients: coefficients.map(|(_, c)| c),
+        convection: convection.map(|(_, c)| c),
         taylor_green: vortex,
         profiles: record.profiles,
     };
@@ -443,6 +447,20 @@ fn cylinder_coefficients(
     let cylinder = a.cylinder?;
     let force = added_series(case, series, crate::cylinder::OBSERVER);
     Some((cylinder, cylinder.coefficients(force, a.average_from)))
+}
+
+/// `de-vahl-davis`: the heated cavity's time means from its observers (src/de_vahl_davis.rs).
+fn convection_measures(
+    case: &Case,
+    series: &[observe::Series],
+) -> Option<(
+    crate::de_vahl_davis::HeatedCavity,
+    crate::de_vahl_davis::Convection,
+)> {
+    let a = case.analytic.as_ref()?;
+    let cavity = a.heated_cavity?;
+    let [nu, u, v] = crate::de_vahl_davis::OBSERVERS.map(|name| added_series(case, series, name));
+    Some((cavity, cavity.convection([nu, u, v], a.average_from)))
 }
 
 /// The series of observer `name`, one that the case's solution added (`Case` checks that).

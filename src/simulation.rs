@@ -23,6 +23,7 @@ use crate::physics::terms::{
     DensityDiffusion, Diffusion, EdacPressure, HydrostaticDensityDiffusion,
     RenormalisedDensityDiffusion, TransportVelocity, WallRepulsion,
 };
+use crate::physics::thermal::{self, ThermalFlow};
 use crate::reorder::Permutation;
 use crate::vector::{Vector, from_slice};
 
@@ -104,6 +105,8 @@ pub struct Simulation<const D: usize> {
     body_force: Vector<D>,
     /// Heat: the scheme's Laplacian as fixed coefficients (particles do not move).
     conduction: ConductionOperator,
+    /// Fluid that carries a temperature (src/physics/thermal.rs).
+    thermal: Option<ThermalFlow<D>>,
     /// Fluid: the packed per-particle records the pair loop reads.
     records: Vec<fluid::FluidRecord<D>>,
     /// Fluid: what the viscous term reads of each wall particle besides its record.
@@ -269,9 +272,18 @@ impl<const D: usize> Simulation<D> {
         let mut sim = Simulation {
             case: case.clone(),
             eos: Eos::of(m),
-            // Both act on every fluid particle and enter the wall pressure alike.
-            body_force: std::array::from_fn(|k| case.body_force[k] + case.gravity[k]),
+            // Both act on every fluid particle and enter the wall pressure alike; a
+            // Boussinesq fluid's buoyancy takes gravity's place (src/physics/thermal.rs).
+            body_force: std::array::from_fn(|k| {
+                case.body_force[k]
+                    + if case.boussinesq {
+                        0.0
+                    } else {
+                        case.gravity[k]
+                    }
+            }),
             conduction: ConductionOperator::default(),
+            thermal: ThermalFlow::of(case),
             records: Vec::new(),
             wall_records: Vec::new(),
             fell_back: vec![false; n],
@@ -711,6 +723,16 @@ impl<const D: usize> Simulation<D> {
         // is now the last good one.
         self.particles.swap_rollback(prev);
         self.particles.p.copy_from_slice(&prev.p);
+        if self.thermal.is_some() {
+            // T' = T + dt dT/dt, the rates of the step's start (src/physics/thermal.rs)
+            let p = &mut self.particles;
+            let rate = &p.temperature_rate;
+            p.temperature[..n]
+                .par_iter_mut()
+                .zip(&prev.temperature[..n])
+                .zip(&rate[..n])
+                .for_each(|((t, &t0), &r)| *t = t0 + dt * r);
+        }
         let Particles {
             x,
             v,
@@ -1303,6 +1325,31 @@ impl<const D: usize> Simulation<D> {
                 &mut fell_back[..n],
             );
         }
+        if let (Some(heat), BoundaryModel::Surfaces(walls)) = (&self.thermal, &self.boundary) {
+            thermal::set_wall_temperatures(
+                &self.case,
+                &mut self.particles,
+                &walls.surface,
+                &self.neighbors,
+                &self.kernel,
+            );
+            let mut rates = std::mem::take(&mut self.particles.temperature_rate);
+            let insulated = thermal::insulated(&self.case, &walls.surface);
+            thermal::temperature_rates(
+                heat,
+                &self.particles,
+                &insulated,
+                &self.neighbors,
+                &self.kernel,
+                &mut rates[..n],
+            );
+            self.particles.temperature_rate = rates;
+            thermal::add_buoyancy(
+                heat,
+                &self.particles.temperature[..n],
+                &mut acceleration[..n],
+            );
+        }
         if matches!(self.case.pressure, Pressure::Edac { .. }) {
             // The neighbours' mean pressure out of the pressure gradient (Basa, Quinlan &
             // Lastiwka 2009): p~_i G_i (src/physics/terms/edac.rs).
@@ -1460,7 +1507,11 @@ impl<const D: usize> Simulation<D> {
         };
         let acoustic = h / (case.material.sound_speed + self.pair_speed);
         let viscous = 0.5 * h * h / case.material.kinematic_viscosity;
-        case.time.cfl * force.min(acoustic).min(viscous)
+        case.time.cfl
+            * force
+                .min(acoustic)
+                .min(viscous)
+                .min(crate::integrate::thermal_limit(case))
     }
 
     /// max_i |dv_i/dt| over the fluid.

@@ -377,6 +377,12 @@ pub enum ObserverKind {
     },
     /// Force and torque of the fluid on body `body` (its index), torque about `center`.
     Force { body: usize, center: Vec<f64> },
+    /// Nu = q L / (k delta_t), q the mean heat flux from wall body `body` into the fluid.
+    Nusselt {
+        body: usize,
+        length: f64,
+        delta_t: f64,
+    },
     /// Kinetic and potential energy of the fluid.
     Energy,
     /// The largest coordinate of any fluid particle along `axis`: a surge front; with the
@@ -690,6 +696,29 @@ pub fn check_initial(
 }
 
 /// Validates the observers against the bodies and the domain box `[lo, hi]`.
+/// The wall body an observer's `body` names, for an observer that measures `what` it.
+fn wall_body(label: &str, o: &RawObserver, bodies: &[Body], what: &str) -> Result<usize> {
+    let Some(body_name) = &o.body else {
+        return Err(Error::input(format!(
+            "{label}: `body` is required (the wall it measures {what})"
+        )));
+    };
+    let Some(body) = bodies.iter().position(|b| &b.name == body_name) else {
+        let names: Vec<&str> = bodies.iter().map(|b| b.name.as_str()).collect();
+        return Err(Error::input(format!(
+            "{label}: body = \"{body_name}\" is not a body of this case (bodies: {})",
+            names.join(", ")
+        )));
+    };
+    if bodies[body].kind != BodyKind::Wall {
+        return Err(Error::input(format!(
+            "{label}: body = \"{body_name}\" is a {} body; the observer measures {what} a wall",
+            bodies[body].kind.name()
+        )));
+    }
+    Ok(body)
+}
+
 pub fn check_observers(
     raw: &[RawObserver],
     dim: usize,
@@ -747,24 +776,7 @@ pub fn check_observers(
                 }
             }
             RawObserverKind::Force => {
-                let Some(body_name) = &o.body else {
-                    return Err(Error::input(format!(
-                        "{label}: `body` is required (the wall the force acts on)"
-                    )));
-                };
-                let Some(body) = bodies.iter().position(|b| &b.name == body_name) else {
-                    let names: Vec<&str> = bodies.iter().map(|b| b.name.as_str()).collect();
-                    return Err(Error::input(format!(
-                        "{label}: body = \"{body_name}\" is not a body of this case (bodies: {})",
-                        names.join(", ")
-                    )));
-                };
-                if bodies[body].kind != BodyKind::Wall {
-                    return Err(Error::input(format!(
-                        "{label}: body = \"{body_name}\" is a {} body; the force observer measures the fluid's force on a wall",
-                        bodies[body].kind.name()
-                    )));
-                }
+                let body = wall_body(&label, o, bodies, "the fluid's force on")?;
                 let center = match &o.center {
                     Some(c) => super::check_vector(c, dim, &format!("{label}: center"))?,
                     None => bodies[body].wall.as_ref().expect("a wall").center.clone(),
@@ -803,9 +815,25 @@ pub fn check_observers(
             RawObserverKind::Height => ObserverKind::Height {
                 at: inside("at", &o.at)?,
             },
-            RawObserverKind::Nusselt | RawObserverKind::Displacement => {
+            RawObserverKind::Nusselt => {
+                let body = wall_body(&label, o, bodies, "the heat flux into the fluid from")?;
+                let positive = |key: &str, v: Option<f64>| -> Result<f64> {
+                    match v {
+                        Some(v) if v > 0.0 && v.is_finite() => Ok(v),
+                        _ => Err(Error::input(format!(
+                            "{label}: `{key}` > 0 is required (Nu = q length / (k delta_t))"
+                        ))),
+                    }
+                };
+                ObserverKind::Nusselt {
+                    body,
+                    length: positive("length", o.length)?,
+                    delta_t: positive("delta_t", o.delta_t)?,
+                }
+            }
+            RawObserverKind::Displacement => {
                 return Err(Error::input(format!(
-                    "{label}: kind = \"{}\" is part of contract v2 but not built yet (kinds built: point, line, force, energy, front, height)",
+                    "{label}: kind = \"{}\" is part of contract v2 but not built yet (kinds built: point, line, force, nusselt, energy, front, height)",
                     format!("{:?}", o.kind).to_lowercase()
                 )));
             }

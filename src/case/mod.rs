@@ -92,6 +92,12 @@ pub struct Material {
     pub specific_heat: f64,
     pub heat_source: f64,
     pub initial_temperature: f64,
+    /// A fluid whose material gives `conductivity` carries a temperature (issue 15).
+    pub conducts: bool,
+    /// beta of the Boussinesq buoyancy, 1/K (0: none).
+    pub thermal_expansion: f64,
+    /// T_ref of the buoyancy.
+    pub reference_temperature: f64,
 }
 
 impl Material {
@@ -147,6 +153,8 @@ pub struct Analytic {
     pub cylinder: Option<crate::cylinder::Cylinder>,
     /// `taylor-green`: the vortex, read once from the domain and `initial.velocity`.
     pub vortex: Option<crate::taylor_green::Vortex>,
+    /// `de-vahl-davis`: the heated cavity, read once from the bodies.
+    pub heated_cavity: Option<crate::de_vahl_davis::HeatedCavity>,
 }
 
 /// The largest case a run builds unless told otherwise: the default of `--max-particles`.
@@ -186,8 +194,12 @@ pub struct Case {
     /// Fluid: the corrected schemes' form of the viscous Laplacian.
     pub viscous_laplacian: ViscousLaplacian,
     /// Fluid: a free-surface flow, by the rule of docs/case-format.md: a fluid under gravity
-    /// (`forces.gravity` not zero). It sets the defaults of the free-surface keys.
+    /// (`forces.gravity` not zero) that is not Boussinesq. It sets the defaults of the
+    /// free-surface keys.
     pub free_surface: bool,
+    /// Fluid: a fluid material gives `thermal_expansion`: it feels -beta (T - T_ref) g in
+    /// place of g, and its pressure is the deviation from hydrostatic (src/physics/thermal.rs).
+    pub boussinesq: bool,
     /// Fluid: delta of the density diffusion (0: none), and which one.
     pub density_diffusion: f64,
     pub density_diffusion_model: DensityDiffusionModel,
@@ -307,7 +319,18 @@ impl Case {
             Some(g) => check_vector(g, dim, "forces.gravity")?,
             None => vec![0.0; dim],
         };
-        let free_surface = physics == Physics::Fluid && gravity.iter().any(|&g| g != 0.0);
+        // Boussinesq: the buoyancy takes gravity's place, the pressure is the deviation from
+        // hydrostatic, and the flow is an enclosed one (no free-surface defaults).
+        let boussinesq = physics == Physics::Fluid
+            && raw.body.iter().any(|b| {
+                b.kind == bodies::RawBodyKind::Fluid
+                    && b.material
+                        .as_ref()
+                        .map_or(Some(&raw.material), |n| raw.materials.get(n))
+                        .is_some_and(|m| m.thermal_expansion.is_some())
+            });
+        let free_surface =
+            physics == Physics::Fluid && !boussinesq && gravity.iter().any(|&g| g != 0.0);
 
         let p = &raw.particles;
         positive("particles.dx", p.dx)?;
@@ -402,6 +425,20 @@ impl Case {
         };
 
         let open = bodies.iter().any(|b| b.kind.is_open());
+        if physics == Physics::Fluid && material.conducts {
+            let why = if !with_bodies {
+                Some("needs [[body]] tables (its walls' temperatures are the wall bodies')")
+            } else if open {
+                Some("has no inflow temperature yet: open boundaries are not built for it")
+            } else {
+                None
+            };
+            if let Some(why) = why {
+                return Err(Error::input(format!(
+                    "a fluid whose material gives conductivity carries a temperature and {why}"
+                )));
+            }
+        }
         let domain = match (&raw.domain, with_bodies) {
             (Some(d), _) => check_box(d, dim, "domain")?,
             // The buffers lie outside the domain, and walls run along them: the fluid's box.
@@ -568,6 +605,14 @@ impl Case {
                     o.name
                 )));
             }
+            if matches!(o.kind, ObserverKind::Nusselt { .. })
+                && !(physics == Physics::Fluid && material.conducts)
+            {
+                return Err(Error::input(format!(
+                    "observer `{}`: kind = \"nusselt\" measures the heat a wall gives a fluid that carries a temperature: give the fluid's material a conductivity",
+                    o.name
+                )));
+            }
             if matches!(o.kind, ObserverKind::Height { .. }) && !free_surface {
                 return Err(Error::input(format!(
                     "observer `{}`: kind = \"height\" measures the free surface along -gravity: it needs forces.gravity",
@@ -583,9 +628,10 @@ impl Case {
             {
                 o.quantities = match physics {
                     Physics::Heat => vec!["T".to_string()],
-                    Physics::Fluid => ["p", "rho", "vx", "vy", "vz", "speed"]
+                    Physics::Fluid => ["p", "rho", "vx", "vy", "vz", "speed", "T"]
                         .iter()
                         .filter(|q| dim == 3 || **q != "vz")
+                        .filter(|q| material.conducts || **q != "T")
                         .map(|q| q.to_string())
                         .collect(),
                 };
@@ -680,6 +726,7 @@ impl Case {
             wall_velocity: p.wall_velocity,
             viscous_laplacian: p.viscous_laplacian,
             free_surface,
+            boussinesq,
             density_diffusion,
             density_diffusion_model,
             artificial_viscosity,
@@ -820,6 +867,22 @@ impl Case {
         std::array::from_fn(|k| x[k] - self.domain.min[k])
     }
 
+    /// A flow whose fluid carries a temperature: its material gives `conductivity`.
+    pub fn thermal_flow(&self) -> bool {
+        self.physics == Physics::Fluid && self.material.conducts
+    }
+
+    /// Warnings about a case that runs but is likely not what was meant.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut warnings = Vec::new();
+        if self.boussinesq && self.gravity.iter().all(|&g| g == 0.0) {
+            warnings.push(
+                "warning: the fluid's material gives thermal_expansion but forces.gravity is zero: no buoyancy".to_string(),
+            );
+        }
+        warnings
+    }
+
     /// The smallest and the largest thermal diffusivity k / (rho c) of the material bodies
     /// (v1: `[material]`'s): the time scales of a heat case.
     pub fn diffusivity_range(&self) -> (f64, f64) {
@@ -936,23 +999,44 @@ fn check_material(m: &RawMaterial, physics: Physics, key: &str) -> Result<Materi
             non_negative(&format!("{key}.kinematic_viscosity"), m.kinematic_viscosity)?;
             c0
         }
-        Physics::Heat => {
-            positive(&format!("{key}.conductivity"), m.conductivity)?;
-            positive(&format!("{key}.specific_heat"), m.specific_heat)?;
-            finite(&format!("{key}.heat_source"), m.heat_source)?;
-            finite(&format!("{key}.initial_temperature"), m.initial_temperature)?;
-            0.0
-        }
+        Physics::Heat => 0.0,
     };
+    // A heat body always conducts; a fluid when its material gives the conductivity.
+    let conducts = physics == Physics::Heat || m.conductivity.is_some();
+    let conductivity = m.conductivity.unwrap_or(1.0);
+    if conducts {
+        positive(&format!("{key}.conductivity"), conductivity)?;
+        positive(&format!("{key}.specific_heat"), m.specific_heat)?;
+        finite(&format!("{key}.heat_source"), m.heat_source)?;
+        finite(&format!("{key}.initial_temperature"), m.initial_temperature)?;
+    }
+    for (name, value) in [
+        ("thermal_expansion", m.thermal_expansion),
+        ("reference_temperature", m.reference_temperature),
+    ] {
+        // Solids and walls (which take `[material]` by default) have no buoyancy.
+        let Some(value) = value.filter(|_| physics == Physics::Fluid) else {
+            continue;
+        };
+        if !conducts {
+            return Err(Error::input(format!(
+                "{key}.{name}: is a key of a fluid that carries a temperature; give its material a conductivity"
+            )));
+        }
+        finite(&format!("{key}.{name}"), value)?;
+    }
     Ok(Material {
         density: m.density,
         kinematic_viscosity: m.kinematic_viscosity,
         sound_speed,
         equation_of_state: m.equation_of_state,
-        conductivity: m.conductivity,
+        conductivity,
         specific_heat: m.specific_heat,
         heat_source: m.heat_source,
         initial_temperature: m.initial_temperature,
+        conducts,
+        thermal_expansion: m.thermal_expansion.unwrap_or(0.0),
+        reference_temperature: m.reference_temperature.unwrap_or(m.initial_temperature),
     })
 }
 
@@ -1137,7 +1221,7 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         _ => None,
     };
     let resting_wall = |s: usize| matches!(&case.sides[s], Side::Wall { velocity } if velocity.iter().all(|v| *v == 0.0));
-    let (mut cavity, mut cylinder, mut vortex) = (None, None, None);
+    let (mut cavity, mut cylinder, mut vortex, mut heated_cavity) = (None, None, None, None);
     if a.solution.of_bodies() {
         if case.bodies.is_empty() {
             return fail("is a solution of bodies: describe the geometry with [[body]] tables");
@@ -1160,6 +1244,11 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
             Ok(v) => vortex = Some(v),
             Err(why) => return fail(&why),
         }
+    } else if a.solution == Solution::DeVahlDavis {
+        match crate::de_vahl_davis::HeatedCavity::of(case) {
+            Ok(c) => heated_cavity = Some(c),
+            Err(why) => return fail(&why),
+        }
     } else if a.solution == Solution::Volume {
         let first = case.bodies.iter().find(|b| b.kind.is_material());
         if first.is_none_or(|b| b.shape.volume().is_none()) {
@@ -1179,7 +1268,10 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         | Solution::Pipe
         | Solution::Volume => None,
         Solution::None => None,
-        Solution::Ghia | Solution::SchaeferTurek | Solution::TaylorGreen => Some(Physics::Fluid),
+        Solution::Ghia
+        | Solution::SchaeferTurek
+        | Solution::TaylorGreen
+        | Solution::DeVahlDavis => Some(Physics::Fluid),
         Solution::Plate | Solution::HeatSource => Some(Physics::Heat),
         Solution::Poiseuille | Solution::Couette => Some(Physics::Fluid),
     };
@@ -1202,7 +1294,8 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         | Solution::Volume
         | Solution::Ghia
         | Solution::SchaeferTurek
-        | Solution::TaylorGreen => {}
+        | Solution::TaylorGreen
+        | Solution::DeVahlDavis => {}
         Solution::Plate => {
             if case.dim != 2 {
                 return fail("is a 2D solution");
@@ -1293,16 +1386,16 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
     // (`none` compares with nothing: the keys of the others lie idle, as `sph bench` leaves them)
     let averaged = matches!(
         a.solution,
-        Solution::Ghia | Solution::SchaeferTurek | Solution::None
+        Solution::Ghia | Solution::SchaeferTurek | Solution::DeVahlDavis | Solution::None
     );
     if !averaged && a.average_from.is_some() {
         return Err(Error::input(
-            "analytic.average_from: is a key of analytic.solution = \"ghia\" and \"schaefer-turek\" only",
+            "analytic.average_from: is a key of analytic.solution = \"ghia\", \"schaefer-turek\" and \"de-vahl-davis\" only",
         ));
     }
     if !(averaged || a.solution == Solution::TaylorGreen) && a.interval.is_some() {
         return Err(Error::input(
-            "analytic.interval: is a key of analytic.solution = \"ghia\", \"schaefer-turek\" and \"taylor-green\" only",
+            "analytic.interval: is a key of analytic.solution = \"ghia\", \"schaefer-turek\", \"taylor-green\" and \"de-vahl-davis\" only",
         ));
     }
     let average_from = a.average_from.unwrap_or(0.5 * case.time.end);
@@ -1327,6 +1420,7 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         cavity,
         cylinder,
         vortex,
+        heated_cavity,
     })
 }
 
@@ -1353,6 +1447,12 @@ fn add_solution_observers(raw: Option<&schema::RawAnalytic>, case: &mut Case) ->
             .interval
             .unwrap_or(0.01 * vortex.length / vortex.amplitude.abs());
         vec![vortex.observer(interval)]
+    } else if let Some(cavity) = analytic.heated_cavity {
+        // 100 samples over the diffusive time L^2 / kappa.
+        let interval = raw
+            .interval
+            .unwrap_or(0.01 * cavity.length / cavity.velocity_unit);
+        cavity.observers(interval).to_vec()
     } else {
         return Ok(());
     };

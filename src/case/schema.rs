@@ -155,6 +155,9 @@ pub enum Solution {
     SchaeferTurek,
     /// Contract v2: the Taylor-Green vortex against its exact decay (src/taylor_green.rs).
     TaylorGreen,
+    /// Contract v2: the differentially heated cavity against de Vahl Davis 1983
+    /// (src/de_vahl_davis.rs).
+    DeVahlDavis,
     None,
 }
 
@@ -188,6 +191,7 @@ impl Solution {
             Solution::Ghia => "ghia",
             Solution::SchaeferTurek => "schaefer-turek",
             Solution::TaylorGreen => "taylor-green",
+            Solution::DeVahlDavis => "de-vahl-davis",
             Solution::None => "none",
         }
     }
@@ -372,10 +376,15 @@ pub struct RawMaterial {
     pub kinematic_viscosity: f64,
     pub sound_speed: Option<f64>,
     pub equation_of_state: EquationOfState,
-    pub conductivity: f64,
+    /// Heat: default 1. Given on a fluid's material, the fluid carries a temperature.
+    pub conductivity: Option<f64>,
     pub specific_heat: f64,
     pub heat_source: f64,
     pub initial_temperature: f64,
+    /// beta, 1/K: Boussinesq buoyancy of a fluid that carries a temperature.
+    pub thermal_expansion: Option<f64>,
+    /// T_ref of the buoyancy (default: `initial_temperature`).
+    pub reference_temperature: Option<f64>,
 }
 
 impl Default for RawMaterial {
@@ -385,10 +394,12 @@ impl Default for RawMaterial {
             kinematic_viscosity: 1e-6,
             sound_speed: None,
             equation_of_state: EquationOfState::Linear,
-            conductivity: 1.0,
+            conductivity: None,
             specific_heat: 1.0,
             heat_source: 0.0,
             initial_temperature: 0.0,
+            thermal_expansion: None,
+            reference_temperature: None,
         }
     }
 }

@@ -23,6 +23,13 @@
 //!   depth in 2D. (Summing Morris's pair forces instead gives the traction mu dv/dn of the
 //!   Laplacian form, which misses mu (grad v)^T n: 33 % of the torque on Taylor-Couette's
 //!   rotor, where the surface turns.)
+//! - nusselt: Nu = q L / (k delta_t), q = Q / A the mean heat flux from a wall body into the
+//!   fluid: Q the heat the conduction term moves from the body's particles into the fluid's,
+//!   sum over fluid i and wall particles b of V_i V_b 2 k (T_i - T_b) F_ib (src/physics/
+//!   thermal.rs: what the step moves), and A the wetted surface, dx^(D-1) per particle of the
+//!   body's first layer (depth < dx) whose surface point lies in the domain and that has a
+//!   fluid neighbour (exact for a flat wall on the lattice, as the heated cavity's; an
+//!   estimate on curved walls).
 //! - energy: kinetic sum m |v|^2 / 2 and potential sum m (-g . x) over the fluid, g the
 //!   gravity (`forces.gravity`).
 //! - front: the largest coordinate of any fluid particle along an axis.
@@ -56,6 +63,11 @@ pub fn measure<const D: usize>(sim: &Simulation<D>, o: &Observer) -> Vec<Vec<f64
                 .collect()
         }
         ObserverKind::Force { body, center } => vec![force(sim, *body, &from_slice(center))],
+        ObserverKind::Nusselt {
+            body,
+            length,
+            delta_t,
+        } => vec![vec![nusselt(sim, *body, *length, *delta_t)]],
         ObserverKind::Energy => vec![energy(&sim.particles, &from_slice(&sim.case.gravity))],
         ObserverKind::Front { axis, .. } => vec![vec![front(&sim.particles, *axis)]],
         ObserverKind::Height { at } => vec![vec![height(sim, &from_slice(at))]],
@@ -204,6 +216,51 @@ fn values_of<const D: usize>(sim: &Simulation<D>, j: usize) -> Option<Values<D>>
 
 /// (fx, fy, tz) in 2D, (fx, fy, fz, tx, ty, tz) in 3D: the fluid's force on wall body `body`
 /// and its torque about `center` (module doc), NaN for a case without walls of any shape.
+fn nusselt<const D: usize>(sim: &Simulation<D>, body: usize, length: f64, delta_t: f64) -> f64 {
+    let Some(surfaces) = sim.wall_surfaces() else {
+        return f64::NAN;
+    };
+    let p = &sim.particles;
+    let n = p.n_material;
+    let (kernel, dx) = (&sim.kernel, sim.case.dx);
+    let k = sim.case.material.conductivity;
+    let eta2 = crate::physics::eta2(kernel.h);
+    let domain = &sim.case.domain;
+    // An insulated wall takes no part in the conduction (src/physics/thermal.rs).
+    let insulated = sim.case.bodies[body]
+        .wall
+        .as_ref()
+        .is_none_or(|w| w.thermal == crate::case::Thermal::Insulated);
+    let (mut heat, mut wetted) = (0.0, 0usize);
+    for (w, s) in surfaces.iter().enumerate() {
+        if s.body as usize != body {
+            continue;
+        }
+        let b = n + w;
+        let mut touches = false;
+        sim.neighbors().for_each_neighbor(&p.x, b, |i, _, r2| {
+            if i < n {
+                touches = true;
+                if insulated {
+                    return;
+                }
+                let r = r2.sqrt();
+                let f_ib = r * kernel.dw_dr(r) / (r2 + eta2);
+                let (v_i, v_b) = (p.mass[i] / p.rho[i], p.mass[b] / p.rho[b]);
+                heat += v_i * v_b * 2.0 * k * (p.temperature[i] - p.temperature[b]) * f_ib;
+            }
+        });
+        let at = s.surface_point(&p.x[b]);
+        let on_domain = (0..D)
+            .all(|a| at[a] >= domain.min[a] - 1e-9 * dx && at[a] <= domain.max[a] + 1e-9 * dx);
+        if touches && s.depth < dx && on_domain {
+            wetted += 1;
+        }
+    }
+    let area = wetted as f64 * dx.powi(D as i32 - 1);
+    heat / area * length / (k * delta_t)
+}
+
 fn force<const D: usize>(sim: &Simulation<D>, body: usize, center: &Vector<D>) -> Vec<f64> {
     let columns = if D == 2 { 3 } else { 6 };
     let Some(surfaces) = sim.wall_surfaces() else {

@@ -46,6 +46,7 @@ pub fn columns(o: &Observer, dim: usize) -> Vec<String> {
         }
         ObserverKind::Force { .. } if dim == 2 => owned(&["fx", "fy", "tz"]),
         ObserverKind::Force { .. } => owned(&["fx", "fy", "fz", "tx", "ty", "tz"]),
+        ObserverKind::Nusselt { .. } => owned(&["nu"]),
         ObserverKind::Energy => owned(&["kinetic", "potential"]),
         ObserverKind::Front { .. } => owned(&["front"]),
         ObserverKind::Height { .. } => owned(&["height"]),
@@ -192,6 +193,7 @@ fn kind_name(kind: &ObserverKind) -> &'static str {
         ObserverKind::Point { .. } => "point",
         ObserverKind::Line { .. } => "line, middle point",
         ObserverKind::Force { .. } => "force",
+        ObserverKind::Nusselt { .. } => "nusselt",
         ObserverKind::Energy => "energy",
         ObserverKind::Front { .. } => "front",
         ObserverKind::Height { .. } => "height",

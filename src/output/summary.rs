@@ -72,6 +72,9 @@ pub struct Summary {
     pub profiles: Vec<ProfileError>,
     /// Each observer's number of samples and last values (contract v2).
     pub observers: std::collections::BTreeMap<String, crate::observe::ObserverSummary>,
+    /// `de-vahl-davis`: the time-mean Nusselt number and centreline velocity peaks.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub convection: Option<crate::de_vahl_davis::Convection>,
     /// `schaefer-turek`: the cylinder's drag and lift coefficients and Strouhal number.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub coefficients: Option<crate::cylinder::Coefficients>,

@@ -6,6 +6,7 @@ pub mod free_surface;
 pub mod heat;
 pub mod shifting;
 pub mod terms;
+pub mod thermal;
 
 /// eta^2 = 0.01 h^2: the guard against r -> 0 in the second-derivative terms (DESIGN.md).
 pub fn eta2(h: f64) -> f64 {
