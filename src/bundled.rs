@@ -26,6 +26,8 @@ pub const CASES: &[Bundled] = bundled![
     "two-slab",
     "contact",
     "heated-cavity-1e3",
+    "heated-cavity-1e4",
+    "heated-cavity-1e5",
     "taylor-couette",
     "pipe",
     "heat-torus",

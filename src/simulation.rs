@@ -1556,6 +1556,9 @@ fn set_initial_fields<const D: usize>(
                 )))
             }
         };
+        if let Some(e) = initial.temperature.as_ref().filter(|_| m.conducts) {
+            p.temperature[i] = finite("initial.temperature", e.eval(&at))?;
+        }
         if case.physics == Physics::Fluid {
             if let Some(v) = &initial.velocity {
                 for k in 0..D {
@@ -1567,8 +1570,6 @@ fn set_initial_fields<const D: usize>(
                 p.rho[i] = eos.density(pressure);
                 p.p[i] = pressure;
             }
-        } else if let Some(e) = &initial.temperature {
-            p.temperature[i] = finite("initial.temperature", e.eval(&at))?;
         }
     }
     Ok(())

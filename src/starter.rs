@@ -311,7 +311,7 @@ const TABLES: &[Table] = &[
                 "conductivity",
                 Set("1.0"),
                 Off("1.0"),
-                "heat: k, W/(m K); default 1",
+                "heat: k, W/(m K), default 1; on a fluid: it carries a temperature",
             ),
             key(
                 "specific_heat",
@@ -330,6 +330,18 @@ const TABLES: &[Table] = &[
                 Set("0.0"),
                 Off("0.0"),
                 "heat: K; default 0",
+            ),
+            key(
+                "thermal_expansion",
+                Off("2.1e-4"),
+                Off("2.1e-4"),
+                "fluid with conductivity: Boussinesq beta, 1/K, in place of gravity; default none",
+            ),
+            key(
+                "reference_temperature",
+                Off("293.15"),
+                Off("293.15"),
+                "fluid with conductivity: T_ref of the buoyancy, K; default initial_temperature",
             ),
         ],
     },

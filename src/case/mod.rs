@@ -425,6 +425,11 @@ impl Case {
         };
 
         let open = bodies.iter().any(|b| b.kind.is_open());
+        if physics == Physics::Fluid && !material.conducts && raw.initial.temperature.is_some() {
+            return Err(Error::input(
+                "initial.temperature: the fluid carries no temperature; give its material a conductivity",
+            ));
+        }
         if physics == Physics::Fluid && material.conducts {
             let why = if !with_bodies {
                 Some("needs [[body]] tables (its walls' temperatures are the wall bodies')")
