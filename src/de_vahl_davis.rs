@@ -17,8 +17,7 @@
 
 use serde::Serialize;
 
-use crate::case::{BodyKind, Case, Observer, ObserverKind, Thermal};
-use crate::geometry::Shape;
+use crate::case::{Case, Observer, ObserverKind, Thermal};
 use crate::observe::Series;
 use crate::output::summary::ErrorReport;
 
@@ -94,20 +93,8 @@ impl HeatedCavity {
                     .into(),
             );
         }
-        let mut fluids = case.bodies.iter().filter(|b| b.kind == BodyKind::Fluid);
-        let (Some(fluid), None) = (fluids.next(), fluids.next()) else {
-            return Err("needs exactly one fluid body".into());
-        };
-        let Shape::Box { min, max } = &fluid.shape else {
-            return Err(format!("needs the fluid body `{}` to be a box", fluid.name));
-        };
+        let (fluid, min, max) = crate::ghia::square_fluid(case)?;
         let length = max[0] - min[0];
-        if ((max[1] - min[1]) - length).abs() > 1e-9 * length {
-            return Err(format!(
-                "needs the fluid body `{}` to be a square",
-                fluid.name
-            ));
-        }
         let g = &case.gravity;
         if g[0] != 0.0 || g[1] >= 0.0 {
             return Err("needs forces.gravity along -y".into());
@@ -165,32 +152,24 @@ impl HeatedCavity {
 
     /// The observers `dvd-nu`, `dvd-u` and `dvd-v`, sampling every `interval`.
     pub fn observers(&self, interval: f64) -> [Observer; 3] {
-        let [x0, y0] = self.origin;
-        let (l, half) = (self.length, 0.5 * self.length);
-        let line = |name: &str, from: [f64; 2], to: [f64; 2], quantity: &str| Observer {
-            name: name.to_string(),
-            kind: ObserverKind::Line {
-                from: from.to_vec(),
-                to: to.to_vec(),
-                points: POINTS,
+        let [u, v] = crate::ghia::centrelines(
+            [OBSERVERS[1], OBSERVERS[2]],
+            self.origin,
+            self.length,
+            POINTS,
+            interval,
+        );
+        let nusselt = Observer {
+            name: OBSERVERS[0].to_string(),
+            kind: ObserverKind::Nusselt {
+                body: self.hot,
+                length: self.length,
+                delta_t: self.delta_t,
             },
-            quantities: vec![quantity.to_string()],
+            quantities: Vec::new(),
             interval,
         };
-        [
-            Observer {
-                name: OBSERVERS[0].to_string(),
-                kind: ObserverKind::Nusselt {
-                    body: self.hot,
-                    length: l,
-                    delta_t: self.delta_t,
-                },
-                quantities: Vec::new(),
-                interval,
-            },
-            line(OBSERVERS[1], [x0 + half, y0], [x0 + half, y0 + l], "vx"),
-            line(OBSERVERS[2], [x0, y0 + half], [x0 + l, y0 + half], "vy"),
-        ]
+        [nusselt, u, v]
     }
 
     /// The time means of the three observers (`series`, in that order) from `average_from`.

@@ -13,7 +13,7 @@
 //! `l2_relative` their RMS, `max_relative` their largest, both in units of U. The mean takes
 //! out the noise of the weakly compressible fluid (about 1 % of U at c0 = 10 U).
 
-use crate::case::{BodyKind, Case, Observer, ObserverKind};
+use crate::case::{Body, BodyKind, Case, Observer, ObserverKind};
 use crate::geometry::Shape;
 use crate::observe::Series;
 use crate::output::summary::ErrorReport;
@@ -24,6 +24,52 @@ pub const POINTS: usize = 129;
 
 /// The observers the comparison adds (module doc).
 pub const OBSERVERS: [&str; 2] = ["ghia-u", "ghia-v"];
+
+/// The one fluid body of a case, a square box: (body, min, max); `Err` says what it is not.
+pub(crate) fn square_fluid(case: &Case) -> Result<(&Body, &[f64], &[f64]), String> {
+    let mut fluids = case.bodies.iter().filter(|b| b.kind == BodyKind::Fluid);
+    let (Some(fluid), None) = (fluids.next(), fluids.next()) else {
+        return Err("needs exactly one fluid body".to_string());
+    };
+    let Shape::Box { min, max } = &fluid.shape else {
+        return Err(format!("needs the fluid body `{}` to be a box", fluid.name));
+    };
+    let length = max[0] - min[0];
+    if ((max[1] - min[1]) - length).abs() > 1e-9 * length {
+        return Err(format!(
+            "needs the fluid body `{}` to be a square",
+            fluid.name
+        ));
+    }
+    Ok((fluid, min, max))
+}
+
+/// Line observers `names` of `points` points sampling every `interval` along the centrelines
+/// of the square of side `length` from `origin`: u along x = L/2, v along y = L/2.
+pub(crate) fn centrelines(
+    names: [&str; 2],
+    origin: [f64; 2],
+    length: f64,
+    points: usize,
+    interval: f64,
+) -> [Observer; 2] {
+    let [x0, y0] = origin;
+    let (l, half) = (length, 0.5 * length);
+    let line = |name: &str, from: [f64; 2], to: [f64; 2], quantity: &str| Observer {
+        name: name.to_string(),
+        kind: ObserverKind::Line {
+            from: from.to_vec(),
+            to: to.to_vec(),
+            points,
+        },
+        quantities: vec![quantity.to_string()],
+        interval,
+    };
+    [
+        line(names[0], [x0 + half, y0], [x0 + half, y0 + l], "vx"),
+        line(names[1], [x0, y0 + half], [x0 + l, y0 + half], "vy"),
+    ]
+}
 
 /// A case's cavity.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -41,20 +87,8 @@ impl Cavity {
         if case.dim != 2 || case.bodies.is_empty() {
             return Err("is a 2D cavity of [[body]] tables".to_string());
         }
-        let mut fluids = case.bodies.iter().filter(|b| b.kind == BodyKind::Fluid);
-        let (Some(fluid), None) = (fluids.next(), fluids.next()) else {
-            return Err("needs exactly one fluid body".to_string());
-        };
-        let Shape::Box { min, max } = &fluid.shape else {
-            return Err(format!("needs the fluid body `{}` to be a box", fluid.name));
-        };
+        let (fluid, min, max) = square_fluid(case)?;
         let length = max[0] - min[0];
-        if ((max[1] - min[1]) - length).abs() > 1e-9 * length {
-            return Err(format!(
-                "needs the fluid body `{}` to be a square",
-                fluid.name
-            ));
-        }
         let top = max[1];
         let mut lids = case.bodies.iter().filter_map(|b| {
             let w = b.wall.as_ref()?;
@@ -99,22 +133,7 @@ impl Cavity {
 
     /// The centreline observers `ghia-u` and `ghia-v`, sampling every `interval`.
     pub fn observers(&self, interval: f64) -> [Observer; 2] {
-        let [x0, y0] = self.origin;
-        let (l, half) = (self.length, 0.5 * self.length);
-        let line = |name: &str, from: [f64; 2], to: [f64; 2], quantity: &str| Observer {
-            name: name.to_string(),
-            kind: ObserverKind::Line {
-                from: from.to_vec(),
-                to: to.to_vec(),
-                points: POINTS,
-            },
-            quantities: vec![quantity.to_string()],
-            interval,
-        };
-        [
-            line(OBSERVERS[0], [x0 + half, y0], [x0 + half, y0 + l], "vx"),
-            line(OBSERVERS[1], [x0, y0 + half], [x0 + l, y0 + half], "vy"),
-        ]
+        centrelines(OBSERVERS, self.origin, self.length, POINTS, interval)
     }
 
     /// The time-mean error of `ghia-u` and `ghia-v` (`series`, in that order) from

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{run_bundled, run_text};
+use common::{run_bundled, run_text, sph_check};
 
 /// Slabs along x between walls at `t_left` and `t_right`, periodic along y: each slab
 /// (width, k, rho, c). Particles `dx` apart, a strip 10 dx high.
@@ -190,19 +190,10 @@ vtk = false
     );
 }
 
-/// `sph check` on a case text: its exit status 2 and its message.
+/// `sph check`'s message on a case it refuses with exit status 2.
 fn refused(text: &str) -> String {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("bad.toml");
-    std::fs::write(&path, text).unwrap();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_sph"))
-        .arg("check")
-        .arg(&path)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
-    assert!(!stderr.contains("panicked"), "{stderr}");
+    let (code, stderr) = sph_check(text);
+    assert_eq!(code, Some(2), "{stderr}");
     stderr
 }
 

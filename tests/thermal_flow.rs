@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{run_bundled, run_text};
+use common::{run_bundled, run_text, sph_check as check};
 
 fn convection(s: &sph::output::summary::Summary) -> (f64, f64) {
     let e = s.error.as_ref().expect("de-vahl-davis");
@@ -97,21 +97,6 @@ fn an_insulated_box_of_moving_fluid_keeps_its_heat() {
         (heat - start).abs() <= 1e-11 * start,
         "{heat} against {start}"
     );
-}
-
-/// `sph check` on a case text: its exit status and its message.
-fn check(text: &str) -> (Option<i32>, String) {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("case.toml");
-    std::fs::write(&path, text).unwrap();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_sph"))
-        .arg("check")
-        .arg(&path)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
-    assert!(!stderr.contains("panicked"), "{stderr}");
-    (out.status.code(), stderr)
 }
 
 #[test]

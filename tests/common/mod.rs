@@ -131,3 +131,19 @@ pub fn run_in_dir(case: &Case, dir: &std::path::Path) -> sph::Result<Summary> {
     };
     sph::run(case, &options)
 }
+
+/// `sph check` on a case text written to a temporary file: its exit status and its stderr,
+/// which never reports a panic.
+pub fn sph_check(text: &str) -> (Option<i32>, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("case.toml");
+    std::fs::write(&path, text).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_sph"))
+        .arg("check")
+        .arg(&path)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    (out.status.code(), stderr)
+}
