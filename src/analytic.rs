@@ -119,19 +119,22 @@ pub struct Interface {
     pub temperature: f64,
 }
 
-/// The solid bodies of a case as slabs along x in order, each a box spanning the domain
-/// across; `Err` says what is not.
+/// The material bodies of a case (solids, and fluids that conduct) as slabs along x in order,
+/// each a box spanning the domain across; `Err` says what is not.
 fn slabs(case: &Case) -> Result<Vec<Layer>, String> {
     let mut layers = Vec::new();
     for b in case.bodies.iter().filter(|b| b.kind.is_material()) {
         let Shape::Box { min, max } = &b.shape else {
-            return Err(format!("needs every solid body a box; `{}` is not", b.name));
+            return Err(format!(
+                "needs every material body a box; `{}` is not",
+                b.name
+            ));
         };
         let across = (1..case.dim)
             .all(|k| min[k] <= case.domain.min[k] + 1e-9 && max[k] >= case.domain.max[k] - 1e-9);
         if !across {
             return Err(format!(
-                "needs every solid body to span the domain across x; `{}` does not",
+                "needs every material body to span the domain across x; `{}` does not",
                 b.name
             ));
         }
@@ -153,10 +156,10 @@ fn slabs(case: &Case) -> Result<Vec<Layer>, String> {
         .windows(2)
         .any(|w| (w[1].x0 - w[0].x1).abs() > 1e-9 * case.dx)
     {
-        return Err("needs the solid bodies to touch along x, without gaps or overlaps".into());
+        return Err("needs the material bodies to touch along x, without gaps or overlaps".into());
     }
     if layers.is_empty() {
-        return Err("needs solid bodies".into());
+        return Err("needs material bodies".into());
     }
     Ok(layers)
 }
@@ -167,6 +170,7 @@ fn end_wall(case: &Case, x: f64, left: bool) -> Result<f64, String> {
     let x = x + case.domain.min[0];
     case.bodies
         .iter()
+        .filter(|b| b.kind == BodyKind::Wall)
         .filter_map(|b| b.wall.as_ref().map(|w| (b, w)))
         .find(|(b, _)| {
             let (lo, hi) = b.shape.bounds();
@@ -267,8 +271,11 @@ impl ExactSolution {
                 })
             }
             Solution::Slabs => {
-                if fluid {
-                    return Err("is a heat solution: the case needs solid bodies".into());
+                if fluid && !case.thermal_flow() {
+                    return Err(
+                        "is a heat solution: the case needs solid bodies, or fluids that conduct"
+                            .into(),
+                    );
                 }
                 let layers = slabs(case)?;
                 let (x0, x1) = (layers[0].x0, layers[layers.len() - 1].x1);

@@ -25,6 +25,7 @@ pub const CASES: &[Bundled] = bundled![
     "heat-annulus",
     "two-slab",
     "contact",
+    "wall-between-fluids",
     "heated-cavity-1e3",
     "heated-cavity-1e4",
     "heated-cavity-1e5",

@@ -45,11 +45,12 @@ pub fn stable_dt(case: &Case) -> f64 {
     }
 }
 
-/// A fluid that carries a temperature: 0.4 h^2 / kappa, kappa = k / (rho c), the heat
-/// step's limit (times the cfl, 0.1 h^2 / kappa by default); unbounded otherwise.
+/// A fluid that carries a temperature: 0.4 h^2 / kappa, kappa = k / (rho c) the largest of
+/// the fluid's and the solids' it touches, the heat step's limit (times the cfl, 0.1 h^2 /
+/// kappa by default); unbounded otherwise.
 pub fn thermal_limit(case: &Case) -> f64 {
     if case.thermal_flow() {
-        0.4 * case.h * case.h / case.material.diffusivity()
+        0.4 * case.h * case.h / case.diffusivity_range().1
     } else {
         f64::INFINITY
     }

@@ -10,7 +10,8 @@ use crate::vector::Vector;
 pub enum Kind {
     /// Moving fluid (physics = "fluid").
     Fluid,
-    /// Heat-conducting material (physics = "heat").
+    /// Heat-conducting material (physics = "heat"; in a flow, a solid body's particles, which
+    /// lie among the boundary particles as the fluid's wall).
     Solid,
     /// Ghost or wall particle outside the domain.
     Boundary,

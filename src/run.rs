@@ -301,14 +301,18 @@ fn run_in<const D: usize>(
     }
     let particles = &sim.particles;
     let total = particles.len();
+    // Material: fluid and solid bodies, solids in a flow among the wall section included.
+    let material = (0..total)
+        .filter(|&i| particles.kind[i] != crate::particles::Kind::Boundary)
+        .count();
     let summary = Summary {
         name: case.name.clone(),
         physics: case.physics.name().to_string(),
         dimension: D,
         particles: ParticleCounts {
             total,
-            material: particles.n_material,
-            boundary: particles.n_boundary(),
+            material,
+            boundary: total - material,
             lost: sim.lost.len(),
             removed: sim.removed() as usize,
         },
@@ -489,9 +493,8 @@ fn final_errors<const D: usize>(
         .analytic
         .as_ref()
         .expect("an exact solution comes from [analytic]");
-    let values: Vec<([f64; D], f64, f64)> = p.index_of_id()[..p.n_material]
-        .iter()
-        .map(|&i| {
+    let values: Vec<([f64; D], f64, f64)> = material_in_id_order(p)
+        .map(|i| {
             let (u, ue) = compared_pair(p, case, exact, i, t);
             (case.local(&p.x[i]), u, ue)
         })
@@ -522,6 +525,14 @@ fn final_errors<const D: usize>(
     }
 }
 
+/// The material particles (fluid and solid: in a flow the solids' lie among the walls), in id
+/// order.
+fn material_in_id_order<const D: usize>(p: &Particles<D>) -> impl Iterator<Item = usize> + '_ {
+    p.index_of_id()
+        .into_iter()
+        .filter(|&i| p.kind[i] != crate::particles::Kind::Boundary)
+}
+
 /// `slabs`, `contact`: the temperature where two materials meet, from the material particles
 /// within dx of the plane on each side (the first layer, dx/2 from it on the lattice): their
 /// means T_l and T_r balanced as the series flux through the two half-layers balances them,
@@ -538,12 +549,12 @@ fn interface_error<const D: usize>(
         return None;
     }
     let base = exact.baseline();
-    let range = (0..p.n_material)
+    let range = material_in_id_order(p)
         .map(|i| (exact.value(&case.local(&p.x[i]), t) - base).abs())
         .fold(0.0, f64::max);
     let error = |at: &crate::analytic::Interface| {
         let (mut left, mut right) = ((0.0, 0usize), (0.0, 0usize));
-        for i in 0..p.n_material {
+        for i in material_in_id_order(p) {
             let s = case.local(&p.x[i])[0] - at.at;
             if s.abs() < case.dx {
                 let side = if s < 0.0 { &mut left } else { &mut right };

@@ -207,7 +207,15 @@ impl<const D: usize> Simulation<D> {
                 *particles.body.last_mut().expect("just pushed") = b;
             }
             for (x, surface) in walls {
-                particles.push(Kind::Boundary, x, mass, rho0, m.initial_temperature);
+                // A solid in a flow: the fluid's wall, with its own temperature.
+                let body = &case.bodies[surface.body as usize];
+                let (kind, t) = if body.is_solid_in_flow() {
+                    (Kind::Solid, body.material.initial_temperature)
+                } else {
+                    (Kind::Boundary, m.initial_temperature)
+                };
+                particles.push(Kind::Boundary, x, mass, rho0, t);
+                *particles.kind.last_mut().expect("just pushed") = kind;
                 *particles.body.last_mut().expect("just pushed") = surface.body;
                 surfaces.push(surface);
             }
@@ -724,13 +732,14 @@ impl<const D: usize> Simulation<D> {
         self.particles.swap_rollback(prev);
         self.particles.p.copy_from_slice(&prev.p);
         if self.thermal.is_some() {
-            // T' = T + dt dT/dt, the rates of the step's start (src/physics/thermal.rs)
+            // T' = T + dt dT/dt, the rates of the step's start, for the fluid and the solids
+            // (src/physics/thermal.rs; the walls' rates are 0, their rules set them again)
             let p = &mut self.particles;
             let rate = &p.temperature_rate;
-            p.temperature[..n]
+            p.temperature
                 .par_iter_mut()
-                .zip(&prev.temperature[..n])
-                .zip(&rate[..n])
+                .zip(&prev.temperature)
+                .zip(rate)
                 .for_each(|((t, &t0), &r)| *t = t0 + dt * r);
         }
         let Particles {
@@ -1334,14 +1343,12 @@ impl<const D: usize> Simulation<D> {
                 &self.kernel,
             );
             let mut rates = std::mem::take(&mut self.particles.temperature_rate);
-            let insulated = thermal::insulated(&self.case, &walls.surface);
             thermal::temperature_rates(
                 heat,
                 &self.particles,
-                &insulated,
                 &self.neighbors,
                 &self.kernel,
-                &mut rates[..n],
+                &mut rates,
             );
             self.particles.temperature_rate = rates;
             thermal::add_buoyancy(
@@ -1533,7 +1540,8 @@ impl<const D: usize> Simulation<D> {
 }
 
 /// Contract v2 `[initial]`: velocity and pressure (fluid; the density follows from the
-/// equation of state) or temperature (heat) of every material particle from its expressions.
+/// equation of state) and temperature (heat, a fluid that conducts and the solids in it) of
+/// every material particle from its expressions.
 fn set_initial_fields<const D: usize>(
     case: &Case,
     p: &mut Particles<D>,
@@ -1544,7 +1552,11 @@ fn set_initial_fields<const D: usize>(
     if initial.hydrostatic {
         hydrostatic_start(case, p, &eos);
     }
-    for i in 0..p.n_material {
+    for i in 0..p.len() {
+        // Solids in a flow lie among the walls.
+        if i >= p.n_material && p.kind[i] != Kind::Solid {
+            continue;
+        }
         let x = p.x[i];
         let at = [x[0], x[1], if D == 3 { x[2] } else { 0.0 }, 0.0];
         let finite = |key: &str, value: f64| -> Result<f64> {
@@ -1559,7 +1571,7 @@ fn set_initial_fields<const D: usize>(
         if let Some(e) = initial.temperature.as_ref().filter(|_| m.conducts) {
             p.temperature[i] = finite("initial.temperature", e.eval(&at))?;
         }
-        if case.physics == Physics::Fluid {
+        if case.physics == Physics::Fluid && i < p.n_material {
             if let Some(v) = &initial.velocity {
                 for k in 0..D {
                     p.v[i][k] = finite(&format!("initial.velocity[{k}]"), v[k].eval(&at))?;

@@ -162,8 +162,14 @@ pub fn fill<const D: usize>(case: &Case) -> Result<Filled<D>> {
             .walls
             .extend(fill_own_lattice(case, bodies, &shapes, b, reach));
     }
+    check_solid_thickness(case, &filled.walls)?;
     for (b, body) in bodies.iter().enumerate() {
-        if body.kind.is_material() && !filled.material.iter().any(|(_, m)| *m as usize == b) {
+        let holds = if body.is_solid_in_flow() {
+            filled.walls.iter().any(|(_, s)| s.body as usize == b)
+        } else {
+            filled.material.iter().any(|(_, m)| *m as usize == b)
+        };
+        if body.kind.is_material() && !holds {
             return Err(Error::input(format!(
                 "body `{}`: its shape holds no lattice point inside the domain (particles.dx = {}); enlarge it, move it into the domain or refine dx",
                 body.name, case.dx
@@ -239,6 +245,22 @@ fn classify<const D: usize>(
         if own[b] {
             // Filled by `fill_own_lattice`.
             return Ok(Point::Nothing);
+        }
+        if body.is_solid_in_flow() {
+            // Filled through, inside the domain: its particles conduct heat. Inside it and a
+            // fluid: an overlap.
+            if !in_domain(case, x) {
+                return Ok(Point::Nothing);
+            }
+            if let Some(f) = (0..bodies.len())
+                .find(|&f| f != b && bodies[f].kind.is_material() && shapes[f].distance(x) < 0.0)
+            {
+                return Err(Error::input(format!(
+                    "body `{}` and body `{}` overlap at {x:?}: a point may belong to one material body only",
+                    body.name, bodies[f].name
+                )));
+            }
+            return Ok(Point::Wall(surface(case, body, &shapes[b], b, x, depth)));
         }
         if depth <= reach {
             return Ok(Point::Wall(surface(case, body, &shapes[b], b, x, depth)));
@@ -323,7 +345,7 @@ fn own_lattice<const D: usize>(case: &Case, shapes: &[CaseShape<D>], b: usize, r
     let (Some(wall), Shape::Box { min, max }) = (&body.wall, &body.shape) else {
         return false;
     };
-    if wall.container || shapes[b].extruded.iter().any(Option::is_some) {
+    if wall.container || body.is_solid_in_flow() || shapes[b].extruded.iter().any(Option::is_some) {
         return false;
     }
     let margin = reach + case.dx;
@@ -378,8 +400,7 @@ fn material_at<const D: usize>(
     shapes: &[CaseShape<D>],
     x: &Vector<D>,
 ) -> Result<Option<u16>> {
-    let in_domain = (0..D).all(|k| x[k] >= case.domain.min[k] && x[k] <= case.domain.max[k]);
-    if !in_domain {
+    if !in_domain(case, x) {
         return Ok(None);
     }
     let mut found: Option<u16> = None;
@@ -398,6 +419,39 @@ fn material_at<const D: usize>(
     Ok(found)
 }
 
+fn in_domain<const D: usize>(case: &Case, x: &Vector<D>) -> bool {
+    (0..D).all(|k| x[k] >= case.domain.min[k] && x[k] <= case.domain.max[k])
+}
+
+/// A solid in a flow is the fluid's wall too (CASE_FORMAT.md): thinner than the kernel
+/// support, the fluid on its two sides would see each other through it, and one side would
+/// lack the wall particles its kernel needs. Its thickness is 2 (d_max + dx/2), d_max its
+/// deepest particle's depth.
+fn check_solid_thickness<const D: usize>(
+    case: &Case,
+    walls: &[(Vector<D>, Surface<D>)],
+) -> Result<()> {
+    let support = case.support_radius();
+    for (b, body) in case.bodies.iter().enumerate() {
+        if !body.is_solid_in_flow() {
+            continue;
+        }
+        let deepest = walls
+            .iter()
+            .filter(|(_, s)| s.body as usize == b)
+            .map(|(_, s)| s.depth)
+            .fold(0.0, f64::max);
+        let thickness = 2.0 * (deepest + 0.5 * case.dx);
+        if thickness < support * (1.0 - 1e-9) {
+            return Err(Error::input(format!(
+                "body `{}`: a solid in a flow is the fluid's wall too and must be at least the kernel support ({support:.4}) thick; it is {thickness:.4} (thin bodies are not built yet): thicken it or refine particles.dx",
+                body.name
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// Whether x lies beyond one of a container box's open faces (then it is not wall).
 fn beyond_open_face<const D: usize>(shape: &Shape, open: &[bool; 6], x: &Vector<D>) -> bool {
     let Shape::Box { min, max } = shape else {
@@ -407,19 +461,23 @@ fn beyond_open_face<const D: usize>(shape: &Shape, open: &[bool; 6], x: &Vector<
 }
 
 /// (all particles, material particles) of a v2 case, by filling it: what `sph check` reports,
-/// and where it finds the errors of `fill`.
+/// and where it finds the errors of `fill`. A solid in a flow is material, though its
+/// particles are the fluid's wall particles.
 pub fn count(case: &Case) -> Result<(usize, usize)> {
-    let (material, walls) = match case.dim {
-        2 => {
-            let f = fill::<2>(case)?;
-            (f.material.len(), f.walls.len() + f.buffers.len())
-        }
-        _ => {
-            let f = fill::<3>(case)?;
-            (f.material.len(), f.walls.len() + f.buffers.len())
-        }
-    };
-    Ok((material + walls, material))
+    fn counts<const D: usize>(case: &Case) -> Result<(usize, usize)> {
+        let f = fill::<D>(case)?;
+        let solid = f
+            .walls
+            .iter()
+            .filter(|(_, s)| case.bodies[s.body as usize].is_solid_in_flow())
+            .count();
+        let all = f.material.len() + f.walls.len() + f.buffers.len();
+        Ok((all, f.material.len() + solid))
+    }
+    match case.dim {
+        2 => counts::<2>(case),
+        _ => counts::<3>(case),
+    }
 }
 
 #[cfg(test)]

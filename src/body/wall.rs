@@ -29,14 +29,16 @@ use crate::boundary::GhostRules;
 use crate::case::{Case, Thermal, WallVelocity};
 use crate::kernel::SmoothingKernel;
 use crate::neighbors::NeighborList;
-use crate::particles::Particles;
+use crate::particles::{Kind, Particles};
 use crate::physics::eos::Eos;
 use crate::physics::fluid::{WallPlane, adami_wall_state};
 use crate::vector::Vector;
 
-/// Heat: the rule of every wall particle (`particles[n_material..]`), from the material
-/// particles found through `lists` (built over every particle). A mirror point with too few
-/// material neighbours for the linear fit takes their Shepard average (`mls::linear_weights`).
+/// Heat: the rule of every wall particle (`particles[n_material..]`), from the particles that
+/// carry a temperature (material particles, and in a flow the solids' particles) found through
+/// `lists` (built over every particle). A mirror point with too few of them for the linear fit
+/// takes their Shepard average (`mls::linear_weights`). A solid's own particles in a flow
+/// carry their temperature and get an empty rule.
 pub fn mirror_rules<const D: usize>(
     case: &Case,
     particles: &Particles<D>,
@@ -46,26 +48,34 @@ pub fn mirror_rules<const D: usize>(
 ) -> GhostRules {
     let n = particles.n_material;
     let support = kernel.support_radius();
-    let (x, m, rho) = (&particles.x, &particles.mass, &particles.rho);
+    let (x, m, rho, kind) = (
+        &particles.x,
+        &particles.mass,
+        &particles.rho,
+        &particles.kind,
+    );
     // (offset, terms) per wall particle
     type Rule = (f64, Vec<(usize, f64)>);
     let rules: Vec<Rule> = surfaces
         .par_iter()
         .enumerate()
         .map(|(w, s)| {
+            let wall = case.bodies[s.body as usize]
+                .wall
+                .as_ref()
+                .expect("surfaces belong to walls");
+            if wall.thermal == Thermal::Conducting {
+                return (0.0, Vec::new());
+            }
             let mirror = s.mirror_point(&x[n + w]);
             let mut samples = Vec::new();
             lists.for_each_near(x, &mirror, support, |j, r, r2| {
-                if j < n {
+                if j < n || kind[j] == Kind::Solid {
                     samples.push((j, r, m[j] / rho[j] * kernel.w(r2.sqrt())));
                 }
             });
             let mut weights = Vec::new();
             mls::linear_weights(&samples, &mut weights);
-            let wall = case.bodies[s.body as usize]
-                .wall
-                .as_ref()
-                .expect("surfaces belong to walls");
             let (offset, sign) = match wall.thermal {
                 Thermal::Temperature(t_w) => (2.0 * t_w, -1.0),
                 // k of the material the heat enters: the nearest sample's body's.
@@ -80,6 +90,7 @@ pub fn mirror_rules<const D: usize>(
                     (2.0 * s.depth * q / k, 1.0)
                 }
                 Thermal::Insulated => (0.0, 1.0),
+                Thermal::Conducting => unreachable!("returned above"),
             };
             let terms = weights.into_iter().map(|(j, c)| (j, sign * c)).collect();
             (offset, terms)

@@ -151,6 +151,9 @@ pub enum Thermal {
     HeatFlux(f64),
     /// No heat crosses.
     Insulated,
+    /// A solid body's surface in a flow (conjugate heat transfer): no rule, its particles
+    /// carry their own temperature and conduct into the fluid (src/physics/thermal.rs).
+    Conducting,
 }
 
 /// What a wall body does at its surface.
@@ -174,6 +177,22 @@ pub struct Wall {
 }
 
 impl Wall {
+    /// What a solid body is to the fluid it touches (CASE_FORMAT.md): a no-slip obstacle at
+    /// rest whose particles conduct heat.
+    pub fn solid(dim: usize, shape: &Shape) -> Wall {
+        let (lo, hi) = shape.bounds();
+        Wall {
+            container: false,
+            open: [false; 6],
+            slip: false,
+            velocity: vec![Expr::parse("0", "velocity", &TIME_VARIABLE).expect("a number"); dim],
+            angular_velocity: [0.0; 3],
+            center: (0..dim).map(|k| 0.5 * (lo[k] + hi[k])).collect(),
+            moves: false,
+            thermal: Thermal::Conducting,
+        }
+    }
+
     /// The surface velocity at x and time t: v(t) + omega x (x - c).
     pub fn velocity_at<const D: usize>(&self, x: &[f64; D], t: f64) -> [f64; D] {
         let spin = self.spin(x);
@@ -228,11 +247,21 @@ pub struct Body {
     pub kind: BodyKind,
     pub material: Material,
     pub shape: Shape,
-    /// Wall bodies only.
+    /// Wall bodies, and solid bodies in a flow (`Wall::solid`).
     pub wall: Option<Wall>,
     /// Inflow and outflow bodies only: what the buffer prescribes. Where the buffer lies
     /// (its side of the domain) is found once the domain is known (`Case::open`).
     pub open: Option<OpenFlow>,
+}
+
+impl Body {
+    /// A solid body in a flow: the fluid's wall, whose particles carry a temperature and
+    /// conduct (`Wall::solid`).
+    pub fn is_solid_in_flow(&self) -> bool {
+        self.wall
+            .as_ref()
+            .is_some_and(|w| w.thermal == Thermal::Conducting)
+    }
 }
 
 /// Where an open boundary's buffer lies: a box outside one side of the domain, touching it

@@ -399,18 +399,22 @@ impl Case {
                 b.name
             )));
         }
-        // The material that sets the equation of state: the first material body's (v1:
-        // `[material]`). Heat conducts between materials (src/physics/heat.rs); a flow has
-        // one material so far.
-        let material = match bodies.iter().find(|b| b.kind.is_material()) {
+        // The material that sets the equation of state: the first fluid body's in a flow, the
+        // first solid's in a heat case (v1: `[material]`). Heat conducts between materials
+        // (src/physics/heat.rs, src/physics/thermal.rs); the fluids of a flow share one.
+        let leads = |b: &Body| match physics {
+            Physics::Fluid => b.kind == BodyKind::Fluid,
+            Physics::Heat => b.kind.is_material(),
+        };
+        let material = match bodies.iter().find(|b| leads(b)) {
             Some(first) => {
                 if physics == Physics::Fluid
                     && let Some(other) = bodies
                         .iter()
-                        .find(|b| b.kind.is_material() && b.material != first.material)
+                        .find(|b| leads(b) && b.material != first.material)
                 {
                     return Err(Error::input(format!(
-                        "body `{}` and body `{}` have different materials: bodies of several materials in one run are not built yet",
+                        "body `{}` and body `{}` are fluids of different materials: the fluids of one flow share a material (solids may differ)",
                         first.name, other.name
                     )));
                 }
@@ -424,6 +428,24 @@ impl Case {
             None => check_material(&raw.material, physics, "material")?,
         };
 
+        let solid_in_flow = bodies
+            .iter()
+            .find(|b| physics == Physics::Fluid && b.kind == BodyKind::Solid);
+        if let Some(solid) = solid_in_flow
+            && !material.conducts
+        {
+            return Err(Error::input(format!(
+                "body `{}`: a solid body in a flow conducts heat into the fluid, whose material gives no conductivity; give it one, or make the body kind = \"wall\"",
+                solid.name
+            )));
+        }
+        // A solid is the fluid's wall too: a no-slip obstacle at rest (CASE_FORMAT.md).
+        let mut bodies = bodies;
+        for b in bodies.iter_mut() {
+            if physics == Physics::Fluid && b.kind == BodyKind::Solid {
+                b.wall = Some(bodies::Wall::solid(dim, &b.shape));
+            }
+        }
         let open = bodies.iter().any(|b| b.kind.is_open());
         if physics == Physics::Fluid && !material.conducts && raw.initial.temperature.is_some() {
             return Err(Error::input(
@@ -960,12 +982,8 @@ fn case_physics(raw: &RawCase) -> Result<Physics> {
     let flow = [K::Fluid, K::Inflow, K::Outflow]
         .iter()
         .any(|k| kinds.contains(k));
+    // Solids in a flow are its walls and conduct into it (conjugate heat transfer).
     let from_bodies = if flow {
-        if kinds.contains(&K::Solid) {
-            return Err(Error::input(
-                "a fluid body (or an open boundary) and a solid body in one case: heat coupled with flow is not built yet",
-            ));
-        }
         Some(Physics::Fluid)
     } else if kinds.contains(&K::Solid) {
         Some(Physics::Heat)
