@@ -472,7 +472,8 @@ impl ExactSolution {
             | Solution::Ghia
             | Solution::SchaeferTurek
             | Solution::TaylorGreen
-            | Solution::DeVahlDavis => {
+            | Solution::DeVahlDavis
+            | Solution::OscillatingPlate => {
                 return None;
             }
             Solution::Plate => {

@@ -1,5 +1,5 @@
 //! `sph bench`: throughput of the solver in particle-steps per second, for heat and fluid, 2D
-//! at 1e3 to 1e6 particles and 3D at 1e5, with the share of time in neighbour search and the
+//! at 1e3 to 1e6 particles and 3D at 1e5, and an elastic plate, with the share of time in neighbour search and the
 //! memory per particle. The cases are the bundled ones resized by `--set` overrides, so what
 //! is measured is exactly what `sph run` executes.
 
@@ -78,6 +78,17 @@ pub fn benches(quick: bool) -> Vec<Bench> {
             overrides: vec![format!("particles.dx={:?}", 1.0 / n as f64), set.into()],
         });
     }
+    // An elastic body: the bundled oscillating plate (1.3e3 particles; full: dx / 3, 1.2e4).
+    out.push(Bench {
+        name: "elastic-plate".into(),
+        case: "oscillating-plate",
+        dim: 2,
+        overrides: if quick {
+            Vec::new()
+        } else {
+            vec![format!("particles.dx={:?}", 0.002 / 3.0)]
+        },
+    });
     // Free surface in 3D: the bundled dam break with its post (1.7e5 particles; quick: dx
     // doubled, 2.5e4).
     out.push(Bench {

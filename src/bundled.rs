@@ -29,6 +29,7 @@ pub const CASES: &[Bundled] = bundled![
     "heated-cavity-1e3",
     "heated-cavity-1e4",
     "heated-cavity-1e5",
+    "oscillating-plate",
     "taylor-couette",
     "pipe",
     "heat-torus",

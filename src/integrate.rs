@@ -42,6 +42,23 @@ pub fn stable_dt(case: &Case) -> f64 {
             };
             cfl * acoustic.min(viscous).min(body).min(thermal_limit(case))
         }
+        // Elastic bodies: the fastest wave, the P-wave sqrt((lambda + 2 mu) / rho0), crosses h
+        // (Zhang, Hu & Adams 2017 take 0.6 h / c; the default cfl keeps a margin), and the
+        // gravity limit of the fluid.
+        Physics::Elastic => {
+            let fastest = case
+                .bodies
+                .iter()
+                .filter_map(|b| b.material.elastic.map(|m| m.p_wave_speed()))
+                .fold(0.0, f64::max);
+            let g = norm_slice(&case.gravity);
+            let body = if g > 0.0 {
+                (h / g).sqrt()
+            } else {
+                f64::INFINITY
+            };
+            cfl * (h / fastest).min(body)
+        }
     }
 }
 

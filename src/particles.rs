@@ -15,6 +15,8 @@ pub enum Kind {
     Solid,
     /// Ghost or wall particle outside the domain.
     Boundary,
+    /// A particle of an elastic body (src/structure/elastic.rs).
+    Elastic,
 }
 
 impl Kind {
@@ -23,6 +25,7 @@ impl Kind {
             Kind::Fluid => "fluid",
             Kind::Solid => "solid",
             Kind::Boundary => "boundary",
+            Kind::Elastic => "elastic",
         }
     }
 }

@@ -240,6 +240,10 @@ fn run_in<const D: usize>(
     let coefficients = cylinder_coefficients(case, &record.observers);
     let vortex = vortex_measures(case, &record.observers);
     let convection = convection_measures(case, &record.observers);
+    let oscillation = case.analytic.as_ref().and_then(|a| a.plate).map(|plate| {
+        let tip = added_series(case, &record.observers, crate::oscillating_plate::OBSERVER);
+        (plate, plate.oscillation(tip))
+    });
     let error = if volume_check {
         Some(volume_error(&sim.particles, case))
     } else if let Some((cylinder, c)) = &coefficients {
@@ -248,6 +252,8 @@ fn run_in<const D: usize>(
         Some(crate::taylor_green::Vortex::error(m))
     } else if let Some((cavity, c)) = &convection {
         Some(cavity.error(c))
+    } else if let Some((plate, o)) = &oscillation {
+        Some(plate.error(o.as_ref()))
     } else {
         ghia_error(case, &record.observers)
     };
@@ -336,6 +342,7 @@ fn run_in<const D: usize>(
         observers: observe::summaries(case, &record.observers),
         coefficients: coefficients.map(|(_, c)| c),
         convection: convection.map(|(_, c)| c),
+        oscillation: oscillation.and_then(|(_, o)| o),
         taylor_green: vortex,
         profiles: record.profiles,
     };

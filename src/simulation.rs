@@ -25,6 +25,8 @@ use crate::physics::terms::{
 };
 use crate::physics::thermal::{self, ThermalFlow};
 use crate::reorder::Permutation;
+use crate::structure::ElasticBody;
+use crate::structure::elastic::{ElasticModel, ReferenceParticles};
 use crate::vector::{Vector, from_slice};
 
 /// The neighbour-list skin of moving particles, as a fraction of h: lists hold pairs within
@@ -144,6 +146,8 @@ pub struct Simulation<const D: usize> {
     pub initial_fluid: usize,
     /// Inflow and outflow buffers (src/body/open.rs), if the case has any.
     open: Option<OpenBoundaries<D>>,
+    /// Elastic bodies (src/structure/elastic.rs), one per body of kind elastic.
+    pub structure: Vec<ElasticBody<D>>,
     /// Wall seconds spent testing and rebuilding the neighbour lists (fluid), and the rebuilds.
     pub neighbor_seconds: f64,
     pub neighbor_builds: u64,
@@ -181,6 +185,7 @@ impl<const D: usize> Simulation<D> {
                     }
                     BoundaryModel::Walls(boundary::push_walls(case, &mut particles, mass, rho0))
                 }
+                Physics::Elastic => unreachable!("an elastic case has bodies"),
             }
         } else {
             let Filled {
@@ -191,6 +196,7 @@ impl<const D: usize> Simulation<D> {
             let kind = match case.physics {
                 Physics::Heat => Kind::Solid,
                 Physics::Fluid => Kind::Fluid,
+                Physics::Elastic => Kind::Elastic,
             };
             let mut rng = geometry::SplitMix64::new(case.seed);
             for (x, b) in material {
@@ -229,8 +235,9 @@ impl<const D: usize> Simulation<D> {
             }
             set_initial_fields(case, &mut particles, m)?;
             match case.physics {
-                // The rules need the lists: set below.
-                Physics::Heat => BoundaryModel::Ghosts(GhostRules::default()),
+                // The rules need the lists: set below. Elastic bodies have no boundary
+                // particles.
+                Physics::Heat | Physics::Elastic => BoundaryModel::Ghosts(GhostRules::default()),
                 Physics::Fluid => {
                     let walls_end = particles.n_material + surfaces.len();
                     let mut walls = SurfaceWalls::new(
@@ -246,7 +253,7 @@ impl<const D: usize> Simulation<D> {
         };
         // Heat particles never move: lists without a skin, built once, for material rows only.
         let (skin, rows) = match case.physics {
-            Physics::Heat => (0.0, particles.n_material),
+            Physics::Heat | Physics::Elastic => (0.0, particles.n_material),
             Physics::Fluid => (NEIGHBOR_SKIN * case.h, particles.len()),
         };
         let mut neighbors = if case.bodies.is_empty() {
@@ -315,6 +322,7 @@ impl<const D: usize> Simulation<D> {
             lost: Vec::new(),
             initial_fluid: n_material,
             open,
+            structure: Vec::new(),
             neighbor_seconds: 0.0,
             neighbor_builds: 0,
         };
@@ -322,6 +330,14 @@ impl<const D: usize> Simulation<D> {
             Physics::Heat => {
                 sim.refresh_ghosts();
                 sim.build_conduction();
+            }
+            Physics::Elastic => {
+                sim.structure = elastic_bodies(case, &mut sim.particles, &sim.kernel);
+                sim.compute_elastic_rates()
+                    .map_err(|bad| Error::input(format!(
+                        "the elastic bodies' initial state is not physical: particle {} has {} = {}",
+                        bad.particle, bad.quantity, bad.value
+                    )))?;
             }
             Physics::Fluid => {
                 sim.rebuild_lists();
@@ -432,7 +448,7 @@ impl<const D: usize> Simulation<D> {
     pub fn state(&self) -> EvolvingState {
         let p = &self.particles;
         let list_positions = match self.case.physics {
-            Physics::Heat => Vec::new(),
+            Physics::Heat | Physics::Elastic => Vec::new(),
             Physics::Fluid => {
                 let built_from = self.neighbors.built_from();
                 p.index_of_id()
@@ -543,6 +559,13 @@ impl<const D: usize> Simulation<D> {
         self.max_density_deviation = s.max_density_deviation;
         self.scheme_fallbacks = s.scheme_fallbacks;
         self.pair_speed = s.pair_speed;
+        if self.case.physics == Physics::Elastic {
+            // The stresses and accelerations of the restored positions: what the step that
+            // follows starts from.
+            self.compute_elastic_rates().map_err(|bad| {
+                mismatch(format!("its elastic state is not physical: {}", bad.value))
+            })?;
+        }
         self.max_acceleration = self.largest_acceleration();
         let p = &self.particles;
         // The last-good buffers only need the boundary part (never rewritten) to match.
@@ -590,6 +613,11 @@ impl<const D: usize> Simulation<D> {
             + self.fell_back.capacity()
             + self.neighbors.memory_bytes()
             + self.conduction.memory_bytes()
+            + self
+                .structure
+                .iter()
+                .map(|b| b.memory_bytes())
+                .sum::<usize>()
             + boundary
     }
 
@@ -634,6 +662,13 @@ impl<const D: usize> Simulation<D> {
                 self.first_bad_temperature()
             }
             Physics::Fluid => self.advance_fluid(dt),
+            Physics::Elastic => {
+                if let Err(bad) = self.advance_elastic(dt) {
+                    self.restore_previous();
+                    return Err(bad);
+                }
+                None
+            }
         };
         if let Some(i) = first_bad {
             let bad = self.describe_instability(i);
@@ -1522,6 +1557,67 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// max_i |dv_i/dt| over the fluid.
+    /// Elastic: F, P and dv/dt of every elastic body's particles at the current positions
+    /// (src/structure/elastic.rs).
+    fn compute_elastic_rates(&mut self) -> std::result::Result<(), Instability> {
+        let g: Vector<D> = from_slice(&self.case.gravity);
+        let p = &mut self.particles;
+        for body in &mut self.structure {
+            if let Err(bad) = body.update_stress(&p.x) {
+                return Err(Instability {
+                    particle: p.id[body.index[bad.particle]],
+                    quantity: "det F",
+                    value: format!("{:e} (the material turned inside out)", bad.det_f),
+                    hint: "reduce time.dt or time.cfl, or refine particles.dx",
+                });
+            }
+            let mut a = vec![[0.0; D]; body.len()];
+            body.accelerations(&p.x, &g, &mut a);
+            for (a, &i) in a.iter().zip(&body.index) {
+                p.acceleration[i] = *a;
+            }
+        }
+        Ok(())
+    }
+
+    /// Elastic: one velocity-Verlet step, symplectic (a free vibration keeps its energy, with
+    /// no drift), clamped particles at rest (their a is 0):
+    ///   v' = v + dt/2 a(x);  x'' = x + dt v';  v'' = v' + dt/2 a(x'').
+    fn advance_elastic(&mut self, dt: f64) -> std::result::Result<(), Instability> {
+        self.particles.copy_rollback_into(&mut self.previous);
+        let kick = |p: &mut Particles<D>| {
+            let n = p.n_material;
+            let a = &p.acceleration;
+            p.v[..n].par_iter_mut().zip(&a[..n]).for_each(|(v, a)| {
+                for k in 0..D {
+                    v[k] += 0.5 * dt * a[k];
+                }
+            });
+        };
+        kick(&mut self.particles);
+        let p = &mut self.particles;
+        let n = p.n_material;
+        p.x[..n].par_iter_mut().zip(&p.v[..n]).for_each(|(x, v)| {
+            for k in 0..D {
+                x[k] += dt * v[k];
+            }
+        });
+        self.compute_elastic_rates()?;
+        kick(&mut self.particles);
+        let p = &self.particles;
+        if let Some(i) =
+            (0..p.n_material).find(|&i| p.x[i].iter().chain(&p.v[i]).any(|c| !c.is_finite()))
+        {
+            return Err(Instability {
+                particle: p.id[i],
+                quantity: "position/velocity",
+                value: format!("x = {:?}, v = {:?}", p.x[i], p.v[i]),
+                hint: "reduce time.dt or time.cfl",
+            });
+        }
+        Ok(())
+    }
+
     fn largest_acceleration(&self) -> f64 {
         let n = self.particles.n_material;
         max_of(&self.particles.acceleration[..n], |a| {
@@ -1571,7 +1667,7 @@ fn set_initial_fields<const D: usize>(
         if let Some(e) = initial.temperature.as_ref().filter(|_| m.conducts) {
             p.temperature[i] = finite("initial.temperature", e.eval(&at))?;
         }
-        if case.physics == Physics::Fluid && i < p.n_material {
+        if case.physics != Physics::Heat && i < p.n_material {
             if let Some(v) = &initial.velocity {
                 for k in 0..D {
                     p.v[i][k] = finite(&format!("initial.velocity[{k}]"), v[k].eval(&at))?;
@@ -1585,6 +1681,57 @@ fn set_initial_fields<const D: usize>(
         }
     }
     Ok(())
+}
+
+/// The elastic bodies of an elastic case, each with its particles (in store order), their
+/// lattice positions as the reference configuration, V0 = dx^D, and the clamp's particles
+/// held (at rest from the start).
+fn elastic_bodies<const D: usize>(
+    case: &Case,
+    particles: &mut Particles<D>,
+    kernel: &SmoothingKernel,
+) -> Vec<ElasticBody<D>> {
+    let volume = case.dx.powi(D as i32);
+    case.bodies
+        .iter()
+        .enumerate()
+        .filter(|(_, b)| b.kind == crate::case::BodyKind::Elastic)
+        .map(|(b, body)| {
+            let index: Vec<usize> = (0..particles.n_material)
+                .filter(|&i| particles.body[i] as usize == b)
+                .collect();
+            let reference: Vec<Vector<D>> = index.iter().map(|&i| particles.x[i]).collect();
+            let clamped: Vec<bool> = reference
+                .iter()
+                .map(|x| {
+                    body.clamp
+                        .as_ref()
+                        .is_some_and(|c| c.signed_distance(x) < 0.0)
+                })
+                .collect();
+            for (&i, &held) in index.iter().zip(&clamped) {
+                if held {
+                    particles.v[i] = [0.0; D];
+                }
+            }
+            let model = ElasticModel {
+                material: body
+                    .material
+                    .elastic
+                    .expect("an elastic body's material is elastic"),
+                hourglass: case.hourglass,
+                gradient: case.elastic_gradient,
+            };
+            let volume = vec![volume; index.len()];
+            let particles = ReferenceParticles {
+                index,
+                position: reference,
+                volume,
+                clamped,
+            };
+            ElasticBody::new(b as u16, model, particles, kernel)
+        })
+        .collect()
 }
 
 /// Contract v2 `initial.hydrostatic`: each fluid body at p = rho0 |g| (s - z), z = -g . x / |g|

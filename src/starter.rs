@@ -214,6 +214,18 @@ const TABLES: &[Table] = &[
                 Off("\"scalar\""),
                 "fluid, fpm and dfpm: the viscous Laplacian's form, \"scalar\" (pair loop) | \"second-order\" (the scheme's own, a pass of its own)",
             ),
+            key(
+                "hourglass",
+                Off("0.0"),
+                Off("0.0"),
+                "elastic: alpha of Ganzenmueller's hourglass control; default 0",
+            ),
+            key(
+                "elastic_gradient",
+                Off("\"quadratic\""),
+                Off("\"quadratic\""),
+                "elastic: the corrected gradient, exact for \"quadratic\" (default) | \"linear\" fields",
+            ),
         ],
     },
     Table {
@@ -342,6 +354,24 @@ const TABLES: &[Table] = &[
                 Off("293.15"),
                 Off("293.15"),
                 "fluid with conductivity: T_ref of the buoyancy, K; default initial_temperature",
+            ),
+            key(
+                "youngs_modulus",
+                Off("2e6"),
+                Off("2e6"),
+                "elastic (required): E, Pa",
+            ),
+            key(
+                "poisson_ratio",
+                Off("0.3975"),
+                Off("0.3975"),
+                "elastic (required): nu, -1 < nu < 0.5",
+            ),
+            key(
+                "constitutive",
+                Off("\"neo-hookean\""),
+                Off("\"neo-hookean\""),
+                "elastic: \"neo-hookean\" (default) | \"saint-venant-kirchhoff\"",
             ),
         ],
     },
@@ -553,6 +583,12 @@ const TABLES: &[Table] = &[
                 Set("0.0"),
                 "outflow: the prescribed pressure, Pa; default 0",
             ),
+            key(
+                "clamp",
+                Off("{ type = \"box\", min = [0.0, 0.0], max = [0.1, 0.1] }"),
+                Off("{ type = \"box\", min = [0.0, 0.0], max = [0.1, 0.1] }"),
+                "elastic: a shape whose particles are held in place",
+            ),
         ],
     },
     Table {
@@ -747,8 +783,13 @@ pub fn starter_case(name: &str, physics: Physics) -> String {
         }
         for k in table.keys {
             let (commented, value) = match (physics, k.heat, k.fluid) {
-                (Physics::Heat, Set(v), _) | (Physics::Fluid, _, Set(v)) => (off, v),
-                (Physics::Heat, Off(v), _) | (Physics::Fluid, _, Off(v)) => ("# ", v),
+                // `sph new` writes heat and fluid starters only.
+                (Physics::Heat | Physics::Elastic, Set(v), _) | (Physics::Fluid, _, Set(v)) => {
+                    (off, v)
+                }
+                (Physics::Heat | Physics::Elastic, Off(v), _) | (Physics::Fluid, _, Off(v)) => {
+                    ("# ", v)
+                }
             };
             let line = format!("{commented}{} = {}", k.name, value.replace("{name}", name));
             s += &format!("{line:<40}# {}\n", k.comment);

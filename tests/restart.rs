@@ -37,6 +37,21 @@ fn assert_same_outputs(a: &Path, b: &Path) {
     names.sort();
     assert!(names.contains(&"final.csv".to_string()), "{names:?}");
     for n in &names {
+        if a.join(n).is_dir() {
+            // observers/, vtk/: the same files too.
+            for e in std::fs::read_dir(a.join(n)).unwrap() {
+                let file = Path::new(n).join(e.unwrap().file_name());
+                let (x, y) = (
+                    std::fs::read(a.join(&file)).unwrap(),
+                    std::fs::read(b.join(&file)),
+                );
+                assert!(
+                    Ok(x) == y.map_err(|_| ()),
+                    "{file:?} differs after the restart"
+                );
+            }
+            continue;
+        }
         let (x, y) = (std::fs::read(a.join(n)).unwrap(), std::fs::read(b.join(n)));
         assert!(Ok(x) == y.map_err(|_| ()), "{n} differs after the restart");
     }
@@ -267,4 +282,33 @@ fn broken_checkpoints_exit_2_without_a_panic() {
         );
         assert!(!err.contains("panicked"), "{err}");
     }
+}
+
+/// The bundled oscillating plate, short, with `sets`.
+fn plate_case(sets: &[&str]) -> sph::Case {
+    let text = sph::bundled::Bundled::find("oscillating-plate")
+        .unwrap()
+        .text;
+    let o: Vec<Override> = ["output.interval=0.01"]
+        .iter()
+        .chain(sets)
+        .map(|s| Override::parse(s).unwrap())
+        .collect();
+    sph::Case::parse(text, "oscillating-plate", &o).unwrap()
+}
+
+#[test]
+fn an_elastic_run_resumes_to_the_same_bits() {
+    // The stresses and accelerations are rebuilt from the restored positions.
+    let c = extend(
+        plate_case,
+        "output.checkpoint_interval=0.015",
+        "time.end=0.02",
+        "time.end=0.03",
+    );
+    assert!(
+        c.state.time >= 0.015 && c.state.time < 0.016,
+        "{}",
+        c.state.time
+    );
 }

@@ -40,6 +40,8 @@ pub enum BodyKind {
     Inflow,
     /// An open boundary's buffer where the pressure is prescribed (src/body/open.rs).
     Outflow,
+    /// A hyperelastic solid in total Lagrangian SPH (src/structure/elastic.rs).
+    Elastic,
 }
 
 impl BodyKind {
@@ -50,12 +52,13 @@ impl BodyKind {
             BodyKind::Wall => "wall",
             BodyKind::Inflow => "inflow",
             BodyKind::Outflow => "outflow",
+            BodyKind::Elastic => "elastic",
         }
     }
 
-    /// Fluid and solid bodies are material: filled inside the domain, evolved.
+    /// Fluid, solid and elastic bodies are material: filled inside the domain, evolved.
     pub fn is_material(self) -> bool {
-        matches!(self, BodyKind::Fluid | BodyKind::Solid)
+        matches!(self, BodyKind::Fluid | BodyKind::Solid | BodyKind::Elastic)
     }
 
     /// Inflow and outflow bodies are open boundaries: buffers of boundary particles outside
@@ -95,6 +98,8 @@ pub struct RawBody {
     pub heat_flux: Option<f64>,
     /// Outflow: the prescribed pressure (Pa, default 0).
     pub pressure: Option<f64>,
+    /// Elastic: the region whose particles are held in place.
+    pub clamp: Option<RawShape>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]
@@ -252,6 +257,8 @@ pub struct Body {
     /// Inflow and outflow bodies only: what the buffer prescribes. Where the buffer lies
     /// (its side of the domain) is found once the domain is known (`Case::open`).
     pub open: Option<OpenFlow>,
+    /// Elastic bodies: the region whose particles are held in place.
+    pub clamp: Option<Shape>,
 }
 
 impl Body {
@@ -414,6 +421,9 @@ pub enum ObserverKind {
     },
     /// Kinetic and potential energy of the fluid.
     Energy,
+    /// Kinetic, potential and strain energy of the elastic bodies (an energy observer of an
+    /// elastic case).
+    ElasticEnergy,
     /// The largest coordinate of any fluid particle along `axis`: a surge front; with the
     /// experiment to draw beside it on observers.png.
     Front {
@@ -422,6 +432,9 @@ pub enum ObserverKind {
     },
     /// The height of the free surface above `at`, along -gravity.
     Height { at: Vec<f64> },
+    /// The displacement of the particle of elastic body `body` nearest to the reference
+    /// position `at`.
+    Displacement { body: usize, at: Vec<f64> },
     /// The Taylor-Green vortex's measures (src/taylor_green.rs): added by its solution only.
     TaylorGreen(crate::taylor_green::Vortex),
 }
@@ -498,8 +511,9 @@ pub fn check_bodies(
             RawBodyKind::Wall => BodyKind::Wall,
             RawBodyKind::Inflow => BodyKind::Inflow,
             RawBodyKind::Outflow => BodyKind::Outflow,
-            RawBodyKind::Elastic | RawBodyKind::Rigid => {
-                return Err(not_built(&label, "elastic and rigid bodies"));
+            RawBodyKind::Elastic => BodyKind::Elastic,
+            RawBodyKind::Rigid => {
+                return Err(not_built(&label, "rigid bodies"));
             }
         };
         let shape = b.shape.build(dim, base_dir, &label)?;
@@ -571,6 +585,18 @@ pub fn check_bodies(
             }
             None
         };
+        let clamp = match (&b.clamp, kind) {
+            (None, _) => None,
+            (Some(c), BodyKind::Elastic) => {
+                Some(c.build(dim, base_dir, &format!("{label}: clamp"))?)
+            }
+            (Some(_), _) => {
+                return Err(Error::input(format!(
+                    "{label}: `clamp` holds particles of an elastic body; kind = \"{}\" does not take it",
+                    kind.name()
+                )));
+            }
+        };
         bodies.push(Body {
             name,
             kind,
@@ -578,6 +604,7 @@ pub fn check_bodies(
             shape,
             wall,
             open,
+            clamp,
         });
     }
     Ok(bodies)
@@ -861,10 +888,26 @@ pub fn check_observers(
                 }
             }
             RawObserverKind::Displacement => {
-                return Err(Error::input(format!(
-                    "{label}: kind = \"{}\" is part of contract v2 but not built yet (kinds built: point, line, force, nusselt, energy, front, height)",
-                    format!("{:?}", o.kind).to_lowercase()
-                )));
+                let Some(body_name) = &o.body else {
+                    return Err(Error::input(format!(
+                        "{label}: kind = \"displacement\" needs `body`, the elastic body to follow"
+                    )));
+                };
+                let Some(body) = bodies.iter().position(|b| &b.name == body_name) else {
+                    return Err(Error::input(format!(
+                        "{label}: body = \"{body_name}\" is not a body of this case"
+                    )));
+                };
+                if bodies[body].kind != BodyKind::Elastic {
+                    return Err(Error::input(format!(
+                        "{label}: body = \"{body_name}\" is a {} body; a displacement observer follows an elastic one",
+                        bodies[body].kind.name()
+                    )));
+                }
+                ObserverKind::Displacement {
+                    body,
+                    at: inside("at", &o.at)?,
+                }
             }
         };
         let quantities = match (&kind, &o.quantities) {

@@ -98,6 +98,8 @@ pub struct Material {
     pub thermal_expansion: f64,
     /// T_ref of the buoyancy.
     pub reference_temperature: f64,
+    /// An elastic body's material (`youngs_modulus` given).
+    pub elastic: Option<crate::structure::ElasticMaterial>,
 }
 
 impl Material {
@@ -155,6 +157,8 @@ pub struct Analytic {
     pub vortex: Option<crate::taylor_green::Vortex>,
     /// `de-vahl-davis`: the heated cavity, read once from the bodies.
     pub heated_cavity: Option<crate::de_vahl_davis::HeatedCavity>,
+    /// `oscillating-plate`: the plate, read once from its body.
+    pub plate: Option<crate::oscillating_plate::Plate>,
 }
 
 /// The largest case a run builds unless told otherwise: the default of `--max-particles`.
@@ -209,6 +213,10 @@ pub struct Case {
     pub wall_repulsion: f64,
     /// Fluid: the fraction of the fluid particles that may leave the domain.
     pub max_lost: f64,
+    /// Elastic: alpha of the hourglass control (src/structure/elastic.rs).
+    pub hourglass: f64,
+    /// Elastic: the fields the corrected gradient differentiates exactly.
+    pub elastic_gradient: crate::structure::elastic::GradientOrder,
     /// Fluid: what keeps the particles ordered in shear.
     pub disorder: Disorder,
     /// Fluid: what sets the pressure.
@@ -363,6 +371,7 @@ impl Case {
                 let body_physics = match kind {
                     BodyKind::Fluid | BodyKind::Inflow | BodyKind::Outflow => Physics::Fluid,
                     BodyKind::Solid | BodyKind::Wall => Physics::Heat,
+                    BodyKind::Elastic => Physics::Elastic,
                 };
                 match name {
                     None => {
@@ -404,7 +413,7 @@ impl Case {
         // (src/physics/heat.rs, src/physics/thermal.rs); the fluids of a flow share one.
         let leads = |b: &Body| match physics {
             Physics::Fluid => b.kind == BodyKind::Fluid,
-            Physics::Heat => b.kind.is_material(),
+            Physics::Heat | Physics::Elastic => b.kind.is_material(),
         };
         let material = match bodies.iter().find(|b| leads(b)) {
             Some(first) => {
@@ -600,6 +609,10 @@ impl Case {
                 "material.kinematic_viscosity = 0 (inviscid) needs particles.artificial_viscosity > 0: nothing else would damp the flow",
             ));
         }
+        let hourglass = p
+            .hourglass
+            .unwrap_or(crate::structure::elastic::DEFAULT_HOURGLASS);
+        non_negative("particles.hourglass", hourglass)?;
         if max_lost >= 1.0 {
             return Err(Error::input(format!(
                 "particles.max_lost = {max_lost}: expected a fraction of the fluid particles, 0 <= max_lost < 1"
@@ -619,6 +632,13 @@ impl Case {
                 "[initial] needs the geometry as [[body]] tables (contract v2)",
             ));
         }
+        if physics == Physics::Elastic
+            && (initial.pressure.is_some() || initial.temperature.is_some())
+        {
+            return Err(Error::input(
+                "[initial]: an elastic case takes initial.velocity only (its stress follows from the deformation, and it carries no temperature)",
+            ));
+        }
         let mut observers =
             bodies::check_observers(&raw.observer, dim, &bodies, &domain.min, &domain.max)?;
         for o in &observers {
@@ -626,6 +646,22 @@ impl Case {
                 o.kind,
                 ObserverKind::Front { .. } | ObserverKind::Height { .. }
             );
+            let elastic_only = matches!(o.kind, ObserverKind::Displacement { .. });
+            if physics == Physics::Elastic
+                && !elastic_only
+                && !matches!(o.kind, ObserverKind::Energy)
+            {
+                return Err(Error::input(format!(
+                    "observer `{}`: an elastic case has displacement and energy observers only so far",
+                    o.name
+                )));
+            }
+            if elastic_only && physics != Physics::Elastic {
+                return Err(Error::input(format!(
+                    "observer `{}`: kind = \"displacement\" follows a particle of an elastic body; this case has none",
+                    o.name
+                )));
+            }
             if fluid_only && physics != Physics::Fluid {
                 return Err(Error::input(format!(
                     "observer `{}`: front and height observers measure a fluid; this is a heat case",
@@ -648,6 +684,9 @@ impl Case {
             }
         }
         for o in &mut observers {
+            if physics == Physics::Elastic && o.kind == ObserverKind::Energy {
+                o.kind = ObserverKind::ElasticEnergy;
+            }
             if matches!(
                 o.kind,
                 ObserverKind::Point { .. } | ObserverKind::Line { .. }
@@ -655,6 +694,7 @@ impl Case {
             {
                 o.quantities = match physics {
                     Physics::Heat => vec!["T".to_string()],
+                    Physics::Elastic => Vec::new(),
                     Physics::Fluid => ["p", "rho", "vx", "vy", "vz", "speed", "T"]
                         .iter()
                         .filter(|q| dim == 3 || **q != "vz")
@@ -759,6 +799,15 @@ impl Case {
             artificial_viscosity,
             wall_repulsion,
             max_lost,
+            hourglass,
+            elastic_gradient: match p.elastic_gradient {
+                schema::RawGradientOrder::Linear => {
+                    crate::structure::elastic::GradientOrder::Linear
+                }
+                schema::RawGradientOrder::Quadratic => {
+                    crate::structure::elastic::GradientOrder::Quadratic
+                }
+            },
             disorder,
             pressure,
             sides,
@@ -982,9 +1031,28 @@ fn case_physics(raw: &RawCase) -> Result<Physics> {
     let flow = [K::Fluid, K::Inflow, K::Outflow]
         .iter()
         .any(|k| kinds.contains(k));
+    let elastic = kinds.contains(&K::Elastic);
+    if elastic && kinds.contains(&K::Wall) {
+        return Err(Error::input(
+            "an elastic body with wall bodies in one case: contact between them is not built yet; hold an elastic body with its `clamp`",
+        ));
+    }
+    if elastic && (flow || kinds.contains(&K::Solid)) {
+        return Err(Error::input(format!(
+            "an elastic body with {} bodies in one case: {} is not built yet; an elastic case has elastic bodies alone",
+            if flow { "fluid" } else { "solid (heat)" },
+            if flow {
+                "fluid-structure interaction"
+            } else {
+                "heat in elastic bodies"
+            }
+        )));
+    }
     // Solids in a flow are its walls and conduct into it (conjugate heat transfer).
     let from_bodies = if flow {
         Some(Physics::Fluid)
+    } else if elastic {
+        Some(Physics::Elastic)
     } else if kinds.contains(&K::Solid) {
         Some(Physics::Heat)
     } else {
@@ -1022,7 +1090,38 @@ fn check_material(m: &RawMaterial, physics: Physics, key: &str) -> Result<Materi
             non_negative(&format!("{key}.kinematic_viscosity"), m.kinematic_viscosity)?;
             c0
         }
-        Physics::Heat => 0.0,
+        Physics::Heat | Physics::Elastic => 0.0,
+    };
+    let elastic = if physics == Physics::Elastic {
+        let e = m.youngs_modulus.ok_or_else(|| {
+            Error::input(format!(
+                "{key}.youngs_modulus is required for an elastic body (Pa)"
+            ))
+        })?;
+        positive(&format!("{key}.youngs_modulus"), e)?;
+        let nu = m.poisson_ratio.ok_or_else(|| {
+            Error::input(format!(
+                "{key}.poisson_ratio is required for an elastic body (-1 < nu < 0.5)"
+            ))
+        })?;
+        if !(nu > -1.0 && nu < 0.5) {
+            return Err(Error::input(format!(
+                "{key}.poisson_ratio = {nu}: expected -1 < nu < 0.5 (0.5 is incompressible, which a weakly compressible solid cannot be)"
+            )));
+        }
+        Some(crate::structure::ElasticMaterial {
+            density: m.density,
+            youngs_modulus: e,
+            poisson_ratio: nu,
+            constitutive: match m.constitutive {
+                schema::RawConstitutive::NeoHookean => crate::structure::Constitutive::NeoHookean,
+                schema::RawConstitutive::SaintVenantKirchhoff => {
+                    crate::structure::Constitutive::SaintVenantKirchhoff
+                }
+            },
+        })
+    } else {
+        None
     };
     // A heat body always conducts; a fluid when its material gives the conductivity.
     let conducts = physics == Physics::Heat || m.conductivity.is_some();
@@ -1060,6 +1159,7 @@ fn check_material(m: &RawMaterial, physics: Physics, key: &str) -> Result<Materi
         conducts,
         thermal_expansion: m.thermal_expansion.unwrap_or(0.0),
         reference_temperature: m.reference_temperature.unwrap_or(m.initial_temperature),
+        elastic,
     })
 }
 
@@ -1159,7 +1259,7 @@ fn check_sides(
                 )));
             }
             None => match physics {
-                Physics::Heat => Side::Insulated,
+                Physics::Heat | Physics::Elastic => Side::Insulated,
                 Physics::Fluid => Side::Wall {
                     velocity: vec![0.0; dim],
                 },
@@ -1186,6 +1286,7 @@ fn check_side(rs: &RawSide, name: &str, axis: usize, dim: usize, physics: Physic
     let allowed: &[SideType] = match physics {
         Physics::Heat => &[SideType::Dirichlet, SideType::Insulated, SideType::Periodic],
         Physics::Fluid => &[SideType::Wall, SideType::Periodic],
+        Physics::Elastic => &[SideType::Periodic],
     };
     if !allowed.contains(&rs.kind) {
         return Err(Error::input(format!(
@@ -1195,6 +1296,7 @@ fn check_side(rs: &RawSide, name: &str, axis: usize, dim: usize, physics: Physic
             match physics {
                 Physics::Heat => "\"dirichlet\", \"insulated\" or \"periodic\"",
                 Physics::Fluid => "\"wall\" or \"periodic\"",
+                Physics::Elastic => "\"periodic\"",
             }
         )));
     }
@@ -1245,6 +1347,7 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
     };
     let resting_wall = |s: usize| matches!(&case.sides[s], Side::Wall { velocity } if velocity.iter().all(|v| *v == 0.0));
     let (mut cavity, mut cylinder, mut vortex, mut heated_cavity) = (None, None, None, None);
+    let mut plate = None;
     if a.solution.of_bodies() {
         if case.bodies.is_empty() {
             return fail("is a solution of bodies: describe the geometry with [[body]] tables");
@@ -1272,6 +1375,11 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
             Ok(c) => heated_cavity = Some(c),
             Err(why) => return fail(&why),
         }
+    } else if a.solution == Solution::OscillatingPlate {
+        match crate::oscillating_plate::Plate::of(case) {
+            Ok(p) => plate = Some(p),
+            Err(why) => return fail(&why),
+        }
     } else if a.solution == Solution::Volume {
         let first = case.bodies.iter().find(|b| b.kind.is_material());
         if first.is_none_or(|b| b.shape.volume().is_none()) {
@@ -1295,6 +1403,7 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         | Solution::SchaeferTurek
         | Solution::TaylorGreen
         | Solution::DeVahlDavis => Some(Physics::Fluid),
+        Solution::OscillatingPlate => Some(Physics::Elastic),
         Solution::Plate | Solution::HeatSource => Some(Physics::Heat),
         Solution::Poiseuille | Solution::Couette => Some(Physics::Fluid),
     };
@@ -1318,7 +1427,8 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         | Solution::Ghia
         | Solution::SchaeferTurek
         | Solution::TaylorGreen
-        | Solution::DeVahlDavis => {}
+        | Solution::DeVahlDavis
+        | Solution::OscillatingPlate => {}
         Solution::Plate => {
             if case.dim != 2 {
                 return fail("is a 2D solution");
@@ -1416,9 +1526,15 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
             "analytic.average_from: is a key of analytic.solution = \"ghia\", \"schaefer-turek\" and \"de-vahl-davis\" only",
         ));
     }
-    if !(averaged || a.solution == Solution::TaylorGreen) && a.interval.is_some() {
+    if !(averaged
+        || matches!(
+            a.solution,
+            Solution::TaylorGreen | Solution::OscillatingPlate
+        ))
+        && a.interval.is_some()
+    {
         return Err(Error::input(
-            "analytic.interval: is a key of analytic.solution = \"ghia\", \"schaefer-turek\", \"taylor-green\" and \"de-vahl-davis\" only",
+            "analytic.interval: is a key of analytic.solution = \"ghia\", \"schaefer-turek\", \"taylor-green\", \"de-vahl-davis\" and \"oscillating-plate\" only",
         ));
     }
     let average_from = a.average_from.unwrap_or(0.5 * case.time.end);
@@ -1444,6 +1560,7 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         cylinder,
         vortex,
         heated_cavity,
+        plate,
     })
 }
 
@@ -1476,6 +1593,10 @@ fn add_solution_observers(raw: Option<&schema::RawAnalytic>, case: &mut Case) ->
             .interval
             .unwrap_or(0.01 * cavity.length / cavity.velocity_unit);
         cavity.observers(interval).to_vec()
+    } else if let Some(plate) = analytic.plate {
+        // 200 samples a period.
+        let interval = raw.interval.unwrap_or(plate.period / 200.0);
+        vec![plate.observer(interval)]
     } else {
         return Ok(());
     };

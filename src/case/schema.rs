@@ -13,6 +13,8 @@ pub enum Physics {
     Heat,
     /// Weakly compressible viscous flow, seed Eqs. 4-5.
     Fluid,
+    /// Elastic bodies alone (total Lagrangian SPH, src/structure/).
+    Elastic,
 }
 
 impl Physics {
@@ -20,6 +22,7 @@ impl Physics {
         match self {
             Physics::Heat => "heat",
             Physics::Fluid => "fluid",
+            Physics::Elastic => "elastic",
         }
     }
 }
@@ -158,6 +161,9 @@ pub enum Solution {
     /// Contract v2: the differentially heated cavity against de Vahl Davis 1983
     /// (src/de_vahl_davis.rs).
     DeVahlDavis,
+    /// Contract v2: Gray, Monaghan & Swift 2001's cantilever plate against thin-plate theory
+    /// (src/oscillating_plate.rs).
+    OscillatingPlate,
     None,
 }
 
@@ -192,6 +198,7 @@ impl Solution {
             Solution::SchaeferTurek => "schaefer-turek",
             Solution::TaylorGreen => "taylor-green",
             Solution::DeVahlDavis => "de-vahl-davis",
+            Solution::OscillatingPlate => "oscillating-plate",
             Solution::None => "none",
         }
     }
@@ -296,6 +303,22 @@ pub struct RawParticles {
     /// Fluid: which form of the scheme's viscous Laplacian.
     #[serde(default)]
     pub viscous_laplacian: ViscousLaplacian,
+    /// alpha of elastic bodies' hourglass control (Ganzenmueller 2015); default
+    /// `DEFAULT_HOURGLASS`.
+    pub hourglass: Option<f64>,
+    /// Elastic bodies: "quadratic" (default) or "linear", the fields their corrected gradient
+    /// differentiates exactly (src/structure/elastic.rs).
+    #[serde(default)]
+    pub elastic_gradient: RawGradientOrder,
+}
+
+/// `particles.elastic_gradient`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RawGradientOrder {
+    Linear,
+    #[default]
+    Quadratic,
 }
 
 /// `particles.viscous_laplacian`: the corrected schemes' form of the fluid's viscous term
@@ -385,6 +408,20 @@ pub struct RawMaterial {
     pub thermal_expansion: Option<f64>,
     /// T_ref of the buoyancy (default: `initial_temperature`).
     pub reference_temperature: Option<f64>,
+    /// E, Pa: an elastic body's.
+    pub youngs_modulus: Option<f64>,
+    /// nu, in (-1, 1/2): an elastic body's.
+    pub poisson_ratio: Option<f64>,
+    pub constitutive: RawConstitutive,
+}
+
+/// `material.constitutive`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RawConstitutive {
+    #[default]
+    NeoHookean,
+    SaintVenantKirchhoff,
 }
 
 impl Default for RawMaterial {
@@ -400,6 +437,9 @@ impl Default for RawMaterial {
             initial_temperature: 0.0,
             thermal_expansion: None,
             reference_temperature: None,
+            youngs_modulus: None,
+            poisson_ratio: None,
+            constitutive: RawConstitutive::default(),
         }
     }
 }

@@ -31,7 +31,10 @@
 //!   fluid neighbour (exact for a flat wall on the lattice, as the heated cavity's; an
 //!   estimate on curved walls).
 //! - energy: kinetic sum m |v|^2 / 2 and potential sum m (-g . x) over the fluid, g the
-//!   gravity (`forces.gravity`).
+//!   gravity (`forces.gravity`); in an elastic case over the elastic bodies, with their strain
+//!   energy sum V0 Psi(F) (src/structure/elastic.rs).
+//! - displacement: x - X of the elastic particle whose reference position X is nearest to a
+//!   point.
 //! - front: the largest coordinate of any fluid particle along an axis.
 //! - height: the free surface above a point along -g, where the fluid's kernel sum
 //!   sum_j V_j W(|q - x_j|) along the vertical line through it falls to 1/2 (a full support
@@ -69,6 +72,12 @@ pub fn measure<const D: usize>(sim: &Simulation<D>, o: &Observer) -> Vec<Vec<f64
             delta_t,
         } => vec![vec![nusselt(sim, *body, *length, *delta_t)]],
         ObserverKind::Energy => vec![energy(&sim.particles, &from_slice(&sim.case.gravity))],
+        ObserverKind::ElasticEnergy => {
+            let mut row = energy(&sim.particles, &from_slice(&sim.case.gravity));
+            row.push(sim.structure.iter().map(|b| b.strain_energy()).sum());
+            vec![row]
+        }
+        ObserverKind::Displacement { body, at } => vec![displacement(sim, *body, &from_slice(at))],
         ObserverKind::Front { axis, .. } => vec![vec![front(&sim.particles, *axis)]],
         ObserverKind::Height { at } => vec![vec![height(sim, &from_slice(at))]],
         ObserverKind::TaylorGreen(vortex) => {
@@ -348,6 +357,26 @@ fn energy<const D: usize>(p: &Particles<D>, g: &Vector<D>) -> Vec<f64> {
         potential -= p.mass[i] * dot(g, &p.x[i]);
     }
     vec![kinetic, potential]
+}
+
+/// x - X of the particle of elastic body `body` whose reference position X is nearest to
+/// `at` (the first such in the body's order).
+fn displacement<const D: usize>(sim: &Simulation<D>, body: usize, at: &Vector<D>) -> Vec<f64> {
+    let elastic = sim
+        .structure
+        .iter()
+        .find(|b| b.body as usize == body)
+        .expect("a displacement observer's body is elastic");
+    let distance = |x: &Vector<D>| crate::vector::norm(&crate::vector::sub(x, at));
+    let nearest = (0..elastic.len())
+        .min_by(|&a, &b| {
+            distance(&elastic.reference[a]).total_cmp(&distance(&elastic.reference[b]))
+        })
+        .expect("an elastic body has particles");
+    let x = sim.particles.x[elastic.index[nearest]];
+    (0..D)
+        .map(|k| x[k] - elastic.reference[nearest][k])
+        .collect()
 }
 
 /// The largest coordinate along `axis` of any fluid particle (NaN without fluid).

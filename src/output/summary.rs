@@ -75,6 +75,9 @@ pub struct Summary {
     /// `de-vahl-davis`: the time-mean Nusselt number and centreline velocity peaks.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub convection: Option<crate::de_vahl_davis::Convection>,
+    /// `oscillating-plate`: the plate's measured and theoretical periods.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub oscillation: Option<crate::oscillating_plate::Oscillation>,
     /// `schaefer-turek`: the cylinder's drag and lift coefficients and Strouhal number.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub coefficients: Option<crate::cylinder::Coefficients>,

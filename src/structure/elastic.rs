@@ -1,0 +1,632 @@
+//! An elastic body in total Lagrangian SPH (Zhang, Hu & Adams 2017; O'Connor & Rogers 2021):
+//! the kernel, the neighbours and the volumes V0 are those of the reference configuration X,
+//! found once and never rebuilt. With the correction
+//!
+//!   B_i = (sum_j V0_j X_ij (x) grad0_i W_ij)^-1,   X_ij = X_j - X_i,
+//!
+//! the corrected gradient g_ij = B_i^T grad0_i W_ij is exact for linear fields, and
+//!
+//!   F_i = sum_j V0_j x_ij (x) g_ij,
+//!   rho0 dv_i/dt = sum_j V0_j (P_i g_ij - P_j g_ji) + rho0 g + f_i^HG,
+//!
+//! the force the exact derivative of the discrete strain energy sum_i V0_i Psi(F_i), so that
+//! momentum is kept exactly and energy by the symplectic step. (g_ji = -B_j^T grad0_i W_ij.)
+//! f^HG is Ganzenmueller 2015's hourglass control, Eq. 24: a pair force against the part of
+//! x_ij that the particles' affine maps F_i X_ij and F_j X_ji do not predict,
+//!
+//!   f_i^HG = -alpha E / 2 sum_j V0_i V0_j W_ij / |X_ij|^2 (delta_ij + delta_ji) x_ij / |x_ij|,
+//!   delta_ij + delta_ji = ((F_i + F_j) X_ij - 2 x_ij) . x_ij / |x_ij|,
+//!
+//! which vanishes for any deformation whose gradient is linear in X (its second-order part
+//! cancels between the two maps) and damps the zero-energy modes of the particle pairs.
+
+use std::collections::HashMap;
+
+use rayon::prelude::*;
+
+use super::constitutive::ElasticMaterial;
+use super::tensor::{self, Matrix};
+use crate::kernel::SmoothingKernel;
+use crate::vector::{Vector, dot, norm, sub};
+
+/// alpha of the hourglass control unless `particles.hourglass` says otherwise.
+pub const DEFAULT_HOURGLASS: f64 = 0.0;
+
+/// The reference configuration's neighbour pairs of one body, as compressed rows.
+#[derive(Debug, Clone, Default)]
+struct ReferencePairs<const D: usize> {
+    /// Row i is `start[i]..start[i + 1]`.
+    start: Vec<usize>,
+    neighbor: Vec<u32>,
+    /// g_ij = B_i^T grad0_i W_ij.
+    own: Vec<Vector<D>>,
+    /// -g_ji = B_j^T grad0_i W_ij.
+    other: Vec<Vector<D>>,
+    /// X_ij.
+    separation: Vec<Vector<D>>,
+    /// V0_j W_ij / |X_ij|^2, the hourglass force's weight.
+    hourglass_weight: Vec<f64>,
+}
+
+/// Why an elastic body's state is not physical.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Inverted {
+    /// The body's particle (its place in `ElasticBody::index`).
+    pub particle: usize,
+    pub det_f: f64,
+}
+
+#[derive(Debug, Clone)]
+pub struct ElasticBody<const D: usize> {
+    /// Its `Particles::body` number.
+    pub body: u16,
+    pub model: ElasticModel,
+    /// The particle store's index of each of the body's particles.
+    pub index: Vec<usize>,
+    /// X, the reference positions.
+    pub reference: Vec<Vector<D>>,
+    /// V0.
+    pub volume: Vec<f64>,
+    /// Held at X, at rest.
+    pub clamped: Vec<bool>,
+    pairs: ReferencePairs<D>,
+    /// F and P of the last `update_stress`.
+    pub deformation: Vec<Matrix<D>>,
+    pub stress: Vec<Matrix<D>>,
+}
+
+/// How an elastic body is modelled: its material and the scheme's choices.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ElasticModel {
+    pub material: ElasticMaterial,
+    /// alpha of the hourglass control.
+    pub hourglass: f64,
+    pub gradient: GradientOrder,
+}
+
+/// The particles of an elastic body in its reference configuration.
+#[derive(Debug, Clone, Default)]
+pub struct ReferenceParticles<const D: usize> {
+    /// Each particle's index in the particle store.
+    pub index: Vec<usize>,
+    /// X.
+    pub position: Vec<Vector<D>>,
+    /// V0.
+    pub volume: Vec<f64>,
+    pub clamped: Vec<bool>,
+}
+
+impl<const D: usize> ElasticBody<D> {
+    pub fn new(
+        body: u16,
+        model: ElasticModel,
+        particles: ReferenceParticles<D>,
+        kernel: &SmoothingKernel,
+    ) -> Self {
+        let n = particles.position.len();
+        let pairs = reference_pairs(
+            &particles.position,
+            &particles.volume,
+            kernel,
+            model.gradient,
+        );
+        ElasticBody {
+            body,
+            model,
+            index: particles.index,
+            reference: particles.position,
+            volume: particles.volume,
+            clamped: particles.clamped,
+            pairs,
+            deformation: vec![tensor::identity(); n],
+            stress: vec![tensor::zero(); n],
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.reference.len()
+    }
+
+    /// Bytes held by its arrays.
+    pub fn memory_bytes(&self) -> usize {
+        let v = std::mem::size_of::<Vector<D>>();
+        let m = std::mem::size_of::<Matrix<D>>();
+        let p = &self.pairs;
+        self.index.capacity() * 8
+            + self.reference.capacity() * v
+            + self.volume.capacity() * 8
+            + self.clamped.capacity()
+            + (self.deformation.capacity() + self.stress.capacity()) * m
+            + p.start.capacity() * 8
+            + p.neighbor.capacity() * 4
+            + (p.own.capacity() + p.other.capacity() + p.separation.capacity()) * v
+            + p.hourglass_weight.capacity() * 8
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.reference.is_empty()
+    }
+
+    /// F_i and P_i from the current positions, `x[index[i]]` the body's particle i's.
+    pub fn update_stress(&mut self, x: &[Vector<D>]) -> Result<(), Inverted> {
+        let pairs = &self.pairs;
+        let (volume, index) = (&self.volume, &self.index);
+        let x = |i: usize| &x[index[i]];
+        self.deformation
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(i, f)| {
+                let mut sum = tensor::zero::<D>();
+                for p in pairs.start[i]..pairs.start[i + 1] {
+                    let j = pairs.neighbor[p] as usize;
+                    let x_ij = sub(x(j), x(i));
+                    let g = &pairs.own[p];
+                    for r in 0..D {
+                        for c in 0..D {
+                            sum[r][c] += volume[j] * x_ij[r] * g[c];
+                        }
+                    }
+                }
+                *f = sum;
+            });
+        let material = &self.model.material;
+        let failed = self
+            .stress
+            .par_iter_mut()
+            .zip(&self.deformation)
+            .enumerate()
+            .filter_map(|(i, (p, f))| match material.first_piola(f) {
+                Some(stress) => {
+                    *p = stress;
+                    None
+                }
+                None => Some(i),
+            })
+            .min();
+        match failed {
+            Some(particle) => Err(Inverted {
+                particle,
+                det_f: tensor::determinant(&self.deformation[particle]),
+            }),
+            None => Ok(()),
+        }
+    }
+
+    /// dv/dt of every particle of the body (in its order) from the stresses of the last
+    /// `update_stress`, the positions (`x[index[i]]`, for the hourglass control) and gravity,
+    /// into `a`; 0 for clamped ones.
+    pub fn accelerations(&self, x: &[Vector<D>], gravity: &Vector<D>, a: &mut [Vector<D>]) {
+        let pairs = &self.pairs;
+        let index = &self.index;
+        let x = |i: usize| &x[index[i]];
+        let (volume, stress, deformation) = (&self.volume, &self.stress, &self.deformation);
+        let rho0 = self.model.material.density;
+        let hourglass = 0.5 * self.model.hourglass * self.model.material.youngs_modulus;
+        a.par_iter_mut().enumerate().for_each(|(i, a)| {
+            if self.clamped[i] {
+                *a = [0.0; D];
+                return;
+            }
+            let mut sum = [0.0; D];
+            for p in pairs.start[i]..pairs.start[i + 1] {
+                let j = pairs.neighbor[p] as usize;
+                let (pi, pj) = (
+                    tensor::apply(&stress[i], &pairs.own[p]),
+                    tensor::apply(&stress[j], &pairs.other[p]),
+                );
+                for k in 0..D {
+                    sum[k] += volume[j] * (pi[k] + pj[k]);
+                }
+                if hourglass > 0.0 {
+                    let x_ij = sub(x(j), x(i));
+                    let r = norm(&x_ij);
+                    let predicted = {
+                        let (fi, fj) = (
+                            tensor::apply(&deformation[i], &pairs.separation[p]),
+                            tensor::apply(&deformation[j], &pairs.separation[p]),
+                        );
+                        std::array::from_fn::<f64, D, _>(|k| fi[k] + fj[k] - 2.0 * x_ij[k])
+                    };
+                    let delta = dot(&predicted, &x_ij) / r;
+                    let push = -hourglass * pairs.hourglass_weight[p] * delta / r;
+                    for k in 0..D {
+                        sum[k] += push * x_ij[k];
+                    }
+                }
+            }
+            *a = std::array::from_fn(|k| sum[k] / rho0 + gravity[k]);
+        });
+    }
+
+    /// sum_i V0_i Psi(F_i) of the last `update_stress`, J (per metre of depth in 2D).
+    pub fn strain_energy(&self) -> f64 {
+        self.deformation
+            .iter()
+            .zip(&self.volume)
+            .map(|(f, v)| v * self.model.material.strain_energy_density(f))
+            .sum()
+    }
+}
+
+/// grad0_i W_ij = dW/dr (X_i - X_j) / r.
+fn kernel_gradient<const D: usize>(kernel: &SmoothingKernel, x_ij: &Vector<D>) -> Vector<D> {
+    let r = norm(x_ij);
+    let dw = kernel.dw_dr(r);
+    std::array::from_fn(|k| -dw * x_ij[k] / r)
+}
+
+/// Which fields the corrected gradient g_ij differentiates exactly (`particles.elastic_gradient`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GradientOrder {
+    /// Linear ones: g_ij = B_i^T grad0_i W_ij (Zhang, Hu & Adams 2017).
+    Linear,
+    /// Quadratic ones too (module doc): the gradient of the weighted least-squares quadratic
+    /// fit of the neighbours.
+    Quadratic,
+}
+
+/// The monomials of a quadratic fit of X_ij, the quadratic ones over h (for conditioning):
+/// D linear, then D (D + 1) / 2 quadratic, in the first `D + D (D + 1) / 2` slots.
+fn monomials<const D: usize>(x: &Vector<D>, h: f64) -> [f64; 9] {
+    let mut p = [0.0; 9];
+    p[..D].copy_from_slice(x);
+    let mut k = D;
+    for a in 0..D {
+        for b in a..D {
+            p[k] = x[a] * x[b] / h;
+            k += 1;
+        }
+    }
+    p
+}
+
+/// How one particle's corrected gradient weighs its neighbours.
+#[derive(Debug, Clone, Copy)]
+enum GradientWeights<const D: usize> {
+    /// g_ij = B_i^T grad0_i W_ij.
+    Linear(Matrix<D>),
+    /// g_ij = G_i W_ij p(X_ij), G_i the first D rows of A_i^-1, A_i = sum_j V0_j W_ij
+    /// p(X_ij) (x) p(X_ij): sum_j V0_j (f_j - f_i) g_ij is then the gradient of every
+    /// quadratic f.
+    Quadratic([[f64; 9]; D]),
+}
+
+impl<const D: usize> GradientWeights<D> {
+    fn weigh(&self, kernel: &SmoothingKernel, x_ij: &Vector<D>) -> Vector<D> {
+        match self {
+            GradientWeights::Linear(b) => {
+                tensor::apply_transpose(b, &kernel_gradient(kernel, x_ij))
+            }
+            GradientWeights::Quadratic(g) => {
+                let w = kernel.w(norm(x_ij));
+                let p = monomials(x_ij, kernel.h);
+                std::array::from_fn(|a| w * (0..9).map(|b| g[a][b] * p[b]).sum::<f64>())
+            }
+        }
+    }
+}
+
+/// G_i of `GradientWeights::Quadratic` from a particle's neighbours (X_ij, V0_j); None where
+/// A_i is singular (too few neighbours for a quadratic fit).
+fn quadratic_weights<const D: usize>(
+    neighbours: impl Iterator<Item = (Vector<D>, f64)>,
+    kernel: &SmoothingKernel,
+) -> Option<GradientWeights<D>> {
+    let size = D + D * (D + 1) / 2;
+    let mut a = [[0.0; 9]; 9];
+    for (x_ij, v) in neighbours {
+        let w = v * kernel.w(norm(&x_ij));
+        let p = monomials(&x_ij, kernel.h);
+        for r in 0..size {
+            for c in 0..size {
+                a[r][c] += w * p[r] * p[c];
+            }
+        }
+    }
+    let inverse = crate::approx::invert(&a, size)?;
+    Some(GradientWeights::Quadratic(std::array::from_fn(|r| {
+        inverse[r]
+    })))
+}
+
+/// The pairs within the kernel's support in the reference configuration, with each
+/// particle's corrected gradient, from a cell grid of the support's size (built once: a hash
+/// map serves).
+fn reference_pairs<const D: usize>(
+    reference: &[Vector<D>],
+    volume: &[f64],
+    kernel: &SmoothingKernel,
+    gradient_order: GradientOrder,
+) -> ReferencePairs<D> {
+    let support = kernel.support_radius();
+    let cell =
+        |x: &Vector<D>| -> [i64; D] { std::array::from_fn(|k| (x[k] / support).floor() as i64) };
+    let mut grid: HashMap<[i64; D], Vec<u32>> = HashMap::new();
+    for (i, x) in reference.iter().enumerate() {
+        grid.entry(cell(x)).or_default().push(i as u32);
+    }
+    let offsets: Vec<[i64; D]> = (0..3usize.pow(D as u32))
+        .map(|mut o| {
+            std::array::from_fn(|_| {
+                let d = (o % 3) as i64 - 1;
+                o /= 3;
+                d
+            })
+        })
+        .collect();
+    // Each particle's neighbours, sorted (the sums' order, and so their bits, then do not
+    // depend on the hash map's).
+    let rows: Vec<Vec<u32>> = reference
+        .par_iter()
+        .enumerate()
+        .map(|(i, x)| {
+            let c = cell(x);
+            let mut row = Vec::new();
+            for o in &offsets {
+                let key: [i64; D] = std::array::from_fn(|k| c[k] + o[k]);
+                for &j in grid.get(&key).into_iter().flatten() {
+                    if j as usize != i && norm(&sub(&reference[j as usize], x)) < support {
+                        row.push(j);
+                    }
+                }
+            }
+            row.sort_unstable();
+            row
+        })
+        .collect();
+    let weights: Vec<GradientWeights<D>> = rows
+        .par_iter()
+        .enumerate()
+        .map(|(i, row)| {
+            let neighbours = row.iter().map(|&j| {
+                let j = j as usize;
+                (sub(&reference[j], &reference[i]), volume[j])
+            });
+            let quadratic = (gradient_order == GradientOrder::Quadratic)
+                .then(|| quadratic_weights::<D>(neighbours.clone(), kernel))
+                .flatten();
+            quadratic.unwrap_or_else(|| {
+                // B_i, the identity where the moment matrix is singular (too few neighbours
+                // to correct).
+                let mut m = tensor::zero::<D>();
+                for (x_ij, v) in neighbours {
+                    let o = tensor::outer(&x_ij, &kernel_gradient(kernel, &x_ij));
+                    for r in 0..D {
+                        for c in 0..D {
+                            m[r][c] += v * o[r][c];
+                        }
+                    }
+                }
+                GradientWeights::Linear(tensor::inverse(&m).unwrap_or_else(tensor::identity))
+            })
+        })
+        .collect();
+    let mut pairs = ReferencePairs {
+        start: vec![0],
+        ..ReferencePairs::default()
+    };
+    for (i, row) in rows.iter().enumerate() {
+        for &j in row {
+            let ju = j as usize;
+            let x_ij = sub(&reference[ju], &reference[i]);
+            let r = norm(&x_ij);
+            let x_ji = x_ij.map(|c| -c);
+            pairs.neighbor.push(j);
+            pairs.own.push(weights[i].weigh(kernel, &x_ij));
+            pairs
+                .other
+                .push(weights[ju].weigh(kernel, &x_ji).map(|c| -c));
+            pairs.separation.push(x_ij);
+            pairs
+                .hourglass_weight
+                .push(volume[ju] * kernel.w(r) / (r * r));
+        }
+        pairs.start.push(pairs.neighbor.len());
+    }
+    pairs
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::KernelKind;
+    use crate::structure::constitutive::Constitutive;
+
+    /// A 2D block of n x m particles dx apart and its body.
+    fn block(n: usize, m: usize, constitutive: Constitutive) -> ElasticBody<2> {
+        block_of(n, m, constitutive, GradientOrder::Quadratic)
+    }
+
+    fn block_of(
+        n: usize,
+        m: usize,
+        constitutive: Constitutive,
+        order: GradientOrder,
+    ) -> ElasticBody<2> {
+        let dx = 0.01;
+        let kernel = SmoothingKernel::new(KernelKind::WendlandC2, 1.3 * dx, 2);
+        let reference: Vec<Vector<2>> = (0..n * m)
+            .map(|k| [(k % n) as f64 * dx, (k / n) as f64 * dx])
+            .collect();
+        let count = reference.len();
+        ElasticBody::new(
+            0,
+            ElasticModel {
+                material: ElasticMaterial {
+                    density: 1000.0,
+                    youngs_modulus: 1e6,
+                    poisson_ratio: 0.3,
+                    constitutive,
+                },
+                hourglass: 0.0,
+                gradient: order,
+            },
+            ReferenceParticles {
+                index: (0..count).collect(),
+                position: reference,
+                volume: vec![dx * dx; count],
+                clamped: vec![false; count],
+            },
+            &kernel,
+        )
+    }
+
+    #[test]
+    fn a_linear_displacement_gives_its_gradient_exactly() {
+        // x = A X + b, everywhere, the surface included: F = A to round-off.
+        let mut body = block(12, 9, Constitutive::SaintVenantKirchhoff);
+        let a = [[1.1, 0.2], [-0.15, 0.95]];
+        let x: Vec<Vector<2>> = body
+            .reference
+            .iter()
+            .map(|r| {
+                let ar = tensor::apply(&a, r);
+                [ar[0] + 0.3, ar[1] - 0.7]
+            })
+            .collect();
+        body.update_stress(&x).unwrap();
+        for f in &body.deformation {
+            for r in 0..2 {
+                for c in 0..2 {
+                    assert!((f[r][c] - a[r][c]).abs() < 1e-12, "{f:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_quadratic_displacement_gives_its_gradient_exactly() {
+        // x = X + Q(X), Q quadratic: F = I + grad Q at every particle, the surface included
+        // (the quadratic gradient); the linear one errs at the surface.
+        let q = |r: &Vector<2>| {
+            [
+                0.3 * r[0] * r[1] + 0.1 * r[1] * r[1],
+                -0.2 * r[0] * r[0] + 0.4 * r[0] * r[1],
+            ]
+        };
+        let grad = |r: &Vector<2>| {
+            [
+                [0.3 * r[1], 0.3 * r[0] + 0.2 * r[1]],
+                [-0.4 * r[0] + 0.4 * r[1], 0.4 * r[0]],
+            ]
+        };
+        for (order, exact) in [
+            (GradientOrder::Quadratic, true),
+            (GradientOrder::Linear, false),
+        ] {
+            let mut body = block_of(12, 9, Constitutive::SaintVenantKirchhoff, order);
+            let x: Vec<Vector<2>> = body
+                .reference
+                .iter()
+                .map(|r| {
+                    let d = q(r);
+                    [r[0] + d[0], r[1] + d[1]]
+                })
+                .collect();
+            body.update_stress(&x).unwrap();
+            let worst = body
+                .deformation
+                .iter()
+                .zip(&body.reference)
+                .map(|(f, r)| {
+                    let g = grad(r);
+                    (0..2)
+                        .flat_map(|a| (0..2).map(move |b| (a, b)))
+                        .map(|(a, b)| (f[a][b] - g[a][b] - if a == b { 1.0 } else { 0.0 }).abs())
+                        .fold(0.0, f64::max)
+                })
+                .fold(0.0, f64::max);
+            assert_eq!(worst < 1e-11, exact, "{order:?}: {worst}");
+        }
+    }
+
+    #[test]
+    fn a_rigid_rotation_gives_no_stress_and_no_force() {
+        for c in [Constitutive::SaintVenantKirchhoff, Constitutive::NeoHookean] {
+            let mut body = block(10, 10, c);
+            let (s, co) = 1.1f64.sin_cos();
+            let x: Vec<Vector<2>> = body
+                .reference
+                .iter()
+                .map(|r| [co * r[0] - s * r[1] + 2.0, s * r[0] + co * r[1]])
+                .collect();
+            body.update_stress(&x).unwrap();
+            let largest = body
+                .stress
+                .iter()
+                .flatten()
+                .flatten()
+                .fold(0.0f64, |m, v| m.max(v.abs()));
+            assert!(
+                largest < 1e-9 * body.model.material.youngs_modulus,
+                "{c:?}: {largest}"
+            );
+            let mut a = vec![[0.0; 2]; body.len()];
+            body.accelerations(&x, &[0.0, 0.0], &mut a);
+            assert!(a.iter().flatten().all(|v| v.abs() < 1e-6), "{c:?}");
+        }
+    }
+
+    #[test]
+    fn a_uniform_stress_gives_no_force_inside() {
+        // Uniaxial stretch: P uniform; the particles farther than two supports from the
+        // surface (whose neighbours' gradients are all the interior's: g_ji is j's) feel
+        // nothing, those at the surface the traction the stretch needs.
+        let mut body = block(20, 20, Constitutive::SaintVenantKirchhoff);
+        let x: Vec<Vector<2>> = body.reference.iter().map(|r| [1.01 * r[0], r[1]]).collect();
+        body.update_stress(&x).unwrap();
+        let mut a = vec![[0.0; 2]; body.len()];
+        body.accelerations(&x, &[0.0, 0.0], &mut a);
+        let support = 2.0 * 2.0 * 1.3 * 0.01;
+        let inside = |r: &Vector<2>| r.iter().all(|&c| c > support && c < 0.19 - support);
+        let surface_push = a.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+        for (r, a) in body.reference.iter().zip(&a) {
+            if inside(r) {
+                assert!(
+                    norm(a) < 1e-9 * surface_push,
+                    "{r:?}: {a:?} against {surface_push}"
+                );
+            }
+        }
+        // Momentum: the pair forces are equal and opposite.
+        let total: Vec<f64> = (0..2)
+            .map(|k| a.iter().map(|a| a[k]).sum::<f64>())
+            .collect();
+        assert!(
+            total.iter().all(|t| t.abs() < 1e-9 * surface_push),
+            "{total:?}"
+        );
+    }
+
+    #[test]
+    fn the_force_is_the_energy_gradient() {
+        // -dE/dx_k of the discrete strain energy against m_k a_k, for a bent block.
+        let mut body = block(8, 6, Constitutive::NeoHookean);
+        let x: Vec<Vector<2>> = body
+            .reference
+            .iter()
+            .map(|r| [r[0] + 0.02 * r[1] * r[0] * 10.0, r[1] + 0.3 * r[0] * r[0]])
+            .collect();
+        body.update_stress(&x).unwrap();
+        let mut a = vec![[0.0; 2]; body.len()];
+        body.accelerations(&x, &[0.0, 0.0], &mut a);
+        for k in [0, 13, 27, 47] {
+            for c in 0..2 {
+                let mut up = x.clone();
+                up[k][c] += 1e-7;
+                let mut down = x.clone();
+                down[k][c] -= 1e-7;
+                body.update_stress(&up).unwrap();
+                let e_up = body.strain_energy();
+                body.update_stress(&down).unwrap();
+                let e_down = body.strain_energy();
+                let force = -(e_up - e_down) / 2e-7;
+                let m_a = 1000.0 * body.volume[k] * a[k][c];
+                assert!(
+                    (force - m_a).abs() < 1e-5 * force.abs().max(1.0),
+                    "{k} {c}: {force} {m_a}"
+                );
+            }
+        }
+    }
+}

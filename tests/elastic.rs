@@ -1,0 +1,173 @@
+//! Elastic bodies (issue 16): Gray, Monaghan & Swift 2001's oscillating plate against
+//! thin-plate theory, in the bundled case and in other sizes and materials, its energy over
+//! five periods, bad input. (The patch tests are src/structure/elastic.rs's unit tests.)
+
+mod common;
+
+use common::{run_text, sph_check};
+
+/// A plate of free length `length` and thickness `thickness` (10 particles), clamped over
+/// 0.3 `length` at x < 0, set ringing in its first mode with Gray's velocity, V_f = 0.01; run
+/// for `periods` of thin-plate theory.
+fn plate(length: f64, thickness: f64, youngs: f64, density: f64, nu: f64, periods: f64) -> String {
+    let kl = sph::oscillating_plate::FIRST_MODE;
+    let k = kl / length;
+    let (m, n) = (kl.sin() + kl.sinh(), kl.cos() + kl.cosh());
+    let q = 2.0 * (kl.cos() * kl.sinh() - kl.sin() * kl.cosh());
+    let c_s = (youngs / (3.0 * (1.0 - 2.0 * nu)) / density).sqrt();
+    let omega =
+        (youngs * thickness.powi(2) * k.powi(4) / (12.0 * density * (1.0 - nu * nu))).sqrt();
+    let end = periods * 2.0 * std::f64::consts::PI / omega;
+    let clamp = 0.3 * length;
+    let dx = thickness / 10.0;
+    format!(
+        r#"name = "plate"
+[domain]
+min = [{lo}, {ylo}]
+max = [{hi}, {yhi}]
+[particles]
+dx = {dx}
+[materials.m]
+density = {density}
+youngs_modulus = {youngs}
+poisson_ratio = {nu}
+[[body]]
+name = "plate"
+kind = "elastic"
+material = "m"
+shape = {{ type = "box", min = [{lo}, 0.0], max = [{length}, {thickness}] }}
+clamp = {{ type = "box", min = [{lo}, 0.0], max = [0.0, {thickness}] }}
+[initial]
+velocity = ["0", "{v:.12} * ({m:.12} * (cos({k:.12} * x) - cosh({k:.12} * x)) - {n:.12} * (sin({k:.12} * x) - sinh({k:.12} * x))) / {q:.12}"]
+[[observer]]
+name = "energy"
+kind = "energy"
+interval = {sample}
+[time]
+end = {end}
+[output]
+vtk = false
+[analytic]
+solution = "oscillating-plate"
+"#,
+        lo = -clamp,
+        hi = 1.1 * length,
+        ylo = -0.5 * length,
+        yhi = 0.5 * length,
+        v = 0.01 * c_s,
+        sample = end / 400.0,
+    )
+}
+
+fn period_error(s: &sph::output::summary::Summary) -> f64 {
+    s.error.as_ref().expect("the plate's period").l2_relative
+}
+
+#[test]
+fn the_bundled_plate_rings_at_its_period_and_keeps_its_energy() {
+    // Five periods (t = 1.3 s). Measured: period 0.2615 s against thin-plate theory's 0.2540
+    // (+2.9 %; the first-order shear correction of a plate 10 thick is +0.7 % of it), kinetic
+    // + strain energy within 1e-6 of its start.
+    let dir = tempfile::tempdir().unwrap();
+    let s = common::run_bundled_in(
+        "oscillating-plate",
+        &["time.end=1.3", "output.vtk=false"],
+        dir.path(),
+    );
+    let error = period_error(&s);
+    assert!(error <= 0.03, "period off by {error}");
+    // The first upward crossing of the mean comes a period in.
+    assert!(
+        s.oscillation.as_ref().unwrap().periods >= 4,
+        "{:?}",
+        s.oscillation
+    );
+    let csv = std::fs::read_to_string(dir.path().join("observers/energy.csv")).unwrap();
+    let energy: Vec<f64> = csv
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<f64> = l.split(',').map(|v| v.parse().unwrap()).collect();
+            f[1] + f[3]
+        })
+        .collect();
+    let drift = energy
+        .iter()
+        .fold(0.0f64, |m, e| m.max((e / energy[0] - 1.0).abs()));
+    assert!(drift <= 0.02, "energy drifts by {drift}");
+}
+
+#[test]
+fn plates_of_other_sizes_and_materials_ring_at_their_periods() {
+    // Two periods each. Measured: L 0.3, H 0.02 (15 thick), E 5 MPa, rho 2000, nu 0.3: +2.1 %;
+    // L 0.1, H 0.01, E 1 MPa, rho 800, nu 0.45: +2.7 %.
+    for (length, thickness, youngs, density, nu) in
+        [(0.3, 0.02, 5e6, 2000.0, 0.3), (0.1, 0.01, 1e6, 800.0, 0.45)]
+    {
+        let (s, _dir) = run_text(
+            &plate(length, thickness, youngs, density, nu, 2.2),
+            "plate",
+            &[],
+        );
+        let error = period_error(&s);
+        assert_eq!(
+            s.oscillation.as_ref().unwrap().periods,
+            2,
+            "{:?}",
+            s.oscillation
+        );
+        assert!(
+            error <= 0.03,
+            "L {length}, H {thickness}: period off by {error}"
+        );
+    }
+}
+
+#[test]
+fn bad_elastic_input_is_named() {
+    // Without the exact solution, which would refuse a plate without its clamp first.
+    let case = sph::bundled::Bundled::find("oscillating-plate")
+        .unwrap()
+        .text
+        .split("[analytic]")
+        .next()
+        .unwrap();
+    for (from, to, expect) in [
+        (
+            "youngs_modulus = 2e6\n",
+            "",
+            "materials.rubber.youngs_modulus",
+        ),
+        (
+            "poisson_ratio = 0.3975",
+            "poisson_ratio = 0.5",
+            "materials.rubber.poisson_ratio",
+        ),
+        (
+            "poisson_ratio = 0.3975",
+            "poisson_ratio = -1.2",
+            "materials.rubber.poisson_ratio",
+        ),
+        (
+            "youngs_modulus = 2e6",
+            "youngs_modulus = -2e6",
+            "materials.rubber.youngs_modulus",
+        ),
+        (
+            "clamp = { type = \"box\", min = [-0.06, 0.0], max = [0.0, 0.02] }",
+            "clamp = { type = \"box\", min = [-0.06, 0.05], max = [0.0, 0.07] }",
+            "clamp holds no particle",
+        ),
+    ] {
+        assert!(case.contains(from), "{from}");
+        let (code, e) = sph_check(&case.replace(from, to));
+        assert_eq!(code, Some(2), "{to}: {e}");
+        assert!(e.contains(expect), "{to}: {e}");
+    }
+    // A fluid with an elastic body: the coupling is not built yet, and says so.
+    let with_water = case.to_string()
+        + "[[body]]\nname = \"water\"\nkind = \"fluid\"\nshape = { type = \"box\", min = [0.0, 0.05], max = [0.1, 0.1] }\n";
+    let (code, e) = sph_check(&with_water);
+    assert_eq!(code, Some(2), "{e}");
+    assert!(e.contains("fluid-structure interaction"), "{e}");
+}
