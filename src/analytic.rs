@@ -473,7 +473,8 @@ impl ExactSolution {
             | Solution::SchaeferTurek
             | Solution::TaylorGreen
             | Solution::DeVahlDavis
-            | Solution::OscillatingPlate => {
+            | Solution::OscillatingPlate
+            | Solution::TurekHronCsm3 => {
                 return None;
             }
             Solution::Plate => {

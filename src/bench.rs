@@ -79,15 +79,16 @@ pub fn benches(quick: bool) -> Vec<Bench> {
         });
     }
     // An elastic body: the bundled oscillating plate (1.3e3 particles; full: dx / 3, 1.2e4).
+    let (plate_dx, plate_size) = if quick {
+        (0.002, 1300)
+    } else {
+        (0.002 / 3.0, 11700)
+    };
     out.push(Bench {
-        name: "elastic-plate".into(),
+        name: format!("elastic-plate-{}", label(plate_size)),
         case: "oscillating-plate",
         dim: 2,
-        overrides: if quick {
-            Vec::new()
-        } else {
-            vec![format!("particles.dx={:?}", 0.002 / 3.0)]
-        },
+        overrides: vec![format!("particles.dx={plate_dx:?}")],
     });
     // Free surface in 3D: the bundled dam break with its post (1.7e5 particles; quick: dx
     // doubled, 2.5e4).

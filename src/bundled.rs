@@ -30,6 +30,7 @@ pub const CASES: &[Bundled] = bundled![
     "heated-cavity-1e4",
     "heated-cavity-1e5",
     "oscillating-plate",
+    "beam-gravity",
     "taylor-couette",
     "pipe",
     "heat-torus",

@@ -51,6 +51,7 @@ pub mod starter;
 pub mod steady;
 pub mod structure;
 pub mod taylor_green;
+pub mod turek_hron;
 pub mod validate;
 pub mod vector;
 

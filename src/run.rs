@@ -244,6 +244,10 @@ fn run_in<const D: usize>(
         let tip = added_series(case, &record.observers, crate::oscillating_plate::OBSERVER);
         (plate, plate.oscillation(tip))
     });
+    let beam = case.analytic.as_ref().and_then(|a| a.beam).map(|beam| {
+        let tip = added_series(case, &record.observers, crate::turek_hron::OBSERVER);
+        (beam, beam.motion(tip))
+    });
     let error = if volume_check {
         Some(volume_error(&sim.particles, case))
     } else if let Some((cylinder, c)) = &coefficients {
@@ -254,6 +258,8 @@ fn run_in<const D: usize>(
         Some(cavity.error(c))
     } else if let Some((plate, o)) = &oscillation {
         Some(plate.error(o.as_ref()))
+    } else if let Some((beam, m)) = &beam {
+        Some(beam.error(m.as_ref()))
     } else {
         ghia_error(case, &record.observers)
     };
@@ -343,6 +349,7 @@ fn run_in<const D: usize>(
         coefficients: coefficients.map(|(_, c)| c),
         convection: convection.map(|(_, c)| c),
         oscillation: oscillation.and_then(|(_, o)| o),
+        beam: beam.and_then(|(_, m)| m),
         taylor_green: vortex,
         profiles: record.profiles,
     };

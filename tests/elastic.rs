@@ -171,3 +171,22 @@ fn bad_elastic_input_is_named() {
     assert_eq!(code, Some(2), "{e}");
     assert!(e.contains("fluid-structure interaction"), "{e}");
 }
+
+#[test]
+fn the_beam_under_gravity_meets_turek_and_hron() {
+    // CSM3 to t = 1.5 s, the first two minima of u_y. Measured over three seconds
+    // (`sph validate beam-gravity`): u_y -65.9e-3 +- 65.9e-3 m (+3.6 %, +1.2 %), f 1.081 Hz
+    // (-1.7 %); u_x -15.4e-3 +- 15.4e-3 (+8 %).
+    let s = common::run_bundled("beam-gravity", &["time.end=1.5", "output.vtk=false"]);
+    let e = s.error.as_ref().unwrap();
+    assert!(
+        e.l2_relative <= 0.05,
+        "u_y's mean or amplitude off by {}",
+        e.l2_relative
+    );
+    assert!(
+        e.max_relative <= 0.03,
+        "frequency off by {}",
+        e.max_relative
+    );
+}

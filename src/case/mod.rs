@@ -159,6 +159,8 @@ pub struct Analytic {
     pub heated_cavity: Option<crate::de_vahl_davis::HeatedCavity>,
     /// `oscillating-plate`: the plate, read once from its body.
     pub plate: Option<crate::oscillating_plate::Plate>,
+    /// `turek-hron-csm3`: the beam, read once from its body.
+    pub beam: Option<crate::turek_hron::Beam>,
 }
 
 /// The largest case a run builds unless told otherwise: the default of `--max-particles`.
@@ -1347,7 +1349,7 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
     };
     let resting_wall = |s: usize| matches!(&case.sides[s], Side::Wall { velocity } if velocity.iter().all(|v| *v == 0.0));
     let (mut cavity, mut cylinder, mut vortex, mut heated_cavity) = (None, None, None, None);
-    let mut plate = None;
+    let (mut plate, mut beam) = (None, None);
     if a.solution.of_bodies() {
         if case.bodies.is_empty() {
             return fail("is a solution of bodies: describe the geometry with [[body]] tables");
@@ -1380,6 +1382,11 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
             Ok(p) => plate = Some(p),
             Err(why) => return fail(&why),
         }
+    } else if a.solution == Solution::TurekHronCsm3 {
+        match crate::turek_hron::Beam::of(case) {
+            Ok(b) => beam = Some(b),
+            Err(why) => return fail(&why),
+        }
     } else if a.solution == Solution::Volume {
         let first = case.bodies.iter().find(|b| b.kind.is_material());
         if first.is_none_or(|b| b.shape.volume().is_none()) {
@@ -1403,7 +1410,7 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         | Solution::SchaeferTurek
         | Solution::TaylorGreen
         | Solution::DeVahlDavis => Some(Physics::Fluid),
-        Solution::OscillatingPlate => Some(Physics::Elastic),
+        Solution::OscillatingPlate | Solution::TurekHronCsm3 => Some(Physics::Elastic),
         Solution::Plate | Solution::HeatSource => Some(Physics::Heat),
         Solution::Poiseuille | Solution::Couette => Some(Physics::Fluid),
     };
@@ -1428,7 +1435,8 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         | Solution::SchaeferTurek
         | Solution::TaylorGreen
         | Solution::DeVahlDavis
-        | Solution::OscillatingPlate => {}
+        | Solution::OscillatingPlate
+        | Solution::TurekHronCsm3 => {}
         Solution::Plate => {
             if case.dim != 2 {
                 return fail("is a 2D solution");
@@ -1529,12 +1537,12 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
     if !(averaged
         || matches!(
             a.solution,
-            Solution::TaylorGreen | Solution::OscillatingPlate
+            Solution::TaylorGreen | Solution::OscillatingPlate | Solution::TurekHronCsm3
         ))
         && a.interval.is_some()
     {
         return Err(Error::input(
-            "analytic.interval: is a key of analytic.solution = \"ghia\", \"schaefer-turek\", \"taylor-green\", \"de-vahl-davis\" and \"oscillating-plate\" only",
+            "analytic.interval: is a key of analytic.solution = \"ghia\", \"schaefer-turek\", \"taylor-green\", \"de-vahl-davis\", \"oscillating-plate\" and \"turek-hron-csm3\" only",
         ));
     }
     let average_from = a.average_from.unwrap_or(0.5 * case.time.end);
@@ -1561,6 +1569,7 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         vortex,
         heated_cavity,
         plate,
+        beam,
     })
 }
 
@@ -1597,6 +1606,12 @@ fn add_solution_observers(raw: Option<&schema::RawAnalytic>, case: &mut Case) ->
         // 200 samples a period.
         let interval = raw.interval.unwrap_or(plate.period / 200.0);
         vec![plate.observer(interval)]
+    } else if let Some(beam) = analytic.beam {
+        // 200 samples over CSM3's period.
+        let interval = raw
+            .interval
+            .unwrap_or(1.0 / (200.0 * crate::turek_hron::CSM3.frequency));
+        vec![beam.observer(interval)]
     } else {
         return Ok(());
     };

@@ -164,6 +164,8 @@ pub enum Solution {
     /// Contract v2: Gray, Monaghan & Swift 2001's cantilever plate against thin-plate theory
     /// (src/oscillating_plate.rs).
     OscillatingPlate,
+    /// Contract v2: Turek & Hron 2006's CSM3 beam under gravity (src/turek_hron.rs).
+    TurekHronCsm3,
     None,
 }
 
@@ -199,6 +201,7 @@ impl Solution {
             Solution::TaylorGreen => "taylor-green",
             Solution::DeVahlDavis => "de-vahl-davis",
             Solution::OscillatingPlate => "oscillating-plate",
+            Solution::TurekHronCsm3 => "turek-hron-csm3",
             Solution::None => "none",
         }
     }

@@ -78,6 +78,9 @@ pub struct Summary {
     /// `oscillating-plate`: the plate's measured and theoretical periods.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub oscillation: Option<crate::oscillating_plate::Oscillation>,
+    /// `turek-hron-csm3`: the beam tip's displacement (mean, amplitude) and frequency.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub beam: Option<crate::turek_hron::TipMotion>,
     /// `schaefer-turek`: the cylinder's drag and lift coefficients and Strouhal number.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub coefficients: Option<crate::cylinder::Coefficients>,

@@ -541,6 +541,89 @@ mod tests {
     }
 
     #[test]
+    fn in_3d_a_quadratic_displacement_gives_its_gradient_and_a_rotation_no_stress() {
+        let dx = 0.01;
+        let kernel = SmoothingKernel::new(KernelKind::Cubic, 1.2 * dx, 3);
+        let reference: Vec<Vector<3>> = (0..7 * 6 * 5)
+            .map(|k| {
+                [
+                    (k % 7) as f64 * dx,
+                    (k / 7 % 6) as f64 * dx,
+                    (k / 42) as f64 * dx,
+                ]
+            })
+            .collect();
+        let count = reference.len();
+        let mut body = ElasticBody::new(
+            0,
+            ElasticModel {
+                material: ElasticMaterial {
+                    density: 1000.0,
+                    youngs_modulus: 1e6,
+                    poisson_ratio: 0.3,
+                    constitutive: Constitutive::NeoHookean,
+                },
+                hourglass: 0.0,
+                gradient: GradientOrder::Quadratic,
+            },
+            ReferenceParticles {
+                index: (0..count).collect(),
+                position: reference,
+                volume: vec![dx * dx * dx; count],
+                clamped: vec![false; count],
+            },
+            &kernel,
+        );
+        // x = X + (0.2 y z, 0.1 x^2, 0.3 x z): grad = [[0, 0.2 z, 0.2 y], [0.2 x, 0, 0], [0.3 z, 0, 0.3 x]].
+        let x: Vec<Vector<3>> = body
+            .reference
+            .iter()
+            .map(|r| {
+                [
+                    r[0] + 0.2 * r[1] * r[2],
+                    r[1] + 0.1 * r[0] * r[0],
+                    r[2] + 0.3 * r[0] * r[2],
+                ]
+            })
+            .collect();
+        body.update_stress(&x).unwrap();
+        for (f, r) in body.deformation.iter().zip(&body.reference) {
+            let g = [
+                [1.0, 0.2 * r[2], 0.2 * r[1]],
+                [0.2 * r[0], 1.0, 0.0],
+                [0.3 * r[2], 0.0, 1.0 + 0.3 * r[0]],
+            ];
+            for a in 0..3 {
+                for b in 0..3 {
+                    assert!((f[a][b] - g[a][b]).abs() < 1e-10, "{r:?}: {f:?}");
+                }
+            }
+        }
+        // A turn by 0.9 rad about (1, 2, 2) / 3: no stress.
+        let (s, c) = 0.9f64.sin_cos();
+        let n = [1.0 / 3.0, 2.0 / 3.0, 2.0 / 3.0];
+        let turn: Matrix<3> = std::array::from_fn(|a| {
+            std::array::from_fn(|b| {
+                let cross = [[0.0, -n[2], n[1]], [n[2], 0.0, -n[0]], [-n[1], n[0], 0.0]][a][b];
+                c * if a == b { 1.0 } else { 0.0 } + s * cross + (1.0 - c) * n[a] * n[b]
+            })
+        });
+        let x: Vec<Vector<3>> = body
+            .reference
+            .iter()
+            .map(|r| tensor::apply(&turn, r))
+            .collect();
+        body.update_stress(&x).unwrap();
+        let largest = body
+            .stress
+            .iter()
+            .flatten()
+            .flatten()
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(largest < 1e-8 * 1e6, "{largest}");
+    }
+
+    #[test]
     fn a_rigid_rotation_gives_no_stress_and_no_force() {
         for c in [Constitutive::SaintVenantKirchhoff, Constitutive::NeoHookean] {
             let mut body = block(10, 10, c);
