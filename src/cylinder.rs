@@ -299,14 +299,7 @@ impl Cylinder {
                 c.drag_max.map_or(1.0, |d| (d / b.drag - 1.0).abs()),
             ),
         };
-        ErrorReport {
-            solution: "schaefer-turek".to_string(),
-            l2_relative: first,
-            max_relative: second,
-            l2_relative_away_from_corners: None,
-            max_relative_away_from_corners: None,
-            interface_relative: None,
-        }
+        ErrorReport::norms("schaefer-turek", first, second)
     }
 }
 

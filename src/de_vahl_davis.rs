@@ -223,13 +223,10 @@ impl HeatedCavity {
     pub fn error(&self, c: &Convection) -> ErrorReport {
         let b = self.benchmark;
         let relative = |got: f64, reference: f64| (got / reference - 1.0).abs();
-        ErrorReport {
-            solution: "de-vahl-davis".to_string(),
-            l2_relative: relative(c.nusselt, b.nusselt),
-            max_relative: relative(c.u_max, b.u_max.0).max(relative(c.v_max, b.v_max.0)),
-            l2_relative_away_from_corners: None,
-            max_relative_away_from_corners: None,
-            interface_relative: None,
-        }
+        ErrorReport::norms(
+            "de-vahl-davis",
+            relative(c.nusselt, b.nusselt),
+            relative(c.u_max, b.u_max.0).max(relative(c.v_max, b.v_max.0)),
+        )
     }
 }

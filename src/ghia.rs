@@ -153,14 +153,7 @@ impl Cavity {
             .collect();
         let rms = (deviations.iter().map(|d| d * d).sum::<f64>() / deviations.len() as f64).sqrt();
         let max = deviations.iter().fold(0.0_f64, |m, d| m.max(d.abs()));
-        ErrorReport {
-            solution: "ghia".to_string(),
-            l2_relative: rms,
-            max_relative: max,
-            l2_relative_away_from_corners: None,
-            max_relative_away_from_corners: None,
-            interface_relative: None,
-        }
+        ErrorReport::norms("ghia", rms, max)
     }
 }
 

@@ -16,7 +16,7 @@
 
 use serde::Serialize;
 
-use crate::case::{BodyKind, Case, Observer, ObserverKind};
+use crate::case::{Body, BodyKind, Case, Observer, ObserverKind};
 use crate::geometry::Shape;
 use crate::observe::Series;
 use crate::output::summary::ErrorReport;
@@ -54,14 +54,7 @@ pub struct Oscillation {
 impl Plate {
     /// The plate of a case (module doc); `Err` says what the case lacks.
     pub fn of(case: &Case) -> Result<Plate, String> {
-        let mut elastic = case
-            .bodies
-            .iter()
-            .enumerate()
-            .filter(|(_, b)| b.kind == BodyKind::Elastic);
-        let (Some((body, plate)), None) = (elastic.next(), elastic.next()) else {
-            return Err("needs one elastic body, the plate".into());
-        };
+        let (body, plate) = only_elastic_body(case, "the plate")?;
         let (
             Shape::Box { min, max },
             Some(Shape::Box {
@@ -102,15 +95,7 @@ impl Plate {
 
     /// The observer `plate-tip`, sampling every `interval`.
     pub fn observer(&self, interval: f64) -> Observer {
-        Observer {
-            name: OBSERVER.to_string(),
-            kind: ObserverKind::Displacement {
-                body: self.body,
-                at: self.tip.to_vec(),
-            },
-            quantities: Vec::new(),
-            interval,
-        }
+        tip_observer(OBSERVER, self.body, self.tip, interval)
     }
 
     /// The period from the tip's u_y (module doc); None with fewer than two upward crossings.
@@ -140,14 +125,36 @@ impl Plate {
     /// The period's error against the theory; an unmeasured period is an error of 1.
     pub fn error(&self, o: Option<&Oscillation>) -> ErrorReport {
         let relative = o.map_or(1.0, |o| (o.period / self.period - 1.0).abs());
-        ErrorReport {
-            solution: "oscillating-plate".to_string(),
-            l2_relative: relative,
-            max_relative: relative,
-            l2_relative_away_from_corners: None,
-            max_relative_away_from_corners: None,
-            interface_relative: None,
-        }
+        ErrorReport::norms("oscillating-plate", relative, relative)
+    }
+}
+
+/// The case's one elastic body and its index (`what` names it in the message otherwise).
+pub(crate) fn only_elastic_body<'a>(
+    case: &'a Case,
+    what: &str,
+) -> Result<(usize, &'a Body), String> {
+    let mut elastic = case
+        .bodies
+        .iter()
+        .enumerate()
+        .filter(|(_, b)| b.kind == BodyKind::Elastic);
+    match (elastic.next(), elastic.next()) {
+        (Some(one), None) => Ok(one),
+        _ => Err(format!("needs one elastic body, {what}")),
+    }
+}
+
+/// A displacement observer `name` of elastic body `body` at `tip`.
+pub(crate) fn tip_observer(name: &str, body: usize, tip: [f64; 2], interval: f64) -> Observer {
+    Observer {
+        name: name.to_string(),
+        kind: ObserverKind::Displacement {
+            body,
+            at: tip.to_vec(),
+        },
+        quantities: Vec::new(),
+        interval,
     }
 }
 

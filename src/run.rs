@@ -437,14 +437,7 @@ fn volume_error<const D: usize>(p: &Particles<D>, case: &Case) -> ErrorReport {
         .filter(|&&k| k as usize == b)
         .count();
     let relative = (count as f64 * case.dx.powi(D as i32) / exact - 1.0).abs();
-    ErrorReport {
-        solution: "volume".to_string(),
-        l2_relative: relative,
-        max_relative: relative,
-        l2_relative_away_from_corners: None,
-        max_relative_away_from_corners: None,
-        interface_relative: None,
-    }
+    ErrorReport::norms("volume", relative, relative)
 }
 
 /// `ghia`: the time-mean centreline profiles against Ghia's table (src/ghia.rs).

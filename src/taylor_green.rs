@@ -152,14 +152,7 @@ impl Vortex {
     }
 
     pub fn error(m: &Measures) -> ErrorReport {
-        ErrorReport {
-            solution: "taylor-green".to_string(),
-            l2_relative: m.l1_error,
-            max_relative: m.max_speed_error,
-            l2_relative_away_from_corners: None,
-            max_relative_away_from_corners: None,
-            interface_relative: None,
-        }
+        ErrorReport::norms("taylor-green", m.l1_error, m.max_speed_error)
     }
 }
 

@@ -15,9 +15,10 @@
 
 use serde::Serialize;
 
-use crate::case::{BodyKind, Case, Observer, ObserverKind};
+use crate::case::{Case, Observer};
 use crate::geometry::Shape;
 use crate::observe::Series;
+use crate::oscillating_plate::{only_elastic_body, tip_observer};
 use crate::output::summary::ErrorReport;
 use crate::structure::Constitutive;
 
@@ -54,14 +55,7 @@ pub struct Beam {
 impl Beam {
     /// The beam of a case (module doc); `Err` says what differs from CSM3.
     pub fn of(case: &Case) -> Result<Beam, String> {
-        let mut elastic = case
-            .bodies
-            .iter()
-            .enumerate()
-            .filter(|(_, b)| b.kind == BodyKind::Elastic);
-        let (Some((body, beam)), None) = (elastic.next(), elastic.next()) else {
-            return Err("needs one elastic body, the beam".into());
-        };
+        let (body, beam) = only_elastic_body(case, "the beam")?;
         if case.dim != 2 {
             return Err("is a 2D benchmark".into());
         }
@@ -98,15 +92,7 @@ impl Beam {
 
     /// The observer `beam-tip`, sampling every `interval`.
     pub fn observer(&self, interval: f64) -> Observer {
-        Observer {
-            name: OBSERVER.to_string(),
-            kind: ObserverKind::Displacement {
-                body: self.body,
-                at: self.tip.to_vec(),
-            },
-            quantities: Vec::new(),
-            interval,
-        }
+        tip_observer(OBSERVER, self.body, self.tip, interval)
     }
 
     /// The tip's motion from its samples (module doc); None with fewer than two minima of u_y.
@@ -142,14 +128,7 @@ impl Beam {
                 relative(m.frequency, CSM3.frequency),
             )
         });
-        ErrorReport {
-            solution: "turek-hron-csm3".to_string(),
-            l2_relative: l2,
-            max_relative: max,
-            l2_relative_away_from_corners: None,
-            max_relative_away_from_corners: None,
-            interface_relative: None,
-        }
+        ErrorReport::norms("turek-hron-csm3", l2, max)
     }
 }
 

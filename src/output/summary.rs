@@ -31,6 +31,20 @@ pub struct ErrorReport {
     pub interface_relative: Option<f64>,
 }
 
+impl ErrorReport {
+    /// The two norms alone (no corners, no interfaces).
+    pub fn norms(solution: impl Into<String>, l2_relative: f64, max_relative: f64) -> Self {
+        ErrorReport {
+            solution: solution.into(),
+            l2_relative,
+            max_relative,
+            l2_relative_away_from_corners: None,
+            max_relative_away_from_corners: None,
+            interface_relative: None,
+        }
+    }
+}
+
 /// The error at one of `analytic.times` (flows), also written to profile.csv.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ProfileError {

@@ -471,6 +471,14 @@ mod tests {
         )
     }
 
+    fn largest_stress<const D: usize>(body: &ElasticBody<D>) -> f64 {
+        body.stress
+            .iter()
+            .flatten()
+            .flatten()
+            .fold(0.0f64, |m, v| m.max(v.abs()))
+    }
+
     #[test]
     fn a_linear_displacement_gives_its_gradient_exactly() {
         // x = A X + b, everywhere, the surface included: F = A to round-off.
@@ -614,12 +622,7 @@ mod tests {
             .map(|r| tensor::apply(&turn, r))
             .collect();
         body.update_stress(&x).unwrap();
-        let largest = body
-            .stress
-            .iter()
-            .flatten()
-            .flatten()
-            .fold(0.0f64, |m, v| m.max(v.abs()));
+        let largest = largest_stress(&body);
         assert!(largest < 1e-8 * 1e6, "{largest}");
     }
 
@@ -634,12 +637,7 @@ mod tests {
                 .map(|r| [co * r[0] - s * r[1] + 2.0, s * r[0] + co * r[1]])
                 .collect();
             body.update_stress(&x).unwrap();
-            let largest = body
-                .stress
-                .iter()
-                .flatten()
-                .flatten()
-                .fold(0.0f64, |m, v| m.max(v.abs()));
+            let largest = largest_stress(&body);
             assert!(
                 largest < 1e-9 * body.model.material.youngs_modulus,
                 "{c:?}: {largest}"
