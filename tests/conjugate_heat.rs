@@ -70,20 +70,8 @@ vtk = false
         );
         x += w;
     }
-    text += &format!(
-        "[[body]]\nname = \"left\"\nkind = \"wall\"\ntemperature = {t_left}\n\
-         shape = {{ type = \"box\", min = [{}, 0.0], max = [0.0, {height}] }}\n\
-         [[body]]\nname = \"right\"\nkind = \"wall\"\ntemperature = {t_right}\n\
-         shape = {{ type = \"box\", min = [{x}, 0.0], max = [{}, {height}] }}\n",
-        -5.0 * dx,
-        x + 5.0 * dx
-    );
+    text += &common::end_walls(t_left, t_right, x, height, dx);
     text
-}
-
-fn errors(s: &sph::output::summary::Summary) -> (f64, f64) {
-    let e = s.error.as_ref().expect("an exact solution");
-    (e.l2_relative, e.interface_relative.expect("interfaces"))
 }
 
 #[test]
@@ -91,7 +79,7 @@ fn a_wall_between_still_fluids_meets_the_series_solution() {
     // 50 particles across, the wall 5 times as conductive as the fluid; measured: L2 0.030 %,
     // max 0.033 %, the wall's faces within 0.012 % of the range.
     let s = run_bundled("wall-between-fluids", &[]);
-    let (l2, interface) = errors(&s);
+    let (l2, interface) = common::layer_errors(&s);
     assert!(l2 <= 1e-2, "L2 {l2}");
     assert!(interface <= 1e-2, "the wall's faces {interface}");
     // 400 fluid particles and the wall's 100.
@@ -121,7 +109,7 @@ fn walls_of_other_materials_and_sizes_meet_the_series_solution() {
         80.0,
     );
     let (s, _dir) = run_text(&text, "layers", &[]);
-    let (l2, interface) = errors(&s);
+    let (l2, interface) = common::layer_errors(&s);
     assert!(l2 <= 1e-2, "L2 {l2}");
     assert!(interface <= 1e-2, "interfaces {interface}");
 }

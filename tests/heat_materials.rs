@@ -42,26 +42,14 @@ vtk = false
         );
         x += width;
     }
-    text += &format!(
-        "[[body]]\nname = \"left\"\nkind = \"wall\"\ntemperature = {t_left}\n\
-         shape = {{ type = \"box\", min = [{}, 0.0], max = [0.0, {height}] }}\n\
-         [[body]]\nname = \"right\"\nkind = \"wall\"\ntemperature = {t_right}\n\
-         shape = {{ type = \"box\", min = [{x}, 0.0], max = [{}, {height}] }}\n",
-        -5.0 * dx,
-        x + 5.0 * dx
-    );
+    text += &common::end_walls(t_left, t_right, x, height, dx);
     text
-}
-
-fn errors(s: &sph::output::summary::Summary) -> (f64, f64) {
-    let e = s.error.as_ref().expect("an exact solution");
-    (e.l2_relative, e.interface_relative.expect("interfaces"))
 }
 
 #[test]
 fn two_slabs_of_conductivity_ratio_10_meet_the_series_solution() {
     // 50 particles across; measured L2 0.080 %, interface 0.022 % of the range.
-    let (l2, interface) = errors(&run_bundled("two-slab", &[]));
+    let (l2, interface) = common::layer_errors(&run_bundled("two-slab", &[]));
     assert!(l2 <= 5e-3, "L2 {l2}");
     assert!(interface <= 5e-3, "interface {interface}");
 }
@@ -90,7 +78,7 @@ fn slabs_of_other_materials_and_sizes_meet_the_series_solution() {
         ),
     ] {
         let (s, _dir) = run_text(&slabs(&layers, t_left, t_right, dx), "slabs", &[]);
-        let (l2, interface) = errors(&s);
+        let (l2, interface) = common::layer_errors(&s);
         assert!(l2 <= 5e-3, "{layers:?}: L2 {l2}");
         assert!(interface <= 5e-3, "{layers:?}: interface {interface}");
     }
@@ -101,7 +89,7 @@ fn halves_in_contact_hold_the_contact_temperature() {
     // 100 particles across each half; measured: contact temperature within 0.031 % of the
     // range, L2 0.013 %.
     let s = run_bundled("contact", &[]);
-    let (l2, interface) = errors(&s);
+    let (l2, interface) = common::layer_errors(&s);
     assert!(interface <= 1e-2, "contact temperature {interface}");
     assert!(l2 <= 1e-2, "L2 {l2}");
     // Other materials, temperatures and times, no change to the code: a good conductor
@@ -118,7 +106,7 @@ fn halves_in_contact_hold_the_contact_temperature() {
             "time.end=0.005",
         ],
     );
-    let (l2, interface) = errors(&s);
+    let (l2, interface) = common::layer_errors(&s);
     assert!(interface <= 1e-2, "contact temperature {interface}");
     assert!(l2 <= 1e-2, "L2 {l2}");
 }

@@ -132,6 +132,25 @@ pub fn run_in_dir(case: &Case, dir: &std::path::Path) -> sph::Result<Summary> {
     sph::run(case, &options)
 }
 
+/// Layered heat cases (tests/heat_materials.rs, tests/conjugate_heat.rs): the walls at
+/// `t_left` left of x = 0 and at `t_right` right of x = `right`, 5 dx deep, `height` high.
+pub fn end_walls(t_left: f64, t_right: f64, right: f64, height: f64, dx: f64) -> String {
+    format!(
+        "[[body]]\nname = \"left\"\nkind = \"wall\"\ntemperature = {t_left}\n\
+         shape = {{ type = \"box\", min = [{}, 0.0], max = [0.0, {height}] }}\n\
+         [[body]]\nname = \"right\"\nkind = \"wall\"\ntemperature = {t_right}\n\
+         shape = {{ type = \"box\", min = [{right}, 0.0], max = [{}, {height}] }}\n",
+        -5.0 * dx,
+        right + 5.0 * dx
+    )
+}
+
+/// (L2, interface) errors of a layered heat case.
+pub fn layer_errors(s: &Summary) -> (f64, f64) {
+    let e = s.error.as_ref().expect("an exact solution");
+    (e.l2_relative, e.interface_relative.expect("interfaces"))
+}
+
 /// `sph check` on a case text written to a temporary file: its exit status and its stderr,
 /// which never reports a panic.
 pub fn sph_check(text: &str) -> (Option<i32>, String) {
