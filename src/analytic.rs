@@ -474,7 +474,8 @@ impl ExactSolution {
             | Solution::TaylorGreen
             | Solution::DeVahlDavis
             | Solution::OscillatingPlate
-            | Solution::TurekHronCsm3 => {
+            | Solution::TurekHronCsm3
+            | Solution::Archimedes => {
                 return None;
             }
             Solution::Plate => {

@@ -31,6 +31,7 @@ pub const CASES: &[Bundled] = bundled![
     "heated-cavity-1e5",
     "oscillating-plate",
     "beam-gravity",
+    "floating-box",
     "taylor-couette",
     "pipe",
     "heat-torus",

@@ -16,6 +16,7 @@
 
 pub mod analytic;
 pub mod approx;
+pub mod archimedes;
 pub mod bench;
 pub mod body;
 pub mod boundary;

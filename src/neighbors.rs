@@ -186,7 +186,7 @@ impl<const D: usize> CellGrid<D> {
 }
 
 /// Where a lane pair loop puts the lanes past the end of a list: far beyond any support.
-const FAR: f64 = 1e30;
+pub const FAR: f64 = 1e30;
 
 /// Particles per block of compressed rows: a block's lists are built by one thread into its
 /// own two arrays, reused from build to build, so that a build allocates nothing once the

@@ -150,6 +150,7 @@ pub(crate) fn tip_observer(name: &str, body: usize, tip: [f64; 2], interval: f64
     Observer {
         name: name.to_string(),
         kind: ObserverKind::Displacement {
+            rigid: false,
             body,
             at: tip.to_vec(),
         },

@@ -17,6 +17,9 @@ pub enum Kind {
     Boundary,
     /// A particle of an elastic body (src/structure/elastic.rs).
     Elastic,
+    /// A particle of a rigid body (src/structure/rigid.rs), among the boundary particles as
+    /// the fluid's wall.
+    Rigid,
 }
 
 impl Kind {
@@ -26,6 +29,7 @@ impl Kind {
             Kind::Solid => "solid",
             Kind::Boundary => "boundary",
             Kind::Elastic => "elastic",
+            Kind::Rigid => "rigid",
         }
     }
 }

@@ -112,7 +112,11 @@ fn run_in<const D: usize>(
     let started = Instant::now();
     let mut sim = Simulation::<D>::new(case)?;
     let (dt, warning) = chosen_dt(case);
-    for w in warning.into_iter().chain(case.warnings()) {
+    for w in warning
+        .into_iter()
+        .chain(case.warnings())
+        .chain(sim.warnings())
+    {
         eprintln!("{w}");
     }
     let analytic_times = case
@@ -248,6 +252,16 @@ fn run_in<const D: usize>(
         let tip = added_series(case, &record.observers, crate::turek_hron::OBSERVER);
         (beam, beam.motion(tip))
     });
+    let float = case
+        .analytic
+        .as_ref()
+        .and_then(|a| a.float.as_ref())
+        .map(|float| {
+            let motion = added_series(case, &record.observers, crate::archimedes::OBSERVER);
+            let level = added_series(case, &record.observers, crate::archimedes::LEVEL_OBSERVER);
+            let from = case.analytic.as_ref().expect("matched").average_from;
+            (float, float.floating(motion, level, from))
+        });
     let error = if volume_check {
         Some(volume_error(&sim.particles, case))
     } else if let Some((cylinder, c)) = &coefficients {
@@ -260,6 +274,8 @@ fn run_in<const D: usize>(
         Some(plate.error(o.as_ref()))
     } else if let Some((beam, m)) = &beam {
         Some(beam.error(m.as_ref()))
+    } else if let Some((float, f)) = &float {
+        Some(float.error(f.as_ref()))
     } else {
         ghia_error(case, &record.observers)
     };
@@ -350,6 +366,7 @@ fn run_in<const D: usize>(
         convection: convection.map(|(_, c)| c),
         oscillation: oscillation.and_then(|(_, o)| o),
         beam: beam.and_then(|(_, m)| m),
+        float: float.and_then(|(_, f)| f),
         taylor_green: vortex,
         profiles: record.profiles,
     };

@@ -217,6 +217,8 @@ impl<const D: usize> Simulation<D> {
                 let body = &case.bodies[surface.body as usize];
                 let (kind, t) = if body.is_solid_in_flow() {
                     (Kind::Solid, body.material.initial_temperature)
+                } else if body.kind == crate::case::BodyKind::Rigid {
+                    (Kind::Rigid, m.initial_temperature)
                 } else {
                     (Kind::Boundary, m.initial_temperature)
                 };
@@ -371,6 +373,11 @@ impl<const D: usize> Simulation<D> {
         let dt = crate::integrate::stable_dt(&self.case);
         let p = &mut self.particles;
         p.v[..n].fill([0.0; D]);
+        // The walls stay in place: moving ones, rigid bodies too, are put back after.
+        let motion = match &self.boundary {
+            BoundaryModel::Surfaces(walls) => walls.motion.clone(),
+            _ => None,
+        };
         self.compute_fluid_rates();
         for step in 0..steps {
             self.particles.v[..n].fill([0.0; D]);
@@ -398,6 +405,7 @@ impl<const D: usize> Simulation<D> {
         p.p[..n].fill(0.0);
         set_initial_fields(&self.case, p, &m)?;
         if let BoundaryModel::Surfaces(walls) = &mut self.boundary {
+            walls.motion = motion;
             walls.set_motion(&self.case, p, 0.0);
         }
         self.previous = p.rollback_copy();
@@ -628,6 +636,43 @@ impl<const D: usize> Simulation<D> {
     /// The neighbour lists (and, through them, the cell grid) of the current state.
     pub fn neighbors(&self) -> &NeighborList<D> {
         &self.neighbors
+    }
+
+    /// Warnings about the filled bodies: a rigid body whose particles (its mass and inertia)
+    /// are not its shape's: their volume (mass over density) more than 1 % off the shape's, or
+    /// for a box their centre of mass off its centre, a face on a row of lattice points.
+    pub fn warnings(&self) -> Vec<String> {
+        let BoundaryModel::Surfaces(walls) = &self.boundary else {
+            return Vec::new();
+        };
+        let rigid = walls.motion.iter().flat_map(|m| &m.rigid);
+        rigid
+            .filter_map(|r| {
+                let body = &self.case.bodies[r.body as usize];
+                let filled = r.mass / body.material.density;
+                let shape = body.shape.volume().unwrap_or(filled);
+                let off_center = match &body.shape {
+                    crate::geometry::Shape::Box { min, max } => (0..D)
+                        .map(|k| (r.rest_center[k] - 0.5 * (min[k] + max[k])).abs())
+                        .fold(0.0, f64::max),
+                    _ => 0.0,
+                };
+                ((filled / shape - 1.0).abs() > 0.01 || off_center > 1e-6 * self.case.dx).then(|| {
+                    format!(
+                        "warning: body `{}`: its particles fill {filled:.4e} of its shape's {shape:.4e}, their centre of mass {off_center:.3e} off the box's centre (its mass, inertia and surface are its particles'): put its faces between lattice points (particles.dx)",
+                        body.name
+                    )
+                })
+            })
+            .collect()
+    }
+
+    /// Rigid body `b` (src/structure/rigid.rs), if it is one.
+    pub fn rigid_body(&self, b: u16) -> Option<&crate::structure::RigidBody<D>> {
+        match &self.boundary {
+            BoundaryModel::Surfaces(w) => w.motion.as_ref()?.rigid(b),
+            _ => None,
+        }
     }
 
     /// Walls of any shape (fluid): each wall particle's place behind its surface, in the
@@ -899,6 +944,11 @@ impl<const D: usize> Simulation<D> {
                 });
         }
         self.accelerations();
+        if let BoundaryModel::Surfaces(walls) = &mut self.boundary
+            && let Some(motion) = &mut walls.motion
+        {
+            motion.kick_rigid(half);
+        }
         let rho0 = self.eos.rho0;
         let escape = self.escape_bounds();
         let Particles {
@@ -1414,6 +1464,80 @@ impl<const D: usize> Simulation<D> {
         if self.case.scheme == Scheme::Fpm {
             self.scheme_fallbacks += self.fell_back.iter().filter(|f| **f).count() as u64;
         }
+        self.rigid_reactions();
+    }
+
+    /// The fluid's force F and torque T on each rigid body (src/structure/rigid.rs) from the
+    /// pass just made: minus what the body's particles gave the fluid through the pair terms,
+    /// F = -sum_i m_i a_i^B, a_i^B the part of fluid particle i's dv/dt from the body's
+    /// particles (`FluidPairs::acceleration_from`), equal and opposite pair by pair. T =
+    /// -sum_i (x_i - c) x m_i a_i^B takes each pair's force at the fluid particle: exact for
+    /// the pressure and the repulsion, which act along x_i - x_b; the viscous pair force's arm
+    /// is off by at most the support.
+    fn rigid_reactions(&mut self) {
+        let BoundaryModel::Surfaces(walls) = &self.boundary else {
+            return;
+        };
+        let Some(motion) = walls.motion.as_ref().filter(|m| !m.rigid.is_empty()) else {
+            return;
+        };
+        let p = &self.particles;
+        let n = p.n_material;
+        let pairs = self.fluid_pairs();
+        let reactions: Vec<(Vector<D>, [f64; 3])> = motion
+            .rigid
+            .iter()
+            .map(|rigid| {
+                let body = rigid.body;
+                let mut near = Vec::new();
+                for (w, s) in walls.surface.iter().enumerate() {
+                    if s.body == body {
+                        self.neighbors.for_each_neighbor(&p.x, n + w, |i, _, _| {
+                            if i < n {
+                                near.push(i);
+                            }
+                        });
+                    }
+                }
+                // Summed in id order: the same bits whatever order the particles are
+                // stored in (a restart stores them in id order).
+                near.sort_unstable_by_key(|&i| p.id[i]);
+                near.dedup();
+                let of = |j: usize| j >= n && p.body[j] == body;
+                let from: Vec<Vector<D>> = near
+                    .par_iter()
+                    .map(|&i| pairs.acceleration_from(i, n, &of))
+                    .collect();
+                let (mut force, mut torque) = ([0.0; D], [0.0; 3]);
+                for (&i, a) in near.iter().zip(&from) {
+                    let f: [f64; 3] =
+                        std::array::from_fn(|k| if k < D { -p.mass[i] * a[k] } else { 0.0 });
+                    let arm: [f64; 3] = std::array::from_fn(|k| {
+                        if k < D {
+                            p.x[i][k] - rigid.center[k]
+                        } else {
+                            0.0
+                        }
+                    });
+                    let t = crate::vector::cross(&arm, &f);
+                    for k in 0..D {
+                        force[k] += f[k];
+                    }
+                    for k in 0..3 {
+                        torque[k] += t[k];
+                    }
+                }
+                (force, torque)
+            })
+            .collect();
+        let BoundaryModel::Surfaces(walls) = &mut self.boundary else {
+            unreachable!("matched above");
+        };
+        let motion = walls.motion.as_mut().expect("matched above");
+        for (rigid, (force, torque)) in motion.rigid.iter_mut().zip(reactions) {
+            rigid.force = force;
+            rigid.torque = torque;
+        }
     }
 
     /// mu = rho0 nu of the fluid.
@@ -1424,6 +1548,11 @@ impl<const D: usize> Simulation<D> {
     /// Swaps the last good state back in after a refused step.
     fn restore_previous(&mut self) {
         self.particles.swap_rollback(&mut self.previous);
+        if let BoundaryModel::Surfaces(walls) = &mut self.boundary
+            && let Some(motion) = &mut walls.motion
+        {
+            motion.rollback();
+        }
         if self.case.physics == Physics::Fluid {
             // The walls' too: the refused step extrapolated theirs from its bad state.
             let p = &mut self.particles;

@@ -312,3 +312,32 @@ fn an_elastic_run_resumes_to_the_same_bits() {
         c.state.time
     );
 }
+
+/// The bundled floating box, coarse and short, with `sets`.
+fn float_case(sets: &[&str]) -> sph::Case {
+    let text = sph::bundled::Bundled::find("floating-box").unwrap().text;
+    let o: Vec<Override> = ["particles.dx=0.05", "output.interval=0.05"]
+        .iter()
+        .chain(sets)
+        .map(|s| Override::parse(s).unwrap())
+        .collect();
+    sph::Case::parse(text, "floating-box", &o).unwrap()
+}
+
+#[test]
+fn a_rigid_body_resumes_to_the_same_bits() {
+    // The box's motion (centre, velocity, rotation, angular momentum, the fluid's force) is in
+    // the checkpoint's wall motion.
+    let c = extend(
+        float_case,
+        "output.checkpoint_interval=0.06",
+        "time.end=0.1",
+        "time.end=0.15",
+    );
+    assert!(
+        c.state.time >= 0.06 && c.state.time < 0.07,
+        "{}",
+        c.state.time
+    );
+    assert_eq!(c.state.wall_motion.len(), 1 + 3 * 3 + 3 * 2 + 15);
+}

@@ -164,12 +164,12 @@ pub fn fill<const D: usize>(case: &Case) -> Result<Filled<D>> {
     }
     check_solid_thickness(case, &filled.walls)?;
     for (b, body) in bodies.iter().enumerate() {
-        let holds = if body.is_solid_in_flow() {
+        let holds = if body.is_filled_through() {
             filled.walls.iter().any(|(_, s)| s.body as usize == b)
         } else {
             filled.material.iter().any(|(_, m)| *m as usize == b)
         };
-        if body.kind.is_material() && !holds {
+        if (body.kind.is_material() || body.is_filled_through()) && !holds {
             return Err(Error::input(format!(
                 "body `{}`: its shape holds no lattice point inside the domain (particles.dx = {}); enlarge it, move it into the domain or refine dx",
                 body.name, case.dx
@@ -257,9 +257,9 @@ fn classify<const D: usize>(
             // Filled by `fill_own_lattice`.
             return Ok(Point::Nothing);
         }
-        if body.is_solid_in_flow() {
-            // Filled through, inside the domain: its particles conduct heat. Inside it and a
-            // fluid: an overlap.
+        if body.is_filled_through() {
+            // Filled through, inside the domain: its particles conduct heat, or are a rigid
+            // body's mass. Inside it and a fluid: an overlap.
             if !in_domain(case, x) {
                 return Ok(Point::Nothing);
             }
@@ -356,7 +356,8 @@ fn own_lattice<const D: usize>(case: &Case, shapes: &[CaseShape<D>], b: usize, r
     let (Some(wall), Shape::Box { min, max }) = (&body.wall, &body.shape) else {
         return false;
     };
-    if wall.container || body.is_solid_in_flow() || shapes[b].extruded.iter().any(Option::is_some) {
+    if wall.container || body.is_filled_through() || shapes[b].extruded.iter().any(Option::is_some)
+    {
         return false;
     }
     let margin = reach + case.dx;
@@ -444,7 +445,7 @@ fn check_solid_thickness<const D: usize>(
 ) -> Result<()> {
     let support = case.support_radius();
     for (b, body) in case.bodies.iter().enumerate() {
-        if !body.is_solid_in_flow() {
+        if !body.is_filled_through() {
             continue;
         }
         let deepest = walls
@@ -455,8 +456,9 @@ fn check_solid_thickness<const D: usize>(
         let thickness = 2.0 * (deepest + 0.5 * case.dx);
         if thickness < support * (1.0 - 1e-9) {
             return Err(Error::input(format!(
-                "body `{}`: a solid in a flow is the fluid's wall too and must be at least the kernel support ({support:.4}) thick; it is {thickness:.4} (thin bodies are not built yet): thicken it or refine particles.dx",
-                body.name
+                "body `{}`: a {} body in a flow is the fluid's wall too and must be at least the kernel support ({support:.4}) thick; it is {thickness:.4} (thin bodies are not built yet): thicken it or refine particles.dx",
+                body.name,
+                body.kind.name()
             )));
         }
     }

@@ -8,9 +8,14 @@
 //! R the rotation by the angle |omega| t about omega (2D: about z). X is summed step by step
 //! with Simpson's rule, exact for velocities up to cubic in t; it is part of the run's state
 //! (`WallMotion::state`), so a restart continues to the bit.
+//!
+//! A rigid body's particles are walls that move too, placed by the body's own motion
+//! (src/structure/rigid.rs): its first half kick and drift when the walls are moved to the end
+//! of a step, its second half kick after the fluid's pass there (`kick_rigid`).
 
 use super::fill::Surface;
-use crate::case::Case;
+use crate::case::{BodyKind, Case};
+use crate::structure::RigidBody;
 use crate::vector::{Vector, cross};
 
 /// The motion of a case's moving walls.
@@ -24,6 +29,10 @@ pub struct WallMotion<const D: usize> {
     time: f64,
     /// Each wall particle's position and normal at t = 0.
     rest: Vec<(Vector<D>, Vector<D>)>,
+    /// The rigid bodies, in body order.
+    pub rigid: Vec<RigidBody<D>>,
+    /// Their state at the start of the step in progress, for a refused one.
+    last_good: Vec<RigidBody<D>>,
 }
 
 impl<const D: usize> WallMotion<D> {
@@ -35,12 +44,45 @@ impl<const D: usize> WallMotion<D> {
             .iter()
             .map(|b| b.wall.as_ref().is_some_and(|w| w.moves))
             .collect();
+        let g: Vector<D> = std::array::from_fn(|k| case.gravity[k]);
+        let rigid: Vec<RigidBody<D>> = (0..case.bodies.len())
+            .filter(|&b| case.bodies[b].kind == BodyKind::Rigid)
+            .filter_map(|b| {
+                let at: Vec<Vector<D>> = surface
+                    .iter()
+                    .zip(x)
+                    .filter(|(s, _)| s.body as usize == b)
+                    .map(|(_, x)| *x)
+                    .collect();
+                let density = case.bodies[b].material.density;
+                RigidBody::at_rest(b as u16, &at, density, case.dx, g)
+            })
+            .collect();
         moves.contains(&true).then(|| WallMotion {
             translation: vec![[0.0; 3]; moves.len()],
             moves,
             time: 0.0,
             rest: x.iter().zip(surface).map(|(x, s)| (*x, s.normal)).collect(),
+            last_good: rigid.clone(),
+            rigid,
         })
+    }
+
+    /// The rigid body of body `b`, if it is one.
+    pub fn rigid(&self, b: u16) -> Option<&RigidBody<D>> {
+        self.rigid.iter().find(|r| r.body == b)
+    }
+
+    /// The rigid bodies' second half kick of a step, with the fluid's force at its end.
+    pub fn kick_rigid(&mut self, half: f64) {
+        for body in &mut self.rigid {
+            body.kick(half);
+        }
+    }
+
+    /// Puts the rigid bodies back where the refused step started.
+    pub fn rollback(&mut self) {
+        self.rigid.clone_from(&self.last_good);
     }
 
     /// Sums X from the last time to `t` (Simpson's rule over the interval).
@@ -49,8 +91,18 @@ impl<const D: usize> WallMotion<D> {
         if dt == 0.0 {
             return;
         }
+        // Velocity Verlet's first half kick and drift of the rigid bodies.
+        self.last_good.clone_from(&self.rigid);
+        for body in &mut self.rigid {
+            body.kick(0.5 * dt);
+            body.drift(dt);
+        }
         for (b, body) in case.bodies.iter().enumerate() {
-            let Some(wall) = body.wall.as_ref().filter(|_| self.moves[b]) else {
+            let Some(wall) = body
+                .wall
+                .as_ref()
+                .filter(|_| self.moves[b] && body.kind != BodyKind::Rigid)
+            else {
                 continue;
             };
             for (k, v) in wall.velocity.iter().enumerate() {
@@ -74,6 +126,10 @@ impl<const D: usize> WallMotion<D> {
 
     /// Where wall particle w of moving body b is now, and its normal.
     pub fn place(&self, case: &Case, w: usize, b: u16) -> (Vector<D>, Vector<D>) {
+        if let Some(body) = self.rigid(b) {
+            let (x0, n0) = &self.rest[w];
+            return body.place(x0, n0);
+        }
         let wall = case.bodies[b as usize]
             .wall
             .as_ref()
@@ -86,27 +142,40 @@ impl<const D: usize> WallMotion<D> {
         (x, turn(*n0))
     }
 
-    /// The motion's state for a checkpoint: the time, then X of every body.
+    /// The motion's state for a checkpoint: the time, X of every body, then each rigid
+    /// body's state.
     pub fn state(&self) -> Vec<f64> {
         std::iter::once(self.time)
             .chain(self.translation.iter().flatten().copied())
+            .chain(self.rigid.iter().flat_map(|r| r.state()))
             .collect()
     }
 
     /// Puts a state taken by `state` back; refuses one of another case.
     pub fn restore(&mut self, state: &[f64]) -> Result<(), String> {
-        if state.len() != 1 + 3 * self.translation.len() {
+        let walls = 1 + 3 * self.translation.len();
+        let expected = walls + self.rigid.len() * RigidBody::<D>::STATE_LEN;
+        if state.len() != expected {
             return Err(format!(
-                "the state holds {} wall motion values; this case's {} bodies need {}",
+                "the state holds {} wall motion values; this case's {} bodies ({} rigid) need {expected}",
                 state.len(),
                 self.translation.len(),
-                1 + 3 * self.translation.len()
+                self.rigid.len(),
             ));
         }
         self.time = state[0];
-        for (x, saved) in self.translation.iter_mut().zip(state[1..].chunks_exact(3)) {
+        for (x, saved) in self
+            .translation
+            .iter_mut()
+            .zip(state[1..walls].chunks_exact(3))
+        {
             x.copy_from_slice(saved);
         }
+        let saved = state[walls..].chunks_exact(RigidBody::<D>::STATE_LEN);
+        for (body, saved) in self.rigid.iter_mut().zip(saved) {
+            body.restore(saved);
+        }
+        self.last_good.clone_from(&self.rigid);
         Ok(())
     }
 }

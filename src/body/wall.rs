@@ -188,6 +188,12 @@ impl<const D: usize> SurfaceWalls<D> {
                     }
                 });
             }
+            if let Some(body) = self.motion.as_ref().and_then(|m| m.rigid(s.body)) {
+                v[w] = body.velocity_at(&at);
+                self.acceleration[w] = body.acceleration_at(&at);
+                self.surface_velocity[w] = body.velocity_at(&s.surface_point(&at));
+                continue;
+            }
             let unmoved = |y: &Vector<D>| -> Vector<D> { std::array::from_fn(|k| y[k] - shift[k]) };
             v[w] = wall.velocity_at(&unmoved(&at), t);
             self.acceleration[w] = wall.acceleration_at(&unmoved(&at), t);

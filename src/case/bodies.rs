@@ -42,6 +42,9 @@ pub enum BodyKind {
     Outflow,
     /// A hyperelastic solid in total Lagrangian SPH (src/structure/elastic.rs).
     Elastic,
+    /// A body moved as one by gravity and the fluid (src/structure/rigid.rs): the fluid's
+    /// wall, filled through, its particles moving with it.
+    Rigid,
 }
 
 impl BodyKind {
@@ -53,6 +56,7 @@ impl BodyKind {
             BodyKind::Inflow => "inflow",
             BodyKind::Outflow => "outflow",
             BodyKind::Elastic => "elastic",
+            BodyKind::Rigid => "rigid",
         }
     }
 
@@ -198,6 +202,17 @@ impl Wall {
         }
     }
 
+    /// What a rigid body is to the fluid (CASE_FORMAT.md): a no-slip wall whose particles
+    /// move with the body (src/structure/rigid.rs sets their places and velocities), taking no
+    /// part in the heat.
+    pub fn rigid(dim: usize, shape: &Shape) -> Wall {
+        Wall {
+            moves: true,
+            thermal: Thermal::Insulated,
+            ..Wall::solid(dim, shape)
+        }
+    }
+
     /// The surface velocity at x and time t: v(t) + omega x (x - c).
     pub fn velocity_at<const D: usize>(&self, x: &[f64; D], t: f64) -> [f64; D] {
         let spin = self.spin(x);
@@ -268,6 +283,12 @@ impl Body {
         self.wall
             .as_ref()
             .is_some_and(|w| w.thermal == Thermal::Conducting)
+    }
+
+    /// A wall filled through, not only to the kernel's reach behind its surface: a solid in a
+    /// flow (its particles conduct) and a rigid body (its particles are its mass).
+    pub fn is_filled_through(&self) -> bool {
+        self.is_solid_in_flow() || self.kind == BodyKind::Rigid
     }
 }
 
@@ -433,8 +454,13 @@ pub enum ObserverKind {
     /// The height of the free surface above `at`, along -gravity.
     Height { at: Vec<f64> },
     /// The displacement of the particle of elastic body `body` nearest to the reference
-    /// position `at`.
-    Displacement { body: usize, at: Vec<f64> },
+    /// position `at`; of a rigid body, that of its point first at `at`, and the angle it has
+    /// turned (2D) or its rotation vector (3D).
+    Displacement {
+        body: usize,
+        rigid: bool,
+        at: Vec<f64>,
+    },
     /// The Taylor-Green vortex's measures (src/taylor_green.rs): added by its solution only.
     TaylorGreen(crate::taylor_green::Vortex),
 }
@@ -512,9 +538,7 @@ pub fn check_bodies(
             RawBodyKind::Inflow => BodyKind::Inflow,
             RawBodyKind::Outflow => BodyKind::Outflow,
             RawBodyKind::Elastic => BodyKind::Elastic,
-            RawBodyKind::Rigid => {
-                return Err(not_built(&label, "rigid bodies"));
-            }
+            RawBodyKind::Rigid => BodyKind::Rigid,
         };
         let shape = b.shape.build(dim, base_dir, &label)?;
         let material = materials(b.material.as_deref(), kind, &label)?;
@@ -608,12 +632,6 @@ pub fn check_bodies(
         });
     }
     Ok(bodies)
-}
-
-fn not_built(label: &str, what: &str) -> Error {
-    Error::input(format!(
-        "{label}: {what} are part of contract v2 but not built yet in this version of sph"
-    ))
 }
 
 fn check_wall(b: &RawBody, dim: usize, shape: &Shape, label: &str) -> Result<Wall> {
@@ -766,9 +784,9 @@ fn wall_body(label: &str, o: &RawObserver, bodies: &[Body], what: &str) -> Resul
             names.join(", ")
         )));
     };
-    if bodies[body].kind != BodyKind::Wall {
+    if !matches!(bodies[body].kind, BodyKind::Wall | BodyKind::Rigid) {
         return Err(Error::input(format!(
-            "{label}: body = \"{body_name}\" is a {} body; the observer measures {what} a wall",
+            "{label}: body = \"{body_name}\" is a {} body; the observer measures {what} a wall or a rigid body",
             bodies[body].kind.name()
         )));
     }
@@ -898,14 +916,19 @@ pub fn check_observers(
                         "{label}: body = \"{body_name}\" is not a body of this case"
                     )));
                 };
-                if bodies[body].kind != BodyKind::Elastic {
-                    return Err(Error::input(format!(
-                        "{label}: body = \"{body_name}\" is a {} body; a displacement observer follows an elastic one",
-                        bodies[body].kind.name()
-                    )));
-                }
+                let rigid = match bodies[body].kind {
+                    BodyKind::Elastic => false,
+                    BodyKind::Rigid => true,
+                    other => {
+                        return Err(Error::input(format!(
+                            "{label}: body = \"{body_name}\" is a {} body; a displacement observer follows an elastic or a rigid one",
+                            other.name()
+                        )));
+                    }
+                };
                 ObserverKind::Displacement {
                     body,
+                    rigid,
                     at: inside("at", &o.at)?,
                 }
             }

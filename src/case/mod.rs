@@ -161,6 +161,8 @@ pub struct Analytic {
     pub plate: Option<crate::oscillating_plate::Plate>,
     /// `turek-hron-csm3`: the beam, read once from its body.
     pub beam: Option<crate::turek_hron::Beam>,
+    /// `archimedes`: the floating box, read once from the bodies.
+    pub float: Option<crate::archimedes::Float>,
 }
 
 /// The largest case a run builds unless told otherwise: the default of `--max-particles`.
@@ -372,7 +374,8 @@ impl Case {
             let resolve = |name: Option<&str>, kind: BodyKind, label: &str| -> Result<Material> {
                 let body_physics = match kind {
                     BodyKind::Fluid | BodyKind::Inflow | BodyKind::Outflow => Physics::Fluid,
-                    BodyKind::Solid | BodyKind::Wall => Physics::Heat,
+                    // A rigid body's material needs only its density.
+                    BodyKind::Solid | BodyKind::Wall | BodyKind::Rigid => Physics::Heat,
                     BodyKind::Elastic => Physics::Elastic,
                 };
                 match name {
@@ -450,11 +453,15 @@ impl Case {
                 solid.name
             )));
         }
-        // A solid is the fluid's wall too: a no-slip obstacle at rest (CASE_FORMAT.md).
+        // A solid is the fluid's wall too: a no-slip obstacle at rest; a rigid body a no-slip
+        // wall that moves with it (CASE_FORMAT.md).
         let mut bodies = bodies;
         for b in bodies.iter_mut() {
             if physics == Physics::Fluid && b.kind == BodyKind::Solid {
                 b.wall = Some(bodies::Wall::solid(dim, &b.shape));
+            }
+            if b.kind == BodyKind::Rigid {
+                b.wall = Some(bodies::Wall::rigid(dim, &b.shape));
             }
         }
         let open = bodies.iter().any(|b| b.kind.is_open());
@@ -624,6 +631,29 @@ impl Case {
         let disorder = check_disorder(p, &material, free_surface, enclosed)?;
         let pressure = check_pressure(p, physics, free_surface, !buffers.is_empty())?;
         let initial = bodies::check_initial(&raw.initial, dim, &gravity, free_surface)?;
+        if let Some(rigid) = bodies.iter().find(|b| b.kind == BodyKind::Rigid) {
+            // The fluid's force on it is what the pair terms exchange with its particles
+            // (src/simulation.rs `rigid_reactions`): the symmetric pressure gradient and the
+            // pair viscosity, whose corrections and extra passes it does not take.
+            let unbuilt = if p.scheme != Scheme::Sph {
+                Some(format!("particles.scheme = \"{}\"", p.scheme.name()))
+            } else if matches!(pressure, Pressure::Edac { .. }) {
+                Some("particles.pressure = \"edac\"".to_string())
+            } else if !matches!(disorder, Disorder::None) {
+                Some(
+                    "a disorder remedy (particles.shifting or particles.transport_velocity)"
+                        .to_string(),
+                )
+            } else {
+                None
+            };
+            if let Some(what) = unbuilt {
+                return Err(Error::input(format!(
+                    "body `{}`: a rigid body takes the fluid's force of the plain SPH pair terms; {what} is not built for it",
+                    rigid.name
+                )));
+            }
+        }
         if !with_bodies
             && (initial.velocity.is_some()
                 || initial.pressure.is_some()
@@ -648,7 +678,7 @@ impl Case {
                 o.kind,
                 ObserverKind::Front { .. } | ObserverKind::Height { .. }
             );
-            let elastic_only = matches!(o.kind, ObserverKind::Displacement { .. });
+            let elastic_only = matches!(o.kind, ObserverKind::Displacement { rigid: false, .. });
             if physics == Physics::Elastic
                 && !elastic_only
                 && !matches!(o.kind, ObserverKind::Energy)
@@ -1034,6 +1064,11 @@ fn case_physics(raw: &RawCase) -> Result<Physics> {
         .iter()
         .any(|k| kinds.contains(k));
     let elastic = kinds.contains(&K::Elastic);
+    if kinds.contains(&K::Rigid) && !flow {
+        return Err(Error::input(
+            "a rigid body moves in a flow, under gravity and the fluid's force: the case has no fluid body",
+        ));
+    }
     if elastic && kinds.contains(&K::Wall) {
         return Err(Error::input(
             "an elastic body with wall bodies in one case: contact between them is not built yet; hold an elastic body with its `clamp`",
@@ -1349,7 +1384,7 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
     };
     let resting_wall = |s: usize| matches!(&case.sides[s], Side::Wall { velocity } if velocity.iter().all(|v| *v == 0.0));
     let (mut cavity, mut cylinder, mut vortex, mut heated_cavity) = (None, None, None, None);
-    let (mut plate, mut beam) = (None, None);
+    let (mut plate, mut beam, mut float) = (None, None, None);
     if a.solution.of_bodies() {
         if case.bodies.is_empty() {
             return fail("is a solution of bodies: describe the geometry with [[body]] tables");
@@ -1387,6 +1422,11 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
             Ok(b) => beam = Some(b),
             Err(why) => return fail(&why),
         }
+    } else if a.solution == Solution::Archimedes {
+        match crate::archimedes::Float::of(case) {
+            Ok(f) => float = Some(f),
+            Err(why) => return fail(&why),
+        }
     } else if a.solution == Solution::Volume {
         let first = case.bodies.iter().find(|b| b.kind.is_material());
         if first.is_none_or(|b| b.shape.volume().is_none()) {
@@ -1409,7 +1449,8 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         Solution::Ghia
         | Solution::SchaeferTurek
         | Solution::TaylorGreen
-        | Solution::DeVahlDavis => Some(Physics::Fluid),
+        | Solution::DeVahlDavis
+        | Solution::Archimedes => Some(Physics::Fluid),
         Solution::OscillatingPlate | Solution::TurekHronCsm3 => Some(Physics::Elastic),
         Solution::Plate | Solution::HeatSource => Some(Physics::Heat),
         Solution::Poiseuille | Solution::Couette => Some(Physics::Fluid),
@@ -1436,7 +1477,8 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         | Solution::TaylorGreen
         | Solution::DeVahlDavis
         | Solution::OscillatingPlate
-        | Solution::TurekHronCsm3 => {}
+        | Solution::TurekHronCsm3
+        | Solution::Archimedes => {}
         Solution::Plate => {
             if case.dim != 2 {
                 return fail("is a 2D solution");
@@ -1527,11 +1569,15 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
     // (`none` compares with nothing: the keys of the others lie idle, as `sph bench` leaves them)
     let averaged = matches!(
         a.solution,
-        Solution::Ghia | Solution::SchaeferTurek | Solution::DeVahlDavis | Solution::None
+        Solution::Ghia
+            | Solution::SchaeferTurek
+            | Solution::DeVahlDavis
+            | Solution::Archimedes
+            | Solution::None
     );
     if !averaged && a.average_from.is_some() {
         return Err(Error::input(
-            "analytic.average_from: is a key of analytic.solution = \"ghia\", \"schaefer-turek\" and \"de-vahl-davis\" only",
+            "analytic.average_from: is a key of analytic.solution = \"ghia\", \"schaefer-turek\", \"de-vahl-davis\" and \"archimedes\" only",
         ));
     }
     if !(averaged
@@ -1542,7 +1588,7 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         && a.interval.is_some()
     {
         return Err(Error::input(
-            "analytic.interval: is a key of analytic.solution = \"ghia\", \"schaefer-turek\", \"taylor-green\", \"de-vahl-davis\", \"oscillating-plate\" and \"turek-hron-csm3\" only",
+            "analytic.interval: is a key of analytic.solution = \"ghia\", \"schaefer-turek\", \"taylor-green\", \"de-vahl-davis\", \"archimedes\", \"oscillating-plate\" and \"turek-hron-csm3\" only",
         ));
     }
     let average_from = a.average_from.unwrap_or(0.5 * case.time.end);
@@ -1570,6 +1616,7 @@ fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
         heated_cavity,
         plate,
         beam,
+        float,
     })
 }
 
@@ -1612,6 +1659,10 @@ fn add_solution_observers(raw: Option<&schema::RawAnalytic>, case: &mut Case) ->
             .interval
             .unwrap_or(1.0 / (200.0 * crate::turek_hron::CSM3.frequency));
         vec![beam.observer(interval)]
+    } else if let Some(float) = &analytic.float {
+        // 1000 samples over the run.
+        let interval = raw.interval.unwrap_or(case.time.end / 1000.0);
+        float.observers(interval).to_vec()
     } else {
         return Ok(());
     };

@@ -166,6 +166,8 @@ pub enum Solution {
     OscillatingPlate,
     /// Contract v2: Turek & Hron 2006's CSM3 beam under gravity (src/turek_hron.rs).
     TurekHronCsm3,
+    /// Contract v2: a floating box against Archimedes' draft (src/archimedes.rs).
+    Archimedes,
     None,
 }
 
@@ -202,6 +204,7 @@ impl Solution {
             Solution::DeVahlDavis => "de-vahl-davis",
             Solution::OscillatingPlate => "oscillating-plate",
             Solution::TurekHronCsm3 => "turek-hron-csm3",
+            Solution::Archimedes => "archimedes",
             Solution::None => "none",
         }
     }

@@ -77,7 +77,9 @@ pub fn measure<const D: usize>(sim: &Simulation<D>, o: &Observer) -> Vec<Vec<f64
             row.push(sim.structure.iter().map(|b| b.strain_energy()).sum());
             vec![row]
         }
-        ObserverKind::Displacement { body, at } => vec![displacement(sim, *body, &from_slice(at))],
+        ObserverKind::Displacement { body, at, .. } => {
+            vec![displacement(sim, *body, &from_slice(at))]
+        }
         ObserverKind::Front { axis, .. } => vec![vec![front(&sim.particles, *axis)]],
         ObserverKind::Height { at } => vec![vec![height(sim, &from_slice(at))]],
         ObserverKind::TaylorGreen(vortex) => {
@@ -362,6 +364,15 @@ fn energy<const D: usize>(p: &Particles<D>, g: &Vector<D>) -> Vec<f64> {
 /// x - X of the particle of elastic body `body` whose reference position X is nearest to
 /// `at` (the first such in the body's order).
 fn displacement<const D: usize>(sim: &Simulation<D>, body: usize, at: &Vector<D>) -> Vec<f64> {
+    if let Some(rigid) = sim.rigid_body(body as u16) {
+        let (x, _) = rigid.place(at, &[0.0; D]);
+        let turned = rigid.turned();
+        let turned = if D == 2 { &turned[2..] } else { &turned[..] };
+        return (0..D)
+            .map(|k| x[k] - at[k])
+            .chain(turned.iter().copied())
+            .collect();
+    }
     let elastic = sim
         .structure
         .iter()

@@ -95,6 +95,9 @@ pub struct Summary {
     /// `turek-hron-csm3`: the beam tip's displacement (mean, amplitude) and frequency.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub beam: Option<crate::turek_hron::TipMotion>,
+    /// `archimedes`: the float's settled draft, Archimedes', its drift and turn.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub float: Option<crate::archimedes::Floating>,
     /// `schaefer-turek`: the cylinder's drag and lift coefficients and Strouhal number.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub coefficients: Option<crate::cylinder::Coefficients>,

@@ -530,6 +530,69 @@ impl<const D: usize> FluidPairs<'_, D> {
         }
     }
 
+    /// The part of dv_i/dt of fluid particle i that its neighbours j with `of(j)` give it
+    /// through the pressure gradient, the pair viscosity and the walls' repulsion: what fluid
+    /// and wall particles exchange, so that minus m_i times it is the force of i on them
+    /// (a rigid body's, src/simulation.rs). The plain scheme only (its pair forces do not
+    /// depend on the other neighbours; the corrected schemes' do). The first `n` records are
+    /// the fluid's.
+    pub fn acceleration_from(&self, i: usize, n: usize, of: &impl Fn(usize) -> bool) -> Vector<D> {
+        debug_assert_eq!(self.scheme, Scheme::Sph);
+        macro_rules! exchanged {
+            ($shape:expr) => {{
+                let viscosity = Viscosity::<_, D, { Scheme::Sph as u8 }> {
+                    dynamic_viscosity: self.dynamic_viscosity,
+                    kernel: self.kernel,
+                    shape: $shape,
+                    wall_records: self.wall_records,
+                    fluid_records: n,
+                    periodic: self.neighbors.periodic(),
+                };
+                let terms = (PressureGradient, viscosity, self.wall_repulsion);
+                self.particle_rates_from(i, &$shape, &terms, of)
+            }};
+        }
+        let rates = match self.kernel.kind {
+            KernelKind::Cubic => exchanged!(CubicSpline),
+            KernelKind::Quintic => exchanged!(QuinticSpline),
+            KernelKind::WendlandC2 => exchanged!(WendlandC2),
+        };
+        rates.acceleration
+    }
+
+    /// `particle_rates` over the neighbours j with `of(j)` alone: the others' lanes are put
+    /// beyond the support, where every term gives exactly 0.
+    fn particle_rates_from<K: Kernel, T: PairTerm<D>>(
+        &self,
+        i: usize,
+        shape: &K,
+        terms: &T,
+        of: &impl Fn(usize) -> bool,
+    ) -> Rates<D> {
+        let me = Particle::of(i, &self.records[i]);
+        let eta2 = F64x4::splat(super::eta2(self.kernel.h));
+        let mut sums = terms.start(&me);
+        for (j, other, mut rij) in self.neighbors.lanes(self.records, |r| &r.x, i) {
+            let keep = j.map(of);
+            if !keep.contains(&true) {
+                continue;
+            }
+            let first = rij[0].to_array();
+            rij[0] = F64x4::from_fn(|l| {
+                if keep[l] {
+                    first[l]
+                } else {
+                    crate::neighbors::FAR
+                }
+            });
+            let pair = Pair::new(j, other, rij, &me, self.kernel, shape, eta2);
+            terms.add(&mut sums, &me, &pair);
+        }
+        let mut rates = Rates::zero();
+        terms.finish(sums, &me, &mut rates);
+        rates
+    }
+
     /// Eqs. 4-5 at fluid particle i: `terms` summed over its neighbours, four at a time in
     /// lanes, in list order, for kernel `shape`.
     #[inline(always)]
@@ -564,6 +627,7 @@ mod tests {
     use crate::physics::terms::{DensityDiffusion, HydrostaticDensityDiffusion, TransportVelocity};
 
     /// The wall particles of a fixture: the box walls of a v1 case or walls of any shape.
+    #[allow(clippy::large_enum_variant)] // a test fixture, built once
     enum Walls<const D: usize> {
         Box(Vec<WallParticle<D>>),
         Surfaces(SurfaceWalls<D>),
