@@ -32,6 +32,7 @@ pub const CASES: &[Bundled] = bundled![
     "oscillating-plate",
     "beam-gravity",
     "floating-box",
+    "water-on-plate",
     "taylor-couette",
     "pipe",
     "heat-torus",

@@ -367,6 +367,11 @@ fn run_in<const D: usize>(
         oscillation: oscillation.and_then(|(_, o)| o),
         beam: beam.and_then(|(_, m)| m),
         float: float.and_then(|(_, f)| f),
+        structure: (sim.structure_substeps > 0).then(|| crate::output::summary::StructureCost {
+            substeps: sim.structure_substeps,
+            substeps_per_step: sim.structure_substeps_per_step,
+            time_share: sim.structure_seconds / wall_seconds,
+        }),
         taylor_green: vortex,
         profiles: record.profiles,
     };

@@ -33,6 +33,10 @@ use crate::vector::{Vector, from_slice};
 /// the support plus this, and are rebuilt once a particle has moved half of it.
 pub const NEIGHBOR_SKIN: f64 = 0.1;
 
+/// The cfl of an elastic body's sub-steps in a flow, dt_s = cfl h / c_p: the plate rings
+/// stably to 0.42 (docs/validation.md §10).
+pub const ELASTIC_SUBSTEP_CFL: f64 = 0.3;
+
 /// The particles outside the domain and how they get their values.
 #[derive(Debug, Clone)]
 pub enum BoundaryModel<const D: usize> {
@@ -148,6 +152,11 @@ pub struct Simulation<const D: usize> {
     open: Option<OpenBoundaries<D>>,
     /// Elastic bodies (src/structure/elastic.rs), one per body of kind elastic.
     pub structure: Vec<ElasticBody<D>>,
+    /// The elastic bodies' sub-steps in a flow so far (`advance_structure_in_flow`), in the
+    /// last step, and the seconds they took.
+    pub structure_substeps: u64,
+    pub structure_substeps_per_step: u64,
+    pub structure_seconds: f64,
     /// Wall seconds spent testing and rebuilding the neighbour lists (fluid), and the rebuilds.
     pub neighbor_seconds: f64,
     pub neighbor_builds: u64,
@@ -219,6 +228,8 @@ impl<const D: usize> Simulation<D> {
                     (Kind::Solid, body.material.initial_temperature)
                 } else if body.kind == crate::case::BodyKind::Rigid {
                     (Kind::Rigid, m.initial_temperature)
+                } else if body.kind == crate::case::BodyKind::Elastic {
+                    (Kind::Elastic, m.initial_temperature)
                 } else {
                     (Kind::Boundary, m.initial_temperature)
                 };
@@ -325,6 +336,9 @@ impl<const D: usize> Simulation<D> {
             initial_fluid: n_material,
             open,
             structure: Vec::new(),
+            structure_substeps: 0,
+            structure_substeps_per_step: 0,
+            structure_seconds: 0.0,
             neighbor_seconds: 0.0,
             neighbor_builds: 0,
         };
@@ -346,8 +360,21 @@ impl<const D: usize> Simulation<D> {
                 if case.relax_steps > 0 {
                     sim.relax(case.relax_steps)?;
                 }
+                // Elastic bodies in the flow, their particles among the walls (walls at rest
+                // while the fluid is packed).
+                sim.structure = elastic_bodies(case, &mut sim.particles, &sim.kernel);
+                if !sim.structure.is_empty() {
+                    sim.particles.fluid_force = vec![[0.0; D]; sim.particles.len()];
+                }
                 sim.compute_fluid_rates();
                 sim.max_acceleration = sim.largest_acceleration();
+                // Their first kick takes the fluid's force of the pass just made.
+                sim.compute_elastic_rates().map_err(|bad| {
+                    Error::input(format!(
+                        "the elastic bodies' initial state is not physical: particle {} has {} = {}",
+                        bad.particle, bad.quantity, bad.value
+                    ))
+                })?;
             }
         }
         Ok(sim)
@@ -381,7 +408,13 @@ impl<const D: usize> Simulation<D> {
         self.compute_fluid_rates();
         for step in 0..steps {
             self.particles.v[..n].fill([0.0; D]);
-            if let Some(i) = self.advance_fluid(dt) {
+            let first_bad = self.advance_fluid(dt).map_err(|bad| {
+                Error::input(format!(
+                    "particles.relax_steps: the packing went unstable: particle {} has {} = {}",
+                    bad.particle, bad.quantity, bad.value
+                ))
+            })?;
+            if let Some(i) = first_bad {
                 let bad = self.describe_instability(i);
                 return Err(Error::input(format!(
                     "particles.relax_steps: the packing went unstable at its step {}: particle {} has {} = {}",
@@ -567,9 +600,9 @@ impl<const D: usize> Simulation<D> {
         self.max_density_deviation = s.max_density_deviation;
         self.scheme_fallbacks = s.scheme_fallbacks;
         self.pair_speed = s.pair_speed;
-        if self.case.physics == Physics::Elastic {
-            // The stresses and accelerations of the restored positions: what the step that
-            // follows starts from.
+        if !self.structure.is_empty() {
+            // The stresses and accelerations of the restored positions (and the fluid's
+            // restored force): what the step that follows starts from.
             self.compute_elastic_rates().map_err(|bad| {
                 mismatch(format!("its elastic state is not physical: {}", bad.value))
             })?;
@@ -706,7 +739,13 @@ impl<const D: usize> Simulation<D> {
                 self.advance_heat(dt);
                 self.first_bad_temperature()
             }
-            Physics::Fluid => self.advance_fluid(dt),
+            Physics::Fluid => match self.advance_fluid(dt) {
+                Ok(first_bad) => first_bad,
+                Err(bad) => {
+                    self.restore_previous();
+                    return Err(bad);
+                }
+            },
             Physics::Elastic => {
                 if let Err(bad) = self.advance_elastic(dt) {
                     self.restore_previous();
@@ -800,7 +839,7 @@ impl<const D: usize> Simulation<D> {
     /// lists' displacement test; the density update gives the pressures and the records
     /// again; the second kick also gives the residual, the density deviation and the health of
     /// every particle.
-    fn advance_fluid(&mut self, dt: f64) -> Option<usize> {
+    fn advance_fluid(&mut self, dt: f64) -> std::result::Result<Option<usize>, Instability> {
         let n = self.particles.n_material;
         self.step_dt = dt;
         let half = 0.5 * dt;
@@ -868,6 +907,16 @@ impl<const D: usize> Simulation<D> {
             moved_too_far |= (n..x.len())
                 .into_par_iter()
                 .any(|b| neighbors.has_moved_too_far(b, &x[b]));
+        }
+        if !self.structure.is_empty() {
+            // The elastic bodies to the step's end, their particles in the displacement test.
+            self.advance_structure_in_flow(dt)?;
+            let (x, neighbors) = (&self.particles.x, &self.neighbors);
+            moved_too_far |= self
+                .structure
+                .iter()
+                .flat_map(|b| &b.index)
+                .any(|&i| neighbors.has_moved_too_far(i, &x[i]));
         }
         if let Some(open) = &self.open {
             moved_too_far |= open.move_buffers(
@@ -1003,9 +1052,9 @@ impl<const D: usize> Simulation<D> {
             let allowed = (self.case.max_lost * self.initial_fluid as f64).floor() as usize;
             if self.lost.len() + after.escaped > allowed {
                 let (x, id) = (&self.particles.x, &self.particles.id);
-                return (0..n)
+                return Ok((0..n)
                     .filter(|&i| !inside(&x[i], &escape))
-                    .min_by_key(|&i| id[i]);
+                    .min_by_key(|&i| id[i]));
             }
         }
         if after.first_bad.is_none() {
@@ -1021,7 +1070,7 @@ impl<const D: usize> Simulation<D> {
             }
             self.exchange_open();
         }
-        after.first_bad.map(|(_, i)| i)
+        Ok(after.first_bad.map(|(_, i)| i))
     }
 
     /// Removes the fluid particles outside `escape` (contract v2 `particles.max_lost`), from
@@ -1465,6 +1514,121 @@ impl<const D: usize> Simulation<D> {
             self.scheme_fallbacks += self.fell_back.iter().filter(|f| **f).count() as u64;
         }
         self.rigid_reactions();
+        self.elastic_reactions();
+    }
+
+    /// The fluid's force on each particle b of the elastic bodies in a flow from the pass just
+    /// made, into `fluid_force`: f_b = -sum_i m_i a_i^b, a_i^b the part of fluid particle i's
+    /// dv/dt that b gives it through the pair terms (`FluidPairs::acceleration_from`), equal
+    /// and opposite pair by pair; summed in id order.
+    fn elastic_reactions(&mut self) {
+        if self.structure.is_empty() {
+            return;
+        }
+        let p = &self.particles;
+        let n = p.n_material;
+        let pairs = self.fluid_pairs();
+        let elastic: Vec<usize> = self
+            .structure
+            .iter()
+            .flat_map(|b| b.index.iter().copied())
+            .collect();
+        let forces: Vec<Vector<D>> = elastic
+            .par_iter()
+            .map(|&b| {
+                let mut near = Vec::new();
+                self.neighbors.for_each_neighbor(&p.x, b, |i, _, _| {
+                    if i < n {
+                        near.push(i);
+                    }
+                });
+                near.sort_unstable_by_key(|&i| p.id[i]);
+                let mut f = [0.0; D];
+                for i in near {
+                    let a = pairs.acceleration_from(i, n, &|j| j == b);
+                    for k in 0..D {
+                        f[k] -= p.mass[i] * a[k];
+                    }
+                }
+                f
+            })
+            .collect();
+        for (&b, f) in elastic.iter().zip(forces) {
+            self.particles.fluid_force[b] = f;
+        }
+    }
+
+    /// Fluid-structure interaction: the elastic bodies from the last good state to the end of
+    /// the step of `dt`, in k sub-steps of velocity Verlet at the solid's own stable step
+    /// (cfl `ELASTIC_SUBSTEP_CFL`, h / c_p), holding the fluid's force of the step's start;
+    /// then their particles' accelerations and velocities are the walls' the fluid sees.
+    fn advance_structure_in_flow(&mut self, dt: f64) -> std::result::Result<(), Instability> {
+        let started = std::time::Instant::now();
+        let fastest = self
+            .structure
+            .iter()
+            .map(|b| b.model.material.p_wave_speed())
+            .fold(0.0, f64::max);
+        let substeps = (dt / (ELASTIC_SUBSTEP_CFL * self.kernel.h / fastest))
+            .ceil()
+            .max(1.0);
+        let ds = dt / substeps;
+        let elastic: Vec<usize> = self
+            .structure
+            .iter()
+            .flat_map(|b| b.index.iter().copied())
+            .collect();
+        {
+            let (p, prev) = (&mut self.particles, &self.previous);
+            for &i in &elastic {
+                p.x[i] = prev.x[i];
+                p.v[i] = prev.v[i];
+            }
+        }
+        let kick = |p: &mut Particles<D>| {
+            for &i in &elastic {
+                for k in 0..D {
+                    p.v[i][k] += 0.5 * ds * p.acceleration[i][k];
+                }
+            }
+        };
+        for _ in 0..substeps as usize {
+            kick(&mut self.particles);
+            let p = &mut self.particles;
+            for &i in &elastic {
+                for k in 0..D {
+                    p.x[i][k] += ds * p.v[i][k];
+                }
+            }
+            self.compute_elastic_rates()?;
+            kick(&mut self.particles);
+        }
+        self.structure_substeps += substeps as u64;
+        self.structure_substeps_per_step = substeps as u64;
+        let p = &self.particles;
+        if let Some(&i) = elastic
+            .iter()
+            .find(|&&i| p.x[i].iter().chain(&p.v[i]).any(|c| !c.is_finite()))
+        {
+            return Err(Instability {
+                particle: p.id[i],
+                quantity: "position/velocity",
+                value: format!("x = {:?}, v = {:?} (an elastic body)", p.x[i], p.v[i]),
+                hint: "reduce time.cfl, or refine particles.dx",
+            });
+        }
+        if let BoundaryModel::Surfaces(walls) = &mut self.boundary {
+            let n = p.n_material;
+            // The wall's acceleration stays out of the fluid's wall pressure (Adami, Hu &
+            // Adams 2012's (g - a_w) . r_wf, a_w = 0): with it, the sub-steps' accelerations
+            // (the solid's fast modes) or their mean over the step, the water on a plate
+            // grew unstable, the added mass of the explicit coupling (docs/validation.md §10).
+            for &i in &elastic {
+                walls.surface_velocity[i - n] = p.v[i];
+            }
+        }
+        self.structure_seconds += started.elapsed().as_secs_f64();
+        Ok(())
     }
 
     /// The fluid's force F and torque T on each rigid body (src/structure/rigid.rs) from the
@@ -1702,8 +1866,15 @@ impl<const D: usize> Simulation<D> {
             }
             let mut a = vec![[0.0; D]; body.len()];
             body.accelerations(&p.x, &g, &mut a);
-            for (a, &i) in a.iter().zip(&body.index) {
+            // In a flow, the fluid's force f / (rho_s V0) on the particles not held.
+            let density = body.model.material.density;
+            for (b, (a, &i)) in a.iter().zip(&body.index).enumerate() {
                 p.acceleration[i] = *a;
+                if let Some(f) = p.fluid_force.get(i).filter(|_| !body.clamped[b]) {
+                    for k in 0..D {
+                        p.acceleration[i][k] += f[k] / (density * body.volume[b]);
+                    }
+                }
             }
         }
         Ok(())
@@ -1826,8 +1997,9 @@ fn elastic_bodies<const D: usize>(
         .enumerate()
         .filter(|(_, b)| b.kind == crate::case::BodyKind::Elastic)
         .map(|(b, body)| {
-            let index: Vec<usize> = (0..particles.n_material)
-                .filter(|&i| particles.body[i] as usize == b)
+            // In a flow its particles lie among the walls.
+            let index: Vec<usize> = (0..particles.len())
+                .filter(|&i| particles.body[i] as usize == b && particles.kind[i] == Kind::Elastic)
                 .collect();
             let reference: Vec<Vector<D>> = index.iter().map(|&i| particles.x[i]).collect();
             let clamped: Vec<bool> = reference

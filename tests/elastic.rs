@@ -164,12 +164,12 @@ fn bad_elastic_input_is_named() {
         assert_eq!(code, Some(2), "{to}: {e}");
         assert!(e.contains(expect), "{to}: {e}");
     }
-    // A fluid with an elastic body: the coupling is not built yet, and says so.
-    let with_water = case.to_string()
-        + "[[body]]\nname = \"water\"\nkind = \"fluid\"\nshape = { type = \"box\", min = [0.0, 0.05], max = [0.1, 0.1] }\n";
-    let (code, e) = sph_check(&with_water);
+    // A heat-conducting solid with an elastic body: not built yet, and says so.
+    let with_solid = case.to_string()
+        + "[[body]]\nname = \"block\"\nkind = \"solid\"\nshape = { type = \"box\", min = [0.0, 0.05], max = [0.1, 0.1] }\n";
+    let (code, e) = sph_check(&with_solid);
     assert_eq!(code, Some(2), "{e}");
-    assert!(e.contains("fluid-structure interaction"), "{e}");
+    assert!(e.contains("heat in elastic bodies is not built yet"), "{e}");
 }
 
 #[test]

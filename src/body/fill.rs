@@ -175,11 +175,16 @@ pub fn fill<const D: usize>(case: &Case) -> Result<Filled<D>> {
                 body.name, case.dx
             )));
         }
+        // (an elastic body in a flow lies among the walls)
         if let Some(clamp) = &body.clamp
             && !filled
                 .material
                 .iter()
                 .any(|(x, m)| *m as usize == b && clamp.signed_distance(x) < 0.0)
+            && !filled
+                .walls
+                .iter()
+                .any(|(x, s)| s.body as usize == b && clamp.signed_distance(x) < 0.0)
         {
             return Err(Error::input(format!(
                 "body `{}`: clamp holds no particle of the body (particles.dx = {}); make it overlap the body's shape",

@@ -168,10 +168,12 @@ impl<const D: usize> SurfaceWalls<D> {
             motion.advance_to(case, t);
         }
         for (w, s) in self.surface.iter_mut().enumerate() {
-            let wall = case.bodies[s.body as usize]
-                .wall
-                .as_ref()
-                .expect("surfaces belong to walls");
+            let body = &case.bodies[s.body as usize];
+            if body.kind == crate::case::BodyKind::Elastic {
+                // Its own stepper moves it (`Simulation::advance_structure_in_flow`).
+                continue;
+            }
+            let wall = body.wall.as_ref().expect("surfaces belong to walls");
             // A moving wall turns about its moved centre: its velocity field is the resting
             // one's at x - X(t).
             let (mut at, mut shift) = (x[w], [0.0; D]);

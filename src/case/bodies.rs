@@ -288,7 +288,9 @@ impl Body {
     /// A wall filled through, not only to the kernel's reach behind its surface: a solid in a
     /// flow (its particles conduct) and a rigid body (its particles are its mass).
     pub fn is_filled_through(&self) -> bool {
-        self.is_solid_in_flow() || self.kind == BodyKind::Rigid
+        self.is_solid_in_flow()
+            || self.kind == BodyKind::Rigid
+            || (self.kind == BodyKind::Elastic && self.wall.is_some())
     }
 }
 
@@ -784,9 +786,11 @@ fn wall_body(label: &str, o: &RawObserver, bodies: &[Body], what: &str) -> Resul
             names.join(", ")
         )));
     };
-    if !matches!(bodies[body].kind, BodyKind::Wall | BodyKind::Rigid) {
+    let in_flow = matches!(bodies[body].kind, BodyKind::Rigid | BodyKind::Elastic)
+        && bodies[body].wall.is_some();
+    if !(bodies[body].kind == BodyKind::Wall || in_flow) {
         return Err(Error::input(format!(
-            "{label}: body = \"{body_name}\" is a {} body; the observer measures {what} a wall or a rigid body",
+            "{label}: body = \"{body_name}\" is a {} body; the observer measures {what} a wall, or a rigid or elastic body in a flow",
             bodies[body].kind.name()
         )));
     }

@@ -463,6 +463,14 @@ impl Case {
             if b.kind == BodyKind::Rigid {
                 b.wall = Some(bodies::Wall::rigid(dim, &b.shape));
             }
+            // An elastic body in a flow (fluid-structure interaction) is its wall too, whose
+            // particles its own stepper moves (src/structure/elastic.rs).
+            if physics == Physics::Fluid && b.kind == BodyKind::Elastic {
+                b.wall = Some(bodies::Wall {
+                    thermal: bodies::Thermal::Insulated,
+                    ..bodies::Wall::solid(dim, &b.shape)
+                });
+            }
         }
         let open = bodies.iter().any(|b| b.kind.is_open());
         if physics == Physics::Fluid && !material.conducts && raw.initial.temperature.is_some() {
@@ -685,12 +693,6 @@ impl Case {
             {
                 return Err(Error::input(format!(
                     "observer `{}`: an elastic case has displacement and energy observers only so far",
-                    o.name
-                )));
-            }
-            if elastic_only && physics != Physics::Elastic {
-                return Err(Error::input(format!(
-                    "observer `{}`: kind = \"displacement\" follows a particle of an elastic body; this case has none",
                     o.name
                 )));
             }
@@ -1069,21 +1071,15 @@ fn case_physics(raw: &RawCase) -> Result<Physics> {
             "a rigid body moves in a flow, under gravity and the fluid's force: the case has no fluid body",
         ));
     }
-    if elastic && kinds.contains(&K::Wall) {
+    if elastic && !flow && kinds.contains(&K::Wall) {
         return Err(Error::input(
-            "an elastic body with wall bodies in one case: contact between them is not built yet; hold an elastic body with its `clamp`",
+            "an elastic body with wall bodies and no fluid: contact between them is not built yet; hold an elastic body with its `clamp`",
         ));
     }
-    if elastic && (flow || kinds.contains(&K::Solid)) {
-        return Err(Error::input(format!(
-            "an elastic body with {} bodies in one case: {} is not built yet; an elastic case has elastic bodies alone",
-            if flow { "fluid" } else { "solid (heat)" },
-            if flow {
-                "fluid-structure interaction"
-            } else {
-                "heat in elastic bodies"
-            }
-        )));
+    if elastic && kinds.contains(&K::Solid) {
+        return Err(Error::input(
+            "an elastic body with solid (heat) bodies in one case: heat in elastic bodies is not built yet",
+        ));
     }
     // Solids in a flow are its walls and conduct into it (conjugate heat transfer).
     let from_bodies = if flow {

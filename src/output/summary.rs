@@ -53,6 +53,17 @@ pub struct ProfileError {
     pub max_relative: f64,
 }
 
+/// What the elastic bodies of a flow cost (`summary.json` `structure`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct StructureCost {
+    /// Sub-steps over the run, all bodies in each.
+    pub substeps: u64,
+    /// Sub-steps per fluid step, the last step's.
+    pub substeps_per_step: u64,
+    /// The share of the run's wall time in the sub-steps.
+    pub time_share: f64,
+}
+
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
     pub name: String,
@@ -95,6 +106,10 @@ pub struct Summary {
     /// `turek-hron-csm3`: the beam tip's displacement (mean, amplitude) and frequency.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub beam: Option<crate::turek_hron::TipMotion>,
+    /// Elastic bodies in a flow: their sub-steps and the share of the run's wall time they
+    /// took (fluid-structure interaction).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub structure: Option<StructureCost>,
     /// `archimedes`: the float's settled draft, Archimedes', its drift and turn.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub float: Option<crate::archimedes::Floating>,

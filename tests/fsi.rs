@@ -1,0 +1,150 @@
+//! Fluid-structure interaction (issue 16): an elastic plate under water takes the water's
+//! weight. The plate is sub-stepped inside the fluid's steps and loaded by the fluid's force
+//! on its particles; under a column of water it deflects as the same plate alone does under
+//! the same load as gravity, whatever its own discretisation error (docs/validation.md §10).
+
+mod common;
+
+use common::run_text;
+
+/// The mean of column `c` of observer `name` over t >= `from`.
+fn mean_after(dir: &std::path::Path, name: &str, c: usize, from: f64) -> f64 {
+    let text = std::fs::read_to_string(dir.join("observers").join(format!("{name}.csv"))).unwrap();
+    let values: Vec<f64> = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            l.split(',')
+                .map(|v| v.parse::<f64>().unwrap())
+                .collect::<Vec<_>>()
+        })
+        .filter(|r| r[0] >= from)
+        .map(|r| r[c])
+        .collect();
+    values.iter().sum::<f64>() / values.len() as f64
+}
+
+/// The bundled plate (4 particles through, 1 m between its clamps) under `water` of water, or
+/// alone under gravity `g`.
+fn plate(water: Option<f64>, g: f64, end: f64) -> String {
+    let fluid = match water {
+        Some(depth) => format!(
+            r#"[materials.water]
+density = 1000.0
+kinematic_viscosity = 1e-6
+sound_speed = 88.6
+[[body]]
+name = "water"
+kind = "fluid"
+material = "water"
+shape = {{ type = "box", min = [0.0, 0.0], max = [1.0, {depth}] }}
+[[body]]
+name = "left"
+kind = "wall"
+shape = {{ type = "box", min = [-0.1, 0.0], max = [0.0, {top}] }}
+[[body]]
+name = "right"
+kind = "wall"
+shape = {{ type = "box", min = [1.0, 0.0], max = [1.1, {top}] }}
+"#,
+            top = depth + 0.5
+        ),
+        None => String::new(),
+    };
+    format!(
+        r#"name = "plate"
+[particles]
+dx = 0.0125
+kernel = "quintic"
+h_ratio = 1.0
+[materials.aluminium]
+density = 2700.0
+youngs_modulus = 67.5e9
+poisson_ratio = 0.3
+constitutive = "saint-venant-kirchhoff"
+[forces]
+gravity = [0.0, {g}]
+[[body]]
+name = "plate"
+kind = "elastic"
+material = "aluminium"
+shape = {{ type = "box", min = [-0.05, -0.05], max = [1.05, 0.0] }}
+clamp = {{ type = "union", of = [
+    {{ type = "box", min = [-0.05, -0.05], max = [0.0, 0.0] }},
+    {{ type = "box", min = [1.0, -0.05], max = [1.05, 0.0] }},
+] }}
+{fluid}[[observer]]
+name = "mid"
+kind = "displacement"
+body = "plate"
+at = [0.5, -0.025]
+interval = 0.0005
+[time]
+end = {end}
+[output]
+vtk = false
+"#
+    )
+}
+
+#[test]
+fn water_on_a_plate_loads_it_with_its_weight() {
+    // Water 0.5 m deep: q = g (rho_f H_f + rho_s h) = 9.81 (500 + 135) Pa, which the plate
+    // alone takes from gravity q / (rho_s h) = 46.14 m/s^2.
+    let (s, dir) = run_text(&plate(Some(0.5), -9.81, 0.2), "plate", &[]);
+    let cost = s.structure.expect("the plate's sub-steps are reported");
+    // c_p = 5.8 km/s against the water's c0 = 88.6 m/s
+    assert!(cost.substeps_per_step >= 10, "{cost:?}");
+    assert!(cost.time_share > 0.0 && cost.time_share < 1.0, "{cost:?}");
+    let under_water = mean_after(dir.path(), "mid", 2, 0.1);
+    // The plate alone rings about its static deflection without damping: the middle of its
+    // range over whole periods (0.1 s holds about 7).
+    let (_, alone) = run_text(&plate(None, -46.14, 0.1), "plate", &[]);
+    let text = std::fs::read_to_string(alone.path().join("observers/mid.csv")).unwrap();
+    let uy: Vec<f64> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(2).unwrap().parse().unwrap())
+        .collect();
+    let (lo, hi) = uy
+        .iter()
+        .fold((0.0f64, 0.0f64), |(lo, hi), &u| (lo.min(u), hi.max(u)));
+    let static_deflection = 0.5 * (lo + hi);
+    let thin_plate = -9.81 * 635.0 / (384.0 * 67.5e9 * 0.05f64.powi(3) / (12.0 * 0.91));
+    assert!(
+        (under_water / static_deflection - 1.0).abs() < 0.02,
+        "under water {under_water:e}, alone {static_deflection:e} (thin-plate theory {thin_plate:e})"
+    );
+}
+
+#[test]
+fn the_fluid_pushes_on_the_plate_as_hard_as_the_plate_on_the_fluid() {
+    // At rest, hydrostatic: the fluid's force on the plate's particles is the water's weight
+    // above it, rho g H L = 4905 N/m (measured 4905.83), which the vertical side walls do not
+    // share.
+    let case = sph::Case::parse(&plate(Some(0.5), -9.81, 1e-3), "plate", &[]).unwrap();
+    let sim = sph::Simulation::<2>::new(&case).unwrap();
+    let p = &sim.particles;
+    let on_plate: f64 = (0..p.len())
+        .filter(|&i| p.kind[i] == sph::particles::Kind::Elastic)
+        .map(|i| p.fluid_force[i][1])
+        .sum();
+    // And the water at rest: all its supports (the plate and the walls) hold its weight.
+    let n = p.n_material;
+    let on_fluid: f64 = (0..n)
+        .map(|i| p.mass[i] * (p.acceleration[i][1] + 9.81))
+        .sum();
+    assert!((on_plate / -4905.0 - 1.0).abs() < 1e-3, "{on_plate}");
+    assert!(
+        ((on_fluid + on_plate) / 4905.0).abs() < 1e-5,
+        "{on_fluid} {on_plate}"
+    );
+}
+
+#[test]
+fn an_elastic_body_in_a_flow_takes_its_observers() {
+    let text = plate(Some(0.5), -9.81, 1e-4)
+        + "[[observer]]\nname = \"load\"\nkind = \"force\"\nbody = \"plate\"\n";
+    let (s, _dir) = run_text(&text, "plate", &[]);
+    assert!(s.observers.contains_key("load") && s.observers.contains_key("mid"));
+}
