@@ -148,3 +148,16 @@ fn an_elastic_body_in_a_flow_takes_its_observers() {
     let (s, _dir) = run_text(&text, "plate", &[]);
     assert!(s.observers.contains_key("load") && s.observers.contains_key("mid"));
 }
+
+#[test]
+fn an_elastic_body_in_a_corrected_scheme_is_refused() {
+    let text =
+        plate(Some(0.5), -9.81, 0.01).replace("h_ratio = 1.0", "h_ratio = 1.0\nscheme = \"cspm\"");
+    let (code, err) = common::sph_check(&text);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("body `plate`: an elastic body in a flow")
+            && err.contains("particles.scheme = \"cspm\" is not built for it"),
+        "{err}"
+    );
+}

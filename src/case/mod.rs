@@ -639,7 +639,9 @@ impl Case {
         let disorder = check_disorder(p, &material, free_surface, enclosed)?;
         let pressure = check_pressure(p, physics, free_surface, !buffers.is_empty())?;
         let initial = bodies::check_initial(&raw.initial, dim, &gravity, free_surface)?;
-        if let Some(rigid) = bodies.iter().find(|b| b.kind == BodyKind::Rigid) {
+        if let Some(moved) = bodies.iter().find(|b| {
+            b.kind == BodyKind::Rigid || (b.kind == BodyKind::Elastic && physics == Physics::Fluid)
+        }) {
             // The fluid's force on it is what the pair terms exchange with its particles
             // (src/simulation.rs `rigid_reactions`): the symmetric pressure gradient and the
             // pair viscosity, whose corrections and extra passes it does not take.
@@ -657,8 +659,13 @@ impl Case {
             };
             if let Some(what) = unbuilt {
                 return Err(Error::input(format!(
-                    "body `{}`: a rigid body takes the fluid's force of the plain SPH pair terms; {what} is not built for it",
-                    rigid.name
+                    "body `{}`: {} body in a flow takes the fluid's force of the plain SPH pair terms; {what} is not built for it",
+                    moved.name,
+                    if moved.kind == BodyKind::Rigid {
+                        "a rigid"
+                    } else {
+                        "an elastic"
+                    }
                 )));
             }
         }
