@@ -273,6 +273,7 @@ mod tests {
         p.transport_acceleration = vec![[0.0; 2]; 5];
         p.lambda = vec![0.0; 5];
         p.free_surface = vec![0.0; 5];
+        p.fluid_force = vec![[0.0; 2]; 5];
         p.visit_fields_mut(&mut Tag(p.id.clone()));
         p
     }
@@ -353,6 +354,7 @@ mod tests {
                 "transport_acceleration" => !last_good.transport_acceleration.is_empty(),
                 "lambda" => !last_good.lambda.is_empty(),
                 "free_surface" => !last_good.free_surface.is_empty(),
+                "fluid_force" => !last_good.fluid_force.is_empty(),
                 other => panic!("a field this test does not know: {other}"),
             };
             assert_eq!(copied, info.has(Role::Rollback), "{}", info.name);

@@ -400,17 +400,21 @@ fn emptier_right_corner(
     }
 }
 
-/// A tick label with as many digits as a tenth of the axis span needs.
+/// A tick label with as many digits as a tenth of the axis span needs: fixed for values from
+/// 1e-3 to 1e5, else in powers of ten, whatever the offset (a free surface's level, 1.004 +-
+/// 0.003, reads 1.0040 and 1.0070, not 1.0e0 twice).
 fn tick(v: f64, span: f64) -> String {
     // Rounding leaves 1e-20 where the tick is 0.
     if v.abs() < 1e-9 * span {
         return "0".to_string();
     }
-    if span > 0.0 && !(1e-2..1e4).contains(&span) {
-        format!("{v:.1e}")
-    } else {
-        let digits = (-(span / 10.0).log10().floor()).clamp(0.0, 6.0) as usize;
+    let step = if span > 0.0 { span / 10.0 } else { v.abs() };
+    if (1e-3..1e5).contains(&v.abs()) && step >= 1e-8 {
+        let digits = (-step.log10().floor()).clamp(0.0, 8.0) as usize;
         format!("{v:.digits$}")
+    } else {
+        let mantissa = (v.abs().log10().floor() - step.log10().floor()).clamp(1.0, 8.0) as usize;
+        format!("{v:.mantissa$e}")
     }
 }
 
@@ -496,6 +500,10 @@ mod tests {
         assert_eq!(tick(40.0, 100.0), "40");
         assert_eq!(tick(1.2e-5, 1.3e-5), "1.2e-5");
         assert_eq!(tick(-1.36e-20, 1e-3), "0");
+        assert_eq!(tick(1.004, 0.005), "1.0040");
+        assert_eq!(tick(-0.005, 0.025), "-0.005");
+        assert_eq!(tick(2e-5, 1e-4), "2.0e-5");
+        assert_eq!(tick(3e6, 1e6), "3.0e6");
     }
 
     #[test]

@@ -482,14 +482,7 @@ impl<const D: usize> FluidPairs<'_, D> {
         }
         macro_rules! with_terms {
             ($shape:expr, $scheme:expr) => {{
-                let viscosity = Viscosity::<_, D, { $scheme as u8 }> {
-                    dynamic_viscosity: self.dynamic_viscosity,
-                    kernel: self.kernel,
-                    shape: $shape,
-                    wall_records: self.wall_records,
-                    fluid_records: n,
-                    periodic: self.neighbors.periodic(),
-                };
+                let viscosity = self.viscosity::<_, { $scheme as u8 }>($shape, n);
                 let body_force = BodyForce(self.body_force);
                 if self.artificial_viscosity != 0.0
                     || self.pair_speed
@@ -530,6 +523,19 @@ impl<const D: usize> FluidPairs<'_, D> {
         }
     }
 
+    /// The pair viscosity of scheme `S` for kernel `shape`, the first `n` records the fluid's.
+    #[inline(always)]
+    fn viscosity<K: Kernel, const S: u8>(&self, shape: K, n: usize) -> Viscosity<'_, K, D, S> {
+        Viscosity {
+            dynamic_viscosity: self.dynamic_viscosity,
+            kernel: self.kernel,
+            shape,
+            wall_records: self.wall_records,
+            fluid_records: n,
+            periodic: self.neighbors.periodic(),
+        }
+    }
+
     /// The part of dv_i/dt of fluid particle i that its neighbours j with `of(j)` give it
     /// through the pressure gradient, the pair viscosity and the walls' repulsion: what fluid
     /// and wall particles exchange, so that minus m_i times it is the force of i on them
@@ -540,14 +546,7 @@ impl<const D: usize> FluidPairs<'_, D> {
         debug_assert_eq!(self.scheme, Scheme::Sph);
         macro_rules! exchanged {
             ($shape:expr) => {{
-                let viscosity = Viscosity::<_, D, { Scheme::Sph as u8 }> {
-                    dynamic_viscosity: self.dynamic_viscosity,
-                    kernel: self.kernel,
-                    shape: $shape,
-                    wall_records: self.wall_records,
-                    fluid_records: n,
-                    periodic: self.neighbors.periodic(),
-                };
+                let viscosity = self.viscosity::<_, { Scheme::Sph as u8 }>($shape, n);
                 let terms = (PressureGradient, viscosity, self.wall_repulsion);
                 self.particle_rates_from(i, &$shape, &terms, of)
             }};
