@@ -157,6 +157,10 @@ pub struct Simulation<const D: usize> {
     pub structure_substeps: u64,
     pub structure_substeps_per_step: u64,
     pub structure_seconds: f64,
+    /// The material particles' count the elastic bodies' store indices are for: in a flow
+    /// they lie among the walls, which move down or up when fluid particles are removed or
+    /// created (`follow_wall_section`).
+    structure_base: usize,
     /// Wall seconds spent testing and rebuilding the neighbour lists (fluid), and the rebuilds.
     pub neighbor_seconds: f64,
     pub neighbor_builds: u64,
@@ -339,6 +343,7 @@ impl<const D: usize> Simulation<D> {
             structure_substeps: 0,
             structure_substeps_per_step: 0,
             structure_seconds: 0.0,
+            structure_base: n_material,
             neighbor_seconds: 0.0,
             neighbor_builds: 0,
         };
@@ -1094,7 +1099,23 @@ impl<const D: usize> Simulation<D> {
         crate::fields::retain(&mut self.fell_back, gone);
         crate::fields::retain(&mut self.records, gone);
         self.neighbors.set_rows(self.particles.len());
+        self.follow_wall_section();
         self.rebuild_lists();
+    }
+
+    /// Moves the store indices of elastic bodies in a flow (among the walls, after the
+    /// material) with the wall section, when the material's count has changed.
+    fn follow_wall_section(&mut self) {
+        let n = self.particles.n_material;
+        if n == self.structure_base || self.case.physics != Physics::Fluid {
+            return;
+        }
+        for body in &mut self.structure {
+            for i in &mut body.index {
+                *i = *i + n - self.structure_base;
+            }
+        }
+        self.structure_base = n;
     }
 
     /// Particle shifting (src/physics/shifting.rs, coefficient `a`) after a good step of
@@ -1139,6 +1160,7 @@ impl<const D: usize> Simulation<D> {
     /// The records, the fallback flags and the lists' rows sized for the particles there are
     /// now (after open boundaries created or removed some).
     fn fit_scratch_to_particles(&mut self) {
+        self.follow_wall_section();
         let len = self.particles.len();
         self.records.resize(
             len,
