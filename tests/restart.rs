@@ -284,17 +284,20 @@ fn broken_checkpoints_exit_2_without_a_panic() {
     }
 }
 
-/// The bundled oscillating plate, short, with `sets`.
-fn plate_case(sets: &[&str]) -> sph::Case {
-    let text = sph::bundled::Bundled::find("oscillating-plate")
-        .unwrap()
-        .text;
-    let o: Vec<Override> = ["output.interval=0.01"]
+/// Bundled case `name` with the overrides `first`, then `sets`.
+fn bundled_case(name: &str, first: &[&str], sets: &[&str]) -> sph::Case {
+    let text = sph::bundled::Bundled::find(name).unwrap().text;
+    let o: Vec<Override> = first
         .iter()
         .chain(sets)
         .map(|s| Override::parse(s).unwrap())
         .collect();
-    sph::Case::parse(text, "oscillating-plate", &o).unwrap()
+    sph::Case::parse(text, name, &o).unwrap()
+}
+
+/// The bundled oscillating plate, short, with `sets`.
+fn plate_case(sets: &[&str]) -> sph::Case {
+    bundled_case("oscillating-plate", &["output.interval=0.01"], sets)
 }
 
 #[test]
@@ -315,13 +318,11 @@ fn an_elastic_run_resumes_to_the_same_bits() {
 
 /// The bundled floating box, coarse and short, with `sets`.
 fn float_case(sets: &[&str]) -> sph::Case {
-    let text = sph::bundled::Bundled::find("floating-box").unwrap().text;
-    let o: Vec<Override> = ["particles.dx=0.05", "output.interval=0.05"]
-        .iter()
-        .chain(sets)
-        .map(|s| Override::parse(s).unwrap())
-        .collect();
-    sph::Case::parse(text, "floating-box", &o).unwrap()
+    bundled_case(
+        "floating-box",
+        &["particles.dx=0.05", "output.interval=0.05"],
+        sets,
+    )
 }
 
 #[test]
