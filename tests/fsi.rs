@@ -9,15 +9,8 @@ use common::run_text;
 
 /// The mean of column `c` of observer `name` over t >= `from`.
 fn mean_after(dir: &std::path::Path, name: &str, c: usize, from: f64) -> f64 {
-    let text = std::fs::read_to_string(dir.join("observers").join(format!("{name}.csv"))).unwrap();
-    let values: Vec<f64> = text
-        .lines()
-        .skip(1)
-        .map(|l| {
-            l.split(',')
-                .map(|v| v.parse::<f64>().unwrap())
-                .collect::<Vec<_>>()
-        })
+    let values: Vec<f64> = common::observer_rows(dir, name)
+        .into_iter()
         .filter(|r| r[0] >= from)
         .map(|r| r[c])
         .collect();
@@ -100,11 +93,9 @@ fn water_on_a_plate_loads_it_with_its_weight() {
     // The plate alone rings about its static deflection without damping: the middle of its
     // range over whole periods (0.1 s holds about 7).
     let (_, alone) = run_text(&plate(None, -46.14, 0.1), "plate", &[]);
-    let text = std::fs::read_to_string(alone.path().join("observers/mid.csv")).unwrap();
-    let uy: Vec<f64> = text
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').nth(2).unwrap().parse().unwrap())
+    let uy: Vec<f64> = common::observer_rows(alone.path(), "mid")
+        .into_iter()
+        .map(|r| r[2])
         .collect();
     let (lo, hi) = uy
         .iter()

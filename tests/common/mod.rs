@@ -166,3 +166,12 @@ pub fn sph_check(text: &str) -> (Option<i32>, String) {
     assert!(!stderr.contains("panicked"), "{stderr}");
     (out.status.code(), stderr)
 }
+
+/// The rows of observer `name`'s CSV in run folder `dir`, t first.
+pub fn observer_rows(dir: &std::path::Path, name: &str) -> Vec<Vec<f64>> {
+    let text = std::fs::read_to_string(dir.join("observers").join(format!("{name}.csv"))).unwrap();
+    text.lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect()
+}
