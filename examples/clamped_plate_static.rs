@@ -6,10 +6,10 @@
 //!       [quadratic|linear] [nu] [clamp columns] [hourglass alpha] [span]
 //!
 //! defaults 4 quintic 1.0 quadratic 0.3 4 0 1.0; NODAL=1 in the environment takes the nodal
-//! quadrature instead of the cell one.
+//! quadrature instead of the cell one, HELD=1 a held clamp instead of a reflected one.
 use sph::kernel::{KernelKind, SmoothingKernel};
 use sph::structure::elastic::{
-    ElasticBody, ElasticModel, GradientOrder, Quadrature, ReferenceParticles,
+    ElasticBody, ElasticModel, GradientOrder, Quadrature, ReferenceParticles, clamp_mirrors,
 };
 use sph::structure::{Constitutive, ElasticMaterial};
 
@@ -70,6 +70,14 @@ fn main() {
             index: (0..n).collect(),
             position: pos.clone(),
             volume: vec![dx * dx; n],
+            mirror: if std::env::var("HELD").is_ok() {
+                Vec::new()
+            } else {
+                clamp_mirrors(&pos, &clamped, kernel.support_radius(), |x| {
+                    x[0].min(l - x[0])
+                })
+                .expect("the clamp mirrors the lattice")
+            },
             clamped,
         },
         &kernel,
@@ -90,7 +98,7 @@ fn main() {
         .collect();
     for s in 0..steps {
         body.update_stress(&x).unwrap();
-        body.accelerations(&x, &[0.0, -g], &mut a);
+        body.accelerations(&[0.0, -g], &mut a);
         for i in 0..n {
             for k in 0..2 {
                 v[i][k] += dt * (a[i][k] - zeta * v[i][k]);

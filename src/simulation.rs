@@ -678,14 +678,28 @@ impl<const D: usize> Simulation<D> {
 
     /// Warnings about the filled bodies: a rigid body whose particles (its mass and inertia)
     /// are not its shape's: their volume (mass over density) more than 1 % off the shape's, or
-    /// for a box their centre of mass off its centre, a face on a row of lattice points.
+    /// for a box their centre of mass off its centre, a face on a row of lattice points; an
+    /// elastic body whose clamp was to be reflected and is held.
     pub fn warnings(&self) -> Vec<String> {
-        let BoundaryModel::Surfaces(walls) = &self.boundary else {
-            return Vec::new();
+        let held = self
+            .structure
+            .iter()
+            .filter(|e| {
+                self.case.elastic_clamp == crate::structure::elastic::Clamp::Reflected
+                    && self.case.bodies[e.body as usize].clamp.is_some()
+                    && !e.reflected()
+            })
+            .map(|e| {
+                format!(
+                    "warning: body `{}`: its clamp's face does not mirror the particles (a face halfway between two rows of them does), so the clamp is held, not reflected (particles.elastic_clamp)",
+                    self.case.bodies[e.body as usize].name
+                )
+            });
+        let rigid = match &self.boundary {
+            BoundaryModel::Surfaces(walls) => walls.motion.as_ref().map(|m| &m.rigid[..]),
+            _ => None,
         };
-        let rigid = walls.motion.iter().flat_map(|m| &m.rigid);
-        rigid
-            .filter_map(|r| {
+        let rigid = rigid.into_iter().flatten().filter_map(|r| {
                 let body = &self.case.bodies[r.body as usize];
                 let filled = r.mass / body.material.density;
                 let shape = body.shape.volume().unwrap_or(filled);
@@ -701,8 +715,8 @@ impl<const D: usize> Simulation<D> {
                         body.name
                     )
                 })
-            })
-            .collect()
+        });
+        held.chain(rigid).collect()
     }
 
     /// Rigid body `b` (src/structure/rigid.rs), if it is one.
@@ -1890,7 +1904,7 @@ impl<const D: usize> Simulation<D> {
                 });
             }
             let mut a = vec![[0.0; D]; body.len()];
-            body.accelerations(&p.x, &g, &mut a);
+            body.accelerations(&g, &mut a);
             // In a flow, the fluid's force f / (rho_s V0) on the particles not held.
             let density = body.model.material.density;
             for (b, (a, &i)) in a.iter().zip(&body.index).enumerate() {
@@ -2050,11 +2064,25 @@ fn elastic_bodies<const D: usize>(
                 quadrature: case.elastic_quadrature,
             };
             let volume = vec![volume; index.len()];
+            let mirror = body
+                .clamp
+                .as_ref()
+                .filter(|_| case.elastic_clamp == crate::structure::elastic::Clamp::Reflected)
+                .and_then(|c| {
+                    crate::structure::elastic::clamp_mirrors(
+                        &reference,
+                        &clamped,
+                        kernel.support_radius(),
+                        |x| c.signed_distance(x),
+                    )
+                })
+                .unwrap_or_default();
             let particles = ReferenceParticles {
                 index,
                 position: reference,
                 volume,
                 clamped,
+                mirror,
             };
             ElasticBody::new(b as u16, model, particles, kernel)
         })

@@ -232,6 +232,12 @@ const TABLES: &[Table] = &[
                 Off("\"cell\""),
                 "elastic: a particle's strain energy over its cell, \"cell\" (default, with its strain gradient) | \"nodal\"",
             ),
+            key(
+                "elastic_clamp",
+                Off("\"reflected\""),
+                Off("\"reflected\""),
+                "elastic: a clamp \"reflected\" (default, rigid, the free field continued across its face) | \"held\" (its particles at u = 0)",
+            ),
         ],
     },
     Table {

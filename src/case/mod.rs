@@ -225,6 +225,8 @@ pub struct Case {
     pub elastic_gradient: crate::structure::elastic::GradientOrder,
     /// Elastic: how a particle's strain energy is integrated over its cell.
     pub elastic_quadrature: crate::structure::elastic::Quadrature,
+    /// Elastic: how a `clamp` holds its body.
+    pub elastic_clamp: crate::structure::elastic::Clamp,
     /// Fluid: what keeps the particles ordered in shear.
     pub disorder: Disorder,
     /// Fluid: what sets the pressure.
@@ -853,6 +855,10 @@ impl Case {
             elastic_quadrature: match p.elastic_quadrature {
                 schema::RawQuadrature::Nodal => crate::structure::elastic::Quadrature::Nodal,
                 schema::RawQuadrature::Cell => crate::structure::elastic::Quadrature::Cell,
+            },
+            elastic_clamp: match p.elastic_clamp {
+                schema::RawClamp::Held => crate::structure::elastic::Clamp::Held,
+                schema::RawClamp::Reflected => crate::structure::elastic::Clamp::Reflected,
             },
             disorder,
             pressure,

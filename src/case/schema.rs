@@ -324,6 +324,19 @@ pub struct RawParticles {
     /// integrated over its cell (src/structure/elastic.rs).
     #[serde(default)]
     pub elastic_quadrature: RawQuadrature,
+    /// Elastic bodies: "reflected" (default) or "held", how a `clamp` holds the body
+    /// (src/structure/elastic.rs).
+    #[serde(default)]
+    pub elastic_clamp: RawClamp,
+}
+
+/// `particles.elastic_clamp`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RawClamp {
+    Held,
+    #[default]
+    Reflected,
 }
 
 /// `particles.elastic_quadrature`.

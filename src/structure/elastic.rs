@@ -104,6 +104,11 @@ pub struct ElasticBody<const D: usize> {
     pub volume: Vec<f64>,
     /// Held at X, at rest.
     pub clamped: Vec<bool>,
+    /// A reflected clamp's (`ReferenceParticles::mirror`): each clamped particle's mirror
+    /// image, whose displacement it takes reversed; empty for a held clamp.
+    mirror: Vec<Option<u32>>,
+    /// x of the last `update_stress`, a reflected clamp's particles at their images'.
+    position: Vec<Vector<D>>,
     /// s_i^2 / 12 = V0_i^(2/D) / 12, the cell term's weight (module doc).
     cell_weight: Vec<f64>,
     pairs: ReferencePairs<D>,
@@ -138,6 +143,16 @@ pub enum Quadrature {
     Cell,
 }
 
+/// How a `clamp` holds an elastic body (`particles.elastic_clamp`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Clamp {
+    /// Its particles at u = 0, elastic like the rest.
+    Held,
+    /// Rigid, the free particles' fits seeing the odd continuation of their field across its
+    /// face (`ReferenceParticles::mirror`), where its face mirrors the lattice; held otherwise.
+    Reflected,
+}
+
 /// The particles of an elastic body in its reference configuration.
 #[derive(Debug, Clone, Default)]
 pub struct ReferenceParticles<const D: usize> {
@@ -148,6 +163,15 @@ pub struct ReferenceParticles<const D: usize> {
     /// V0.
     pub volume: Vec<f64>,
     pub clamped: Vec<bool>,
+    /// Empty, or each clamped particle's mirror image across the clamp's face
+    /// (`clamp_mirrors`): the clamp is then reflected. Its particles stay held, carry no
+    /// strain energy (the clamp is rigid), and the fits of the free particles near its face
+    /// see them displaced as -u of their images, the odd continuation of the free field,
+    /// which vanishes on the face. A held clamp's particles (at u = 0, their own energy
+    /// counted) put a kink in u at the face that the fits smooth, where a bending plate's
+    /// strain is largest: it softens a clamped plate as if the clamp's face sat about 0.8
+    /// particle spacings farther out.
+    pub mirror: Vec<Option<u32>>,
 }
 
 impl<const D: usize> ElasticBody<D> {
@@ -176,6 +200,8 @@ impl<const D: usize> ElasticBody<D> {
                 .collect(),
             volume: particles.volume,
             clamped: particles.clamped,
+            mirror: particles.mirror,
+            position: vec![[0.0; D]; n],
             pairs,
             deformation: vec![tensor::identity(); n],
             stress: vec![tensor::zero(); n],
@@ -188,6 +214,11 @@ impl<const D: usize> ElasticBody<D> {
         self.reference.len()
     }
 
+    /// Whether its clamp is reflected (`ReferenceParticles::mirror`).
+    pub fn reflected(&self) -> bool {
+        !self.mirror.is_empty()
+    }
+
     /// Bytes held by its arrays.
     pub fn memory_bytes(&self) -> usize {
         let v = std::mem::size_of::<Vector<D>>();
@@ -197,6 +228,8 @@ impl<const D: usize> ElasticBody<D> {
             + self.reference.capacity() * v
             + (self.volume.capacity() + self.cell_weight.capacity()) * 8
             + self.clamped.capacity()
+            + self.mirror.capacity() * 8
+            + self.position.capacity() * v
             + (self.deformation.capacity() + self.stress.capacity()) * m
             + self.curvature.capacity() * D * m
             + self.hyperstress.capacity() * std::mem::size_of::<[Packed; D]>()
@@ -215,9 +248,23 @@ impl<const D: usize> ElasticBody<D> {
     /// F_i, H_ik and the stresses from the current positions, `x[index[i]]` the body's
     /// particle i's.
     pub fn update_stress(&mut self, x: &[Vector<D>]) -> Result<(), Inverted> {
+        let (index, reference, mirror) = (&self.index, &self.reference, &self.mirror);
+        self.position
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(i, at)| {
+                *at = match mirror.get(i).copied().flatten() {
+                    // u_i = -u_m.
+                    Some(m) => {
+                        let m = m as usize;
+                        std::array::from_fn(|k| reference[i][k] + reference[m][k] - x[index[m]][k])
+                    }
+                    None => x[index[i]],
+                }
+            });
         let pairs = &self.pairs;
-        let (volume, index) = (&self.volume, &self.index);
-        let x = |i: usize| &x[index[i]];
+        let (volume, position) = (&self.volume, &self.position);
+        let x = |i: usize| &position[i];
         let cell = self.model.quadrature == Quadrature::Cell;
         self.deformation
             .par_iter_mut()
@@ -250,12 +297,18 @@ impl<const D: usize> ElasticBody<D> {
                 }
             });
         let material = &self.model.material;
+        let rigid = |i: usize| !self.mirror.is_empty() && self.clamped[i];
         let failed = self
             .stress
             .par_iter_mut()
             .zip(self.hyperstress.par_iter_mut())
             .enumerate()
             .filter_map(|(i, (p, q))| {
+                if rigid(i) {
+                    // A reflected clamp's particle: no energy of its own.
+                    (*p, *q) = (tensor::zero(), [[0.0; 6]; D]);
+                    return None;
+                }
                 let f = &self.deformation[i];
                 let Some(mut stress) = material.first_piola(f) else {
                     return Some(i);
@@ -290,22 +343,19 @@ impl<const D: usize> ElasticBody<D> {
         }
     }
 
-    /// dv/dt of every particle of the body (in its order) from the stresses of the last
-    /// `update_stress`, the positions (`x[index[i]]`, for the hourglass control) and gravity,
-    /// into `a`; 0 for clamped ones.
-    pub fn accelerations(&self, x: &[Vector<D>], gravity: &Vector<D>, a: &mut [Vector<D>]) {
+    /// dv/dt of every particle of the body (in its order) from the stresses and positions of
+    /// the last `update_stress` and gravity, into `a`; 0 for clamped ones. A reflected clamp's
+    /// particle passes the force on it to its image, reversed (its displacement is minus the
+    /// image's: the chain rule of the energy).
+    pub fn accelerations(&self, gravity: &Vector<D>, a: &mut [Vector<D>]) {
         let pairs = &self.pairs;
-        let index = &self.index;
-        let x = |i: usize| &x[index[i]];
+        let x = |i: usize| &self.position[i];
         let (volume, stress, deformation) = (&self.volume, &self.stress, &self.deformation);
         let (hyperstress, cell) = (&self.hyperstress, self.model.quadrature == Quadrature::Cell);
         let rho0 = self.model.material.density;
         let hourglass = 0.5 * self.model.hourglass * self.model.material.youngs_modulus;
-        a.par_iter_mut().enumerate().for_each(|(i, a)| {
-            if self.clamped[i] {
-                *a = [0.0; D];
-                return;
-            }
+        // -dE/dx_i / (rho0 V0_i).
+        let internal = |i: usize| -> Vector<D> {
             let mut sum = [0.0; D];
             for p in pairs.start[i]..pairs.start[i + 1] {
                 let j = pairs.neighbor[p] as usize;
@@ -343,8 +393,24 @@ impl<const D: usize> ElasticBody<D> {
                     }
                 }
             }
-            *a = std::array::from_fn(|k| sum[k] / rho0 + gravity[k]);
+            sum.map(|s| s / rho0)
+        };
+        a.par_iter_mut().enumerate().for_each(|(i, a)| {
+            *a = if self.clamped[i] {
+                [0.0; D]
+            } else {
+                let f = internal(i);
+                std::array::from_fn(|k| f[k] + gravity[k])
+            };
         });
+        for (i, m) in self.mirror.iter().enumerate() {
+            if let Some(m) = m.map(|m| m as usize) {
+                let (f, ratio) = (internal(i), volume[i] / volume[m]);
+                for k in 0..D {
+                    a[m][k] -= ratio * f[k];
+                }
+            }
+        }
     }
 
     /// The discrete strain energy of the last `update_stress`, sum_i V0_i Psi(F_i) and the
@@ -353,6 +419,7 @@ impl<const D: usize> ElasticBody<D> {
         let material = &self.model.material;
         let cell = self.model.quadrature == Quadrature::Cell;
         (0..self.len())
+            .filter(|&i| self.mirror.is_empty() || !self.clamped[i])
             .map(|i| {
                 let (f, v) = (&self.deformation[i], self.volume[i]);
                 let gradient = if cell {
@@ -492,18 +559,12 @@ fn quadratic_weights<const D: usize>(
     })
 }
 
-/// The pairs within the kernel's support in the reference configuration, with each
-/// particle's corrected gradient, from a cell grid of the support's size (built once: a hash
-/// map serves).
-fn reference_pairs<const D: usize>(
-    reference: &[Vector<D>],
-    volume: &[f64],
-    kernel: &SmoothingKernel,
-    gradient_order: GradientOrder,
-) -> ReferencePairs<D> {
-    let support = kernel.support_radius();
+/// Each particle's neighbours within `radius` in the reference configuration, sorted (the
+/// sums' order, and so their bits, then do not depend on the hash map's), from a cell grid of
+/// that size (built once: a hash map serves).
+fn neighbour_rows<const D: usize>(reference: &[Vector<D>], radius: f64) -> Vec<Vec<u32>> {
     let cell =
-        |x: &Vector<D>| -> [i64; D] { std::array::from_fn(|k| (x[k] / support).floor() as i64) };
+        |x: &Vector<D>| -> [i64; D] { std::array::from_fn(|k| (x[k] / radius).floor() as i64) };
     let mut grid: HashMap<[i64; D], Vec<u32>> = HashMap::new();
     for (i, x) in reference.iter().enumerate() {
         grid.entry(cell(x)).or_default().push(i as u32);
@@ -517,9 +578,7 @@ fn reference_pairs<const D: usize>(
             })
         })
         .collect();
-    // Each particle's neighbours, sorted (the sums' order, and so their bits, then do not
-    // depend on the hash map's).
-    let rows: Vec<Vec<u32>> = reference
+    reference
         .par_iter()
         .enumerate()
         .map(|(i, x)| {
@@ -528,7 +587,7 @@ fn reference_pairs<const D: usize>(
             for o in &offsets {
                 let key: [i64; D] = std::array::from_fn(|k| c[k] + o[k]);
                 for &j in grid.get(&key).into_iter().flatten() {
-                    if j as usize != i && norm(&sub(&reference[j as usize], x)) < support {
+                    if j as usize != i && norm(&sub(&reference[j as usize], x)) < radius {
                         row.push(j);
                     }
                 }
@@ -536,7 +595,74 @@ fn reference_pairs<const D: usize>(
             row.sort_unstable();
             row
         })
-        .collect();
+        .collect()
+}
+
+/// `ReferenceParticles::mirror` of a clamp, `clamp_distance` its signed distance (negative
+/// inside): each clamped particle's image across the clamp's face, found along the line to
+/// its nearest free neighbour (within `support`), where that line crosses the face. None
+/// (the clamp is held) unless every clamped particle within `support` of a free one has a
+/// free particle at its image, to within 1e-6 `support`, and none on the face: a face along
+/// the lattice's planes halfway between two rows of particles (as a box clamp on a
+/// lattice-filled box has).
+pub fn clamp_mirrors<const D: usize>(
+    reference: &[Vector<D>],
+    clamped: &[bool],
+    support: f64,
+    clamp_distance: impl Fn(&Vector<D>) -> f64,
+) -> Option<Vec<Option<u32>>> {
+    let rows = neighbour_rows(reference, support);
+    let tolerance = 1e-6 * support;
+    let image = |g: usize| -> Result<Option<u32>, ()> {
+        let free = |j: &&u32| !clamped[**j as usize];
+        let distance = |j: &u32| norm(&sub(&reference[*j as usize], &reference[g]));
+        let Some(&f) = rows[g]
+            .iter()
+            .filter(free)
+            .min_by(|a, b| distance(a).total_cmp(&distance(b)))
+        else {
+            return Ok(None);
+        };
+        let (x_g, x_f) = (&reference[g], &reference[f as usize]);
+        if clamp_distance(x_f) < tolerance {
+            // A free particle on the face, where u should vanish.
+            return Err(());
+        }
+        let along = sub(x_f, x_g);
+        let at = |t: f64| -> Vector<D> { std::array::from_fn(|k| x_g[k] + t * along[k]) };
+        // The face between them by bisection: inside at t = 0, outside at t = 1.
+        let (mut inside, mut outside) = (0.0, 1.0);
+        for _ in 0..60 {
+            let t = 0.5 * (inside + outside);
+            if clamp_distance(&at(t)) < 0.0 {
+                inside = t;
+            } else {
+                outside = t;
+            }
+        }
+        let image = at(2.0 * 0.5 * (inside + outside));
+        std::iter::once(&f)
+            .chain(&rows[f as usize])
+            .filter(free)
+            .find(|&&j| norm(&sub(&reference[j as usize], &image)) < tolerance)
+            .map(|&j| Some(j))
+            .ok_or(())
+    };
+    (0..reference.len())
+        .map(|g| if clamped[g] { image(g) } else { Ok(None) })
+        .collect::<Result<Vec<_>, ()>>()
+        .ok()
+}
+
+/// The pairs within the kernel's support in the reference configuration, with each
+/// particle's corrected gradient.
+fn reference_pairs<const D: usize>(
+    reference: &[Vector<D>],
+    volume: &[f64],
+    kernel: &SmoothingKernel,
+    gradient_order: GradientOrder,
+) -> ReferencePairs<D> {
+    let rows = neighbour_rows(reference, kernel.support_radius());
     let weights: Vec<GradientWeights<D>> = rows
         .par_iter()
         .enumerate()
@@ -636,9 +762,141 @@ mod tests {
                 position: reference,
                 volume: vec![dx * dx; count],
                 clamped: vec![false; count],
+                mirror: Vec::new(),
             },
             &kernel,
         )
+    }
+
+    /// `block`'s kernel support.
+    fn support() -> f64 {
+        SmoothingKernel::new(KernelKind::WendlandC2, 1.3 * 0.01, 2).support_radius()
+    }
+
+    /// `block` with its first `columns` columns of particles clamped, the clamp reflected
+    /// (its face halfway between columns `columns - 1` and `columns`, at x = face), and face.
+    fn clamped_block(n: usize, m: usize, columns: usize) -> (ElasticBody<2>, f64) {
+        let body = block(n, m, Constitutive::NeoHookean);
+        let face = (columns as f64 - 0.5) * 0.01;
+        let clamped: Vec<bool> = body.reference.iter().map(|r| r[0] < face).collect();
+        let mirror = clamp_mirrors(&body.reference, &clamped, support(), |x: &Vector<2>| {
+            x[0] - face
+        })
+        .expect("a face halfway between columns mirrors them");
+        let particles = ReferenceParticles {
+            index: body.index.clone(),
+            position: body.reference.clone(),
+            volume: body.volume.clone(),
+            clamped,
+            mirror,
+        };
+        let kernel = SmoothingKernel::new(KernelKind::WendlandC2, 1.3 * 0.01, 2);
+        (ElasticBody::new(0, body.model, particles, &kernel), face)
+    }
+
+    #[test]
+    fn a_reflected_clamp_continues_a_field_that_vanishes_on_its_face() {
+        // u = a (X - face) along x, zero on the face: its odd continuation is itself, so every
+        // free particle's F is I + a (x) e_x exactly, at the face too; the clamp has no energy.
+        let (mut body, face) = clamped_block(12, 8, 3);
+        assert!(body.reflected());
+        assert_eq!(
+            body.mirror.iter().filter(|m| m.is_some()).count(),
+            2 * 8,
+            "the clamped columns within a support (2.6 dx) of the free ones have their images"
+        );
+        let a = [0.02, -0.03];
+        let x: Vec<Vector<2>> = body
+            .reference
+            .iter()
+            .zip(&body.clamped)
+            .map(|(r, &held)| {
+                let d = if held { 0.0 } else { r[0] - face };
+                [r[0] + a[0] * d, r[1] + a[1] * d]
+            })
+            .collect();
+        body.update_stress(&x).unwrap();
+        for (i, f) in body.deformation.iter().enumerate() {
+            if body.clamped[i] {
+                continue;
+            }
+            let exact = [[1.0 + a[0], 0.0], [a[1], 1.0]];
+            for r in 0..2 {
+                for c in 0..2 {
+                    assert!((f[r][c] - exact[r][c]).abs() < 1e-12, "{i}: {f:?}");
+                }
+            }
+        }
+        let rigid = (0..body.len()).filter(|&i| body.clamped[i]);
+        assert!(rigid.clone().all(|i| body.stress[i] == tensor::zero()));
+        // Held, the free particles near the face see the kink and err.
+        let mut held = body.clone();
+        held.mirror.clear();
+        held.update_stress(&x).unwrap();
+        let worst = (0..held.len())
+            .filter(|&i| !held.clamped[i])
+            .map(|i| (held.deformation[i][0][0] - 1.0 - a[0]).abs())
+            .fold(0.0, f64::max);
+        assert!(worst > 1e-3 * a[0].abs(), "{worst}");
+    }
+
+    #[test]
+    fn with_a_reflected_clamp_the_force_is_the_energy_gradient() {
+        // The free particles' energy through their images' displacements too: -dE/dx_k
+        // against m_k a_k for free particles near the face and away from it.
+        let (mut body, _) = clamped_block(10, 6, 3);
+        let x: Vec<Vector<2>> = body
+            .reference
+            .iter()
+            .zip(&body.clamped)
+            .map(|(r, &held)| {
+                if held {
+                    *r
+                } else {
+                    [
+                        r[0] + 0.2 * r[1] * r[0],
+                        r[1] + 0.3 * r[0] * r[0] + 0.1 * r[0],
+                    ]
+                }
+            })
+            .collect();
+        body.update_stress(&x).unwrap();
+        let mut a = vec![[0.0; 2]; body.len()];
+        body.accelerations(&[0.0, 0.0], &mut a);
+        // Particles (column, row): at the face, one off it, and inside.
+        for k in [3, 4 + 10, 3 + 20 * 2 + 10, 7 + 10 * 4] {
+            assert!(!body.clamped[k]);
+            for c in 0..2 {
+                let energy = |step: f64| {
+                    let mut moved = x.clone();
+                    moved[k][c] += step;
+                    let mut b = body.clone();
+                    b.update_stress(&moved).unwrap();
+                    b.strain_energy()
+                };
+                let force = -(energy(1e-7) - energy(-1e-7)) / 2e-7;
+                let m_a = 1000.0 * body.volume[k] * a[k][c];
+                assert!(
+                    (force - m_a).abs() < 1e-5 * force.abs().max(1.0),
+                    "{k} {c}: {force} {m_a}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_clamp_whose_face_does_not_mirror_the_particles_is_held() {
+        let body = block(10, 6, Constitutive::NeoHookean);
+        let support = support();
+        // A face through a column, and a tilted one.
+        for distance in [
+            (|x: &Vector<2>| x[0] - 0.02) as fn(&Vector<2>) -> f64,
+            |x: &Vector<2>| x[0] + 0.3 * x[1] - 0.025,
+        ] {
+            let clamped: Vec<bool> = body.reference.iter().map(|r| distance(r) < 0.0).collect();
+            assert!(clamped.iter().any(|&c| c));
+            assert!(clamp_mirrors(&body.reference, &clamped, support, distance).is_none());
+        }
     }
 
     fn largest_stress<const D: usize>(body: &ElasticBody<D>) -> f64 {
@@ -750,6 +1008,7 @@ mod tests {
                 position: reference,
                 volume: vec![dx * dx * dx; count],
                 clamped: vec![false; count],
+                mirror: Vec::new(),
             },
             &kernel,
         );
@@ -814,7 +1073,7 @@ mod tests {
                 "{c:?}: {largest}"
             );
             let mut a = vec![[0.0; 2]; body.len()];
-            body.accelerations(&x, &[0.0, 0.0], &mut a);
+            body.accelerations(&[0.0, 0.0], &mut a);
             assert!(a.iter().flatten().all(|v| v.abs() < 1e-6), "{c:?}");
         }
     }
@@ -828,7 +1087,7 @@ mod tests {
         let x: Vec<Vector<2>> = body.reference.iter().map(|r| [1.01 * r[0], r[1]]).collect();
         body.update_stress(&x).unwrap();
         let mut a = vec![[0.0; 2]; body.len()];
-        body.accelerations(&x, &[0.0, 0.0], &mut a);
+        body.accelerations(&[0.0, 0.0], &mut a);
         let support = 2.0 * 2.0 * 1.3 * 0.01;
         let inside = |r: &Vector<2>| r.iter().all(|&c| c > support && c < 0.19 - support);
         let surface_push = a.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
@@ -861,7 +1120,7 @@ mod tests {
             .collect();
         body.update_stress(&x).unwrap();
         let mut a = vec![[0.0; 2]; body.len()];
-        body.accelerations(&x, &[0.0, 0.0], &mut a);
+        body.accelerations(&[0.0, 0.0], &mut a);
         for k in [0, 13, 27, 47] {
             for c in 0..2 {
                 let mut up = x.clone();
