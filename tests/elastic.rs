@@ -105,6 +105,7 @@ fn plates_of_other_sizes_and_materials_ring_at_their_periods() {
             &[],
         );
         let error = period_error(&s);
+        println!("L {length}, H {thickness}: period off by {error:+.4}");
         assert_eq!(
             s.oscillation.as_ref().unwrap().periods,
             2,

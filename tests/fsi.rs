@@ -1,7 +1,7 @@
 //! Fluid-structure interaction (issue 16): an elastic plate under water takes the water's
 //! weight. The plate is sub-stepped inside the fluid's steps and loaded by the fluid's force
 //! on its particles; under a column of water it deflects as the same plate alone does under
-//! the same load as gravity, whatever its own discretisation error (docs/validation.md §10).
+//! the same load as gravity, and within 5 % of thin-plate theory (docs/validation.md §10).
 
 mod common;
 
@@ -102,9 +102,17 @@ fn water_on_a_plate_loads_it_with_its_weight() {
         .fold((0.0f64, 0.0f64), |(lo, hi), &u| (lo.min(u), hi.max(u)));
     let static_deflection = 0.5 * (lo + hi);
     let thin_plate = -9.81 * 635.0 / (384.0 * 67.5e9 * 0.05f64.powi(3) / (12.0 * 0.91));
+    println!(
+        "under water {under_water:e}, alone {static_deflection:e}, thin-plate theory {thin_plate:e}"
+    );
     assert!(
         (under_water / static_deflection - 1.0).abs() < 0.02,
         "under water {under_water:e}, alone {static_deflection:e} (thin-plate theory {thin_plate:e})"
+    );
+    // The issue's limit, at 4 particles through (Timoshenko's shear is +3.4 % of it).
+    assert!(
+        (under_water / thin_plate - 1.0).abs() < 0.05,
+        "under water {under_water:e} against thin-plate theory {thin_plate:e}"
     );
 }
 
