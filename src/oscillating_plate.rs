@@ -1,12 +1,15 @@
 //! Gray, Monaghan & Swift 2001's oscillating cantilever plate
 //! (`analytic.solution = "oscillating-plate"`).
 //!
-//! The plate is read from the case: one 2D elastic body, a box of thickness H along y, with a
-//! `clamp` box at its low-x end across the whole thickness; the free length L runs from the
-//! clamp's face to the plate's end. Thin-plate theory (plane strain) gives the first bending
-//! mode's angular frequency
+//! The plate is read from the case: one elastic body, a box of thickness H along y, with a
+//! `clamp` box at its low-x end across its whole section; the free length L runs from the
+//! clamp's face to the plate's end. Thin-plate theory (plane strain, 2D) gives the first
+//! bending mode's angular frequency
 //!
 //!   omega^2 = E H^2 k^4 / (12 rho (1 - nu^2)),   k L = 1.875104 (cos kL cosh kL = -1),
+//!
+//! and in 3D, for a beam no wider (along z) than two thicknesses, its sides free, beam
+//! theory's: the same without the 1 - nu^2.
 //!
 //! whatever the units. The solution adds the observer `plate-tip`, the displacement of the
 //! particle nearest the free end's mid-thickness, and measures the period from the times u_y
@@ -28,15 +31,15 @@ pub const OBSERVER: &str = "plate-tip";
 pub const FIRST_MODE: f64 = 1.875_104_068_711_961;
 
 /// A case's plate.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Plate {
     /// The elastic body.
     pub body: usize,
     pub length: f64,
     pub thickness: f64,
-    /// The free end's mid-thickness point.
-    pub tip: [f64; 2],
-    /// Thin-plate theory's period, s.
+    /// The free end's mid-thickness point (in 3D, mid-width too).
+    pub tip: Vec<f64>,
+    /// Thin-plate theory's period (in 3D, beam theory's), s.
     pub period: f64,
 }
 
@@ -65,14 +68,22 @@ impl Plate {
         else {
             return Err("needs a box plate with a box clamp".into());
         };
-        if case.dim != 2 {
-            return Err("is a 2D solution (plane strain)".into());
-        }
         let thickness = max[1] - min[1];
-        if c_min[0] > min[0] || c_max[0] >= max[0] || c_min[1] > min[1] || c_max[1] < max[1] {
+        if (1..case.dim).any(|k| c_min[k] > min[k] || c_max[k] < max[k])
+            || c_min[0] > min[0]
+            || c_max[0] >= max[0]
+        {
             return Err(
-                "needs the clamp at the plate's low-x end, across its whole thickness".into(),
+                "needs the clamp at the plate's low-x end, across its whole section".into(),
             );
+        }
+        // In 3D a beam, its sides free: E, not the plane strain's E / (1 - nu^2), which holds
+        // for a width of the order of the thickness.
+        if case.dim == 3 && max[2] - min[2] > 2.0 * thickness {
+            return Err(format!(
+                "in 3D is beam theory's: the width {} is over 2 thicknesses ({thickness})",
+                max[2] - min[2]
+            ));
         }
         let length = max[0] - c_max[0];
         if length < 5.0 * thickness {
@@ -82,20 +93,27 @@ impl Plate {
         }
         let m = plate.material.elastic.expect("an elastic body's material");
         let k = FIRST_MODE / length;
-        let omega2 = m.youngs_modulus * thickness.powi(2) * k.powi(4)
-            / (12.0 * m.density * (1.0 - m.poisson_ratio.powi(2)));
+        let plane_strain = if case.dim == 2 {
+            1.0 - m.poisson_ratio.powi(2)
+        } else {
+            1.0
+        };
+        let omega2 =
+            m.youngs_modulus * thickness.powi(2) * k.powi(4) / (12.0 * m.density * plane_strain);
+        let mut tip: Vec<f64> = (0..case.dim).map(|k| 0.5 * (min[k] + max[k])).collect();
+        tip[0] = max[0];
         Ok(Plate {
             body,
             length,
             thickness,
-            tip: [max[0], 0.5 * (min[1] + max[1])],
+            tip,
             period: 2.0 * std::f64::consts::PI / omega2.sqrt(),
         })
     }
 
     /// The observer `plate-tip`, sampling every `interval`.
     pub fn observer(&self, interval: f64) -> Observer {
-        tip_observer(OBSERVER, self.body, self.tip, interval)
+        tip_observer(OBSERVER, self.body, &self.tip, interval)
     }
 
     /// The period from the tip's u_y (module doc); None with fewer than two upward crossings.
@@ -146,7 +164,7 @@ pub(crate) fn only_elastic_body<'a>(
 }
 
 /// A displacement observer `name` of elastic body `body` at `tip`.
-pub(crate) fn tip_observer(name: &str, body: usize, tip: [f64; 2], interval: f64) -> Observer {
+pub(crate) fn tip_observer(name: &str, body: usize, tip: &[f64], interval: f64) -> Observer {
     Observer {
         name: name.to_string(),
         kind: ObserverKind::Displacement {
@@ -169,7 +187,7 @@ mod tests {
             body: 0,
             length: 0.2,
             thickness: 0.02,
-            tip: [0.2, 0.01],
+            tip: vec![0.2, 0.01],
             period: 0.25,
         };
         // u_y = 0.01 sin(2 pi t / 0.3) + 0.002, sampled every 1e-3 s for a second.

@@ -244,10 +244,14 @@ fn run_in<const D: usize>(
     let coefficients = cylinder_coefficients(case, &record.observers);
     let vortex = vortex_measures(case, &record.observers);
     let convection = convection_measures(case, &record.observers);
-    let oscillation = case.analytic.as_ref().and_then(|a| a.plate).map(|plate| {
-        let tip = added_series(case, &record.observers, crate::oscillating_plate::OBSERVER);
-        (plate, plate.oscillation(tip))
-    });
+    let oscillation = case
+        .analytic
+        .as_ref()
+        .and_then(|a| a.plate.as_ref())
+        .map(|plate| {
+            let tip = added_series(case, &record.observers, crate::oscillating_plate::OBSERVER);
+            (plate, plate.oscillation(tip))
+        });
     let beam = case.analytic.as_ref().and_then(|a| a.beam).map(|beam| {
         let tip = added_series(case, &record.observers, crate::turek_hron::OBSERVER);
         (beam, beam.motion(tip))

@@ -92,7 +92,7 @@ impl Beam {
 
     /// The observer `beam-tip`, sampling every `interval`.
     pub fn observer(&self, interval: f64) -> Observer {
-        tip_observer(OBSERVER, self.body, self.tip, interval)
+        tip_observer(OBSERVER, self.body, &self.tip, interval)
     }
 
     /// The tip's motion from its samples (module doc); None with fewer than two minima of u_y.

@@ -120,6 +120,53 @@ fn plates_of_other_sizes_and_materials_ring_at_their_periods() {
 }
 
 #[test]
+fn a_3d_beam_rings_at_beam_theorys_period() {
+    // Gray's plate as a 3D beam of square section, 4 particles through and across (dx = 5
+    // mm), its sides free: beam theory's omega^2 = E H^2 k^4 / (12 rho), a period of 0.2768 s.
+    // One period. Measured: +0.16 % (5 through, two periods: +0.17 %).
+    let kl = sph::oscillating_plate::FIRST_MODE;
+    let k = kl / 0.2;
+    let (m, n) = (kl.sin() + kl.sinh(), kl.cos() + kl.cosh());
+    let q = 2.0 * (kl.cos() * kl.sinh() - kl.sin() * kl.cosh());
+    let c_s = (2e6 / (3.0 * (1.0 - 2.0 * 0.3975)) / 1000.0f64).sqrt();
+    let text = format!(
+        r#"name = "beam"
+[domain]
+min = [-0.06, -0.1, -0.01]
+max = [0.22, 0.12, 0.03]
+[particles]
+dx = 0.005
+[materials.rubber]
+density = 1000.0
+youngs_modulus = 2e6
+poisson_ratio = 0.3975
+[[body]]
+name = "beam"
+kind = "elastic"
+material = "rubber"
+shape = {{ type = "box", min = [-0.06, 0.0, 0.0], max = [0.2, 0.02, 0.02] }}
+clamp = {{ type = "box", min = [-0.06, 0.0, 0.0], max = [0.0, 0.02, 0.02] }}
+[initial]
+velocity = ["0", "{v:.12} * ({m:.12} * (cos({k:.12} * x) - cosh({k:.12} * x)) - {n:.12} * (sin({k:.12} * x) - sinh({k:.12} * x))) / {q:.12}", "0"]
+[time]
+end = 0.34
+[output]
+vtk = false
+[analytic]
+solution = "oscillating-plate"
+"#,
+        v = 0.01 * c_s,
+    );
+    let (s, _dir) = run_text(&text, "beam", &[]);
+    let o = s.oscillation.expect("the beam's period");
+    println!("3D beam: period {} against {}", o.period, o.theory);
+    assert!((o.theory - 0.2768).abs() < 1e-4, "{o:?}");
+    assert_eq!(o.periods, 1, "{o:?}");
+    let error = period_error(&s);
+    assert!(error <= 0.03, "period off by {error}");
+}
+
+#[test]
 fn bad_elastic_input_is_named() {
     // Without the exact solution, which would refuse a plate without its clamp first.
     let case = sph::bundled::Bundled::find("oscillating-plate")

@@ -1672,7 +1672,7 @@ fn add_solution_observers(raw: Option<&schema::RawAnalytic>, case: &mut Case) ->
             .interval
             .unwrap_or(0.01 * cavity.length / cavity.velocity_unit);
         cavity.observers(interval).to_vec()
-    } else if let Some(plate) = analytic.plate {
+    } else if let Some(plate) = &analytic.plate {
         // 200 samples a period.
         let interval = raw.interval.unwrap_or(plate.period / 200.0);
         vec![plate.observer(interval)]
