@@ -65,9 +65,9 @@ fn period_error(s: &sph::output::summary::Summary) -> f64 {
 
 #[test]
 fn the_bundled_plate_rings_at_its_period_and_keeps_its_energy() {
-    // Five periods (t = 1.3 s). Measured: period 0.2593 s against thin-plate theory's 0.2540
-    // (+2.07 % with the cell quadrature, +2.9 % nodal; the first-order shear correction of a
-    // plate 10 thick is +0.7 % of it), kinetic + strain energy within 1e-6 of its start.
+    // Five periods (t = 1.3 s). Measured: period 0.2554 s against thin-plate theory's 0.2540
+    // (+0.53 %; with a held clamp +2.07 %, +2.9 % nodal), kinetic + strain energy within
+    // 1.5e-6 of its start.
     let dir = tempfile::tempdir().unwrap();
     let s = common::run_bundled_in(
         "oscillating-plate",
@@ -94,8 +94,8 @@ fn the_bundled_plate_rings_at_its_period_and_keeps_its_energy() {
 
 #[test]
 fn plates_of_other_sizes_and_materials_ring_at_their_periods() {
-    // Two periods each. Measured: L 0.3, H 0.02 (15 thick), E 5 MPa, rho 2000, nu 0.3: +2.1 %;
-    // L 0.1, H 0.01, E 1 MPa, rho 800, nu 0.45: +2.7 %.
+    // Two periods each. Measured: L 0.3, H 0.02 (15 thick), E 5 MPa, rho 2000, nu 0.3: +0.23 %;
+    // L 0.1, H 0.01, E 1 MPa, rho 800, nu 0.45: +0.34 % (held clamps: +2.1 and +2.7 %).
     for (length, thickness, youngs, density, nu) in
         [(0.3, 0.02, 5e6, 2000.0, 0.3), (0.1, 0.01, 1e6, 800.0, 0.45)]
     {
