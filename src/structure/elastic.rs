@@ -34,6 +34,13 @@
 //!
 //! which vanishes for any deformation whose gradient is linear in X (its second-order part
 //! cancels between the two maps) and damps the zero-energy modes of the particle pairs.
+//!
+//! A clamp (`Clamp`) is held, its particles at X and elastic like the rest, or reflected:
+//! rigid, with no energy, each of its particles near the free ones at x_g = X_g - u_m, minus
+//! the displacement of its mirror image m across the clamp's face, so that the free
+//! particles' fits see the odd continuation of their field, zero on the face, and the energy
+//! summed over the free particles only: m's acceleration gains -(V0_g / V0_m) times the one
+//! g's stresses would give g (the chain rule).
 
 use std::collections::HashMap;
 
@@ -297,7 +304,8 @@ impl<const D: usize> ElasticBody<D> {
                 }
             });
         let material = &self.model.material;
-        let rigid = |i: usize| !self.mirror.is_empty() && self.clamped[i];
+        let (reflected, clamped) = (self.reflected(), &self.clamped);
+        let rigid = |i: usize| reflected && clamped[i];
         let failed = self
             .stress
             .par_iter_mut()
@@ -419,7 +427,7 @@ impl<const D: usize> ElasticBody<D> {
         let material = &self.model.material;
         let cell = self.model.quadrature == Quadrature::Cell;
         (0..self.len())
-            .filter(|&i| self.mirror.is_empty() || !self.clamped[i])
+            .filter(|&i| !(self.reflected() && self.clamped[i]))
             .map(|i| {
                 let (f, v) = (&self.deformation[i], self.volume[i]);
                 let gradient = if cell {
@@ -640,11 +648,11 @@ pub fn clamp_mirrors<const D: usize>(
                 outside = t;
             }
         }
-        let image = at(2.0 * 0.5 * (inside + outside));
+        let mirrored = at(inside + outside);
         std::iter::once(&f)
             .chain(&rows[f as usize])
             .filter(free)
-            .find(|&&j| norm(&sub(&reference[j as usize], &image)) < tolerance)
+            .find(|&&j| norm(&sub(&reference[j as usize], &mirrored)) < tolerance)
             .map(|&j| Some(j))
             .ok_or(())
     };
