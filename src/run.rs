@@ -385,7 +385,9 @@ fn run_in<const D: usize>(
         deflection: deflection.and_then(|(_, d)| d),
         structure: (sim.structure_substeps > 0).then(|| crate::output::summary::StructureCost {
             substeps: sim.structure_substeps,
-            substeps_per_step: sim.structure_substeps_per_step,
+            substeps_per_step: (sim.structure_substeps as f64
+                / (sim.steps - first_step).max(1) as f64)
+                .round() as u64,
             time_share: sim.structure_seconds / wall_seconds,
         }),
         taylor_green: vortex,

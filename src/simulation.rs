@@ -152,10 +152,9 @@ pub struct Simulation<const D: usize> {
     open: Option<OpenBoundaries<D>>,
     /// Elastic bodies (src/structure/elastic.rs), one per body of kind elastic.
     pub structure: Vec<ElasticBody<D>>,
-    /// The elastic bodies' sub-steps in a flow so far (`advance_structure_in_flow`), in the
-    /// last step, and the seconds they took.
+    /// The elastic bodies' sub-steps in a flow so far in this process
+    /// (`advance_structure_in_flow`), and the seconds they took.
     pub structure_substeps: u64,
-    pub structure_substeps_per_step: u64,
     pub structure_seconds: f64,
     /// The material particles' count the elastic bodies' store indices are for: in a flow
     /// they lie among the walls, which move down or up when fluid particles are removed or
@@ -341,7 +340,6 @@ impl<const D: usize> Simulation<D> {
             open,
             structure: Vec::new(),
             structure_substeps: 0,
-            structure_substeps_per_step: 0,
             structure_seconds: 0.0,
             structure_base: n_material,
             neighbor_seconds: 0.0,
@@ -1652,7 +1650,6 @@ impl<const D: usize> Simulation<D> {
             kick(&mut self.particles);
         }
         self.structure_substeps += substeps as u64;
-        self.structure_substeps_per_step = substeps as u64;
         let p = &self.particles;
         if let Some(&i) = elastic
             .iter()

@@ -58,7 +58,7 @@ pub struct ProfileError {
 pub struct StructureCost {
     /// Sub-steps over the run, all bodies in each.
     pub substeps: u64,
-    /// Sub-steps per fluid step, the last step's.
+    /// Sub-steps per fluid step, the run's mean, rounded.
     pub substeps_per_step: u64,
     /// The share of the run's wall time in the sub-steps.
     pub time_share: f64,
