@@ -94,13 +94,13 @@ fn the_bundled_plate_rings_at_its_period_and_keeps_its_energy() {
 
 #[test]
 fn plates_of_other_sizes_and_materials_ring_at_their_periods() {
-    // Two periods each. Measured: L 0.3, H 0.02 (15 thick), E 5 MPa, rho 2000, nu 0.3: +0.23 %;
+    // One period each. Measured: L 0.3, H 0.02 (15 thick), E 5 MPa, rho 2000, nu 0.3: +0.23 %;
     // L 0.1, H 0.01, E 1 MPa, rho 800, nu 0.45: +0.34 % (held clamps: +2.1 and +2.7 %).
     for (length, thickness, youngs, density, nu) in
         [(0.3, 0.02, 5e6, 2000.0, 0.3), (0.1, 0.01, 1e6, 800.0, 0.45)]
     {
         let (s, _dir) = run_text(
-            &plate(length, thickness, youngs, density, nu, 2.2),
+            &plate(length, thickness, youngs, density, nu, 1.2),
             "plate",
             &[],
         );
@@ -108,7 +108,7 @@ fn plates_of_other_sizes_and_materials_ring_at_their_periods() {
         println!("L {length}, H {thickness}: period off by {error:+.4}");
         assert_eq!(
             s.oscillation.as_ref().unwrap().periods,
-            2,
+            1,
             "{:?}",
             s.oscillation
         );

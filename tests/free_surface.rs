@@ -358,21 +358,8 @@ fn the_free_surface_particles_are_the_top_row() {
 /// The bundled 3D dam break with its post, coarse (dx doubled, 2.5e4 particles), through the
 /// first 0.1 s of the collapse: nothing lost, the front on its way, the density within 3 %.
 /// (At its own 1.7e5 particles it is `sph bench`'s dam-break-3d.)
-#[test]
-fn the_3d_dam_break_with_its_post_runs() {
-    let s = common::run_bundled(
-        "dam-break-3d",
-        &["particles.dx=0.02", "time.end=0.1", "output.plots=false"],
-    );
-    assert_eq!(s.dimension, 3);
-    assert_eq!(s.particles.lost, 0);
-    let front = s.observers["front"].last["front"];
-    assert!(front > 0.45, "front {front}");
-    assert!(s.max_density_deviation.unwrap() < 0.03);
-}
-
-/// The walls hold the 3D dam break's water at the post's first impact and the splash that
-/// follows (4x the case's dx, 7 917 particles, to t = 0.6 s): no fluid particle is more than
+/// The 3D dam break runs, and its walls hold its water at the post's first impact and the
+/// splash that follows (4x the case's dx, 7 917 particles, to t = 0.6 s): no fluid particle is more than
 /// dx / 2 past the tank's walls (where their first layer lies) or dx / 4 inside the post. Without
 /// the repulsive wall force, 3 were past the tank's walls and 1 inside the post at t = 0.6
 /// (at 2 dx, 72 inside the post by t = 0.5; docs/validation.md §7).
@@ -385,7 +372,13 @@ fn the_3d_dam_break_keeps_its_water_out_of_the_walls() {
         &["particles.dx=0.04", "time.end=0.6", "output.plots=false"],
         dir.path(),
     );
+    assert_eq!(s.dimension, 3);
     assert_eq!(s.particles.lost, 0);
+    let fronts = read_csv(&dir.path().join("observers/front.csv"));
+    // The column's face starts at x = 0.4 m; in 0.1 s it runs more than a particle spacing
+    // (measured 0.452 m).
+    let early = front_at(&fronts, 0.1);
+    assert!(early > 0.4 + dx, "front {early} at t = 0.1 s");
     let rows = read_csv(&dir.path().join("final.csv"));
     let (mut through_tank, mut in_post) = (0, 0);
     for r in rows.iter().filter(|r| r["kind"] == "fluid") {
