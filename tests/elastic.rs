@@ -167,6 +167,32 @@ solution = "oscillating-plate"
 }
 
 #[test]
+fn a_clamp_whose_face_does_not_mirror_the_particles_is_held_and_warned_of() {
+    // The bundled plate's clamp face lies halfway between two columns (x = 0): reflected, no
+    // warning. Moved to x = 0.0005, a quarter spacing, it is held, and the run says so.
+    let text = sph::bundled::Bundled::find("oscillating-plate")
+        .unwrap()
+        .text
+        .to_string();
+    for (text, reflected) in [
+        (text.clone(), true),
+        (
+            text.replace("max = [0.0, 0.02] }", "max = [0.0005, 0.02] }"),
+            false,
+        ),
+    ] {
+        let case = sph::Case::parse(&text, "plate", &[]).unwrap();
+        let sim = sph::Simulation::<2>::new(&case).unwrap();
+        assert_eq!(sim.structure[0].reflected(), reflected);
+        let warned = sim
+            .warnings()
+            .iter()
+            .any(|w| w.contains("body `plate`") && w.contains("held, not reflected"));
+        assert_eq!(warned, !reflected, "{:?}", sim.warnings());
+    }
+}
+
+#[test]
 fn bad_elastic_input_is_named() {
     // Without the exact solution, which would refuse a plate without its clamp first.
     let case = sph::bundled::Bundled::find("oscillating-plate")
