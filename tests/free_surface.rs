@@ -359,10 +359,10 @@ fn the_free_surface_particles_are_the_top_row() {
 /// first 0.1 s of the collapse: nothing lost, the front on its way, the density within 3 %.
 /// (At its own 1.7e5 particles it is `sph bench`'s dam-break-3d.)
 /// The 3D dam break runs, and its walls hold its water at the post's first impact and the
-/// splash that follows (4x the case's dx, 7 917 particles, to t = 0.6 s): no fluid particle is more than
-/// dx / 2 past the tank's walls (where their first layer lies) or dx / 4 inside the post. Without
-/// the repulsive wall force, 3 were past the tank's walls and 1 inside the post at t = 0.6
-/// (at 2 dx, 72 inside the post by t = 0.5; docs/validation.md §7).
+/// splash that follows (4x the case's dx, 7 917 particles, to t = 0.6 s): no fluid particle
+/// is more than dx / 2 past the tank's walls (where their first layer lies) or dx / 4 inside
+/// the post. Without the repulsive wall force, 3 were past the tank's walls and 1 inside the
+/// post at t = 0.6 (at 2 dx, 72 inside the post by t = 0.5; docs/validation.md §7).
 #[test]
 fn the_3d_dam_break_keeps_its_water_out_of_the_walls() {
     let dx = 0.04;
