@@ -92,11 +92,13 @@ pub fn validate(names: &[String], quick: bool, out_root: &Path, quiet: bool) -> 
                 2.0 * base.dx
             ))?);
         }
+        // At 2 dx a case can break a rule (a periodic axis shorter than 3 support radii, a
+        // body in a flow thinner than the support) when it is read or when it is set up.
+        let skipped = |why: &str| eprintln!("{}: skipped in --quick mode: {why}", b.name);
         let case = match Case::parse(b.text, b.name, &overrides) {
             Ok(case) => case,
-            // At 2 dx a case can break a rule (a periodic axis shorter than 3 support radii).
             Err(Error::Input(why)) if quick => {
-                eprintln!("{}: skipped in --quick mode: {why}", b.name);
+                skipped(&why);
                 continue;
             }
             Err(e) => return Err(e),
@@ -106,7 +108,14 @@ pub fn validate(names: &[String], quick: bool, out_root: &Path, quiet: bool) -> 
             quiet,
             ..RunOptions::default()
         };
-        let summary = run(&case, &options)?;
+        let summary = match run(&case, &options) {
+            Ok(summary) => summary,
+            Err(Error::Input(why)) if quick => {
+                skipped(&why);
+                continue;
+            }
+            Err(e) => return Err(e),
+        };
         let a = case
             .analytic
             .as_ref()

@@ -241,8 +241,16 @@ fn an_unstable_run_exits_1_and_keeps_the_last_good_state() {
 #[test]
 fn validate_prints_a_table_and_passes() {
     let dir = tempfile::tempdir().unwrap();
+    // water-on-plate's plate, 4 spacings thick, is thinner than the support at 2 dx: it is
+    // skipped when it is set up, and the others still run.
     let out = sph(
-        &["validate", "--quick", "heat-plate", "couette"],
+        &[
+            "validate",
+            "--quick",
+            "heat-plate",
+            "water-on-plate",
+            "couette",
+        ],
         dir.path(),
     );
     let s = String::from_utf8_lossy(&out.stdout);
@@ -252,6 +260,11 @@ fn validate_prints_a_table_and_passes() {
         "{s}"
     );
     assert!(!s.contains("FAIL"));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("water-on-plate: skipped in --quick mode"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
 
 #[test]
