@@ -91,12 +91,14 @@ pub fn study(names: &[String], out_root: &Path) -> Result<Vec<CaseStudy>> {
                 Override::parse("output.plots=false")?,
                 Override::parse(&format!("particles.dx={dx:?}"))?,
             ];
+            // A coarser spacing can break a rule of the case (a periodic side shorter than
+            // three support radii, a body in a flow thinner than the support), when it is read
+            // or set up: that resolution is left out.
+            let left_out = |why: &str| eprintln!("{} at dx = {dx:e}: left out: {why}", b.name);
             let case = match Case::parse(b.text, b.name, &overrides) {
                 Ok(case) => case,
-                // A coarser spacing can break a rule of the case (a periodic side shorter than
-                // three support radii): that resolution is left out.
                 Err(Error::Input(why)) => {
-                    eprintln!("{} at dx = {dx:e}: left out: {why}", b.name);
+                    left_out(&why);
                     continue;
                 }
                 Err(e) => return Err(e),
@@ -110,7 +112,14 @@ pub fn study(names: &[String], out_root: &Path) -> Result<Vec<CaseStudy>> {
                 quiet: false,
                 ..RunOptions::default()
             };
-            let summary = run(&case, &options)?;
+            let summary = match run(&case, &options) {
+                Ok(summary) => summary,
+                Err(Error::Input(why)) => {
+                    left_out(&why);
+                    continue;
+                }
+                Err(e) => return Err(e),
+            };
             let e = summary
                 .error
                 .expect("validation cases have an exact solution");
