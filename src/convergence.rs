@@ -91,18 +91,6 @@ pub fn study(names: &[String], out_root: &Path) -> Result<Vec<CaseStudy>> {
                 Override::parse("output.plots=false")?,
                 Override::parse(&format!("particles.dx={dx:?}"))?,
             ];
-            // A coarser spacing can break a rule of the case (a periodic side shorter than
-            // three support radii, a body in a flow thinner than the support), when it is read
-            // or set up: that resolution is left out.
-            let left_out = |why: &str| eprintln!("{} at dx = {dx:e}: left out: {why}", b.name);
-            let case = match Case::parse(b.text, b.name, &overrides) {
-                Ok(case) => case,
-                Err(Error::Input(why)) => {
-                    left_out(&why);
-                    continue;
-                }
-                Err(e) => return Err(e),
-            };
             let options = RunOptions {
                 out_dir: Some(
                     out_root
@@ -112,10 +100,15 @@ pub fn study(names: &[String], out_root: &Path) -> Result<Vec<CaseStudy>> {
                 quiet: false,
                 ..RunOptions::default()
             };
-            let summary = match run(&case, &options) {
+            let summary = match Case::parse(b.text, b.name, &overrides)
+                .and_then(|case| run(&case, &options))
+            {
                 Ok(summary) => summary,
+                // A coarser spacing can break a rule of the case (a periodic side shorter than
+                // three support radii, a body in a flow thinner than the support), when it is
+                // read or set up: that resolution is left out.
                 Err(Error::Input(why)) => {
-                    left_out(&why);
+                    eprintln!("{} at dx = {dx:e}: left out: {why}", b.name);
                     continue;
                 }
                 Err(e) => return Err(e),

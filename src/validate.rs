@@ -92,26 +92,19 @@ pub fn validate(names: &[String], quick: bool, out_root: &Path, quiet: bool) -> 
                 2.0 * base.dx
             ))?);
         }
-        // At 2 dx a case can break a rule (a periodic axis shorter than 3 support radii, a
-        // body in a flow thinner than the support) when it is read or when it is set up.
-        let skipped = |why: &str| eprintln!("{}: skipped in --quick mode: {why}", b.name);
-        let case = match Case::parse(b.text, b.name, &overrides) {
-            Ok(case) => case,
-            Err(Error::Input(why)) if quick => {
-                skipped(&why);
-                continue;
-            }
-            Err(e) => return Err(e),
-        };
         let options = RunOptions {
             out_dir: Some(out_root.join(b.name)),
             quiet,
             ..RunOptions::default()
         };
-        let summary = match run(&case, &options) {
-            Ok(summary) => summary,
+        let (case, summary) = match Case::parse(b.text, b.name, &overrides)
+            .and_then(|case| run(&case, &options).map(|summary| (case, summary)))
+        {
+            Ok(done) => done,
+            // At 2 dx a case can break a rule (a periodic axis shorter than 3 support radii,
+            // a body in a flow thinner than the support) when it is read or when it is set up.
             Err(Error::Input(why)) if quick => {
-                skipped(&why);
+                eprintln!("{}: skipped in --quick mode: {why}", b.name);
                 continue;
             }
             Err(e) => return Err(e),
