@@ -411,12 +411,21 @@ impl<const D: usize> ElasticBody<D> {
                 std::array::from_fn(|k| f[k] + gravity[k])
             };
         });
-        for (i, m) in self.mirror.iter().enumerate() {
-            if let Some(m) = m.map(|m| m as usize) {
-                let (f, ratio) = (internal(i), volume[i] / volume[m]);
-                for k in 0..D {
-                    a[m][k] -= ratio * f[k];
-                }
+        // The clamp particles' forces in parallel, passed on in the particles' order (an
+        // image may have more than one).
+        let passed: Vec<(usize, Vector<D>)> = self
+            .mirror
+            .par_iter()
+            .enumerate()
+            .filter_map(|(i, m)| {
+                let m = (*m)? as usize;
+                let ratio = volume[i] / volume[m];
+                Some((m, internal(i).map(|f| ratio * f)))
+            })
+            .collect();
+        for (m, f) in passed {
+            for k in 0..D {
+                a[m][k] -= f[k];
             }
         }
     }
