@@ -1,7 +1,7 @@
 //! animation.gif: a 2D fluid run that writes snapshots draws one frame per snapshot, all of one
 //! size, about 800 pixels wide; a run without snapshots, without plots or in 3D draws none.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

@@ -2,7 +2,7 @@
 //! centre, temperature), second-order convergence, the files a body case writes, and the
 //! geometry errors a user can make (exit 2, naming the body and what is wrong).
 
-mod common;
+use crate::common;
 
 use std::process::Command;
 

@@ -2,7 +2,7 @@
 //! particles across; the bundled 50 across run in `sph validate cavity-100`
 //! (docs/validation.md).
 
-mod common;
+use crate::common;
 
 use sph::{Case, Override};
 

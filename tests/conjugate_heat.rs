@@ -3,7 +3,7 @@
 //! solution, heat conserved with the fluid moving, the solid a no-slip wall like a wall body,
 //! bad input.
 
-mod common;
+use crate::common;
 
 use common::{run_bundled, run_text, sph_check};
 

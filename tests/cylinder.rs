@@ -3,7 +3,7 @@
 //! refuses. The bundled cylinder-20 at 20 particles across runs in `sph validate cylinder-20`
 //! (docs/validation.md); here 10 across, for 1 s.
 
-mod common;
+use crate::common;
 
 use sph::{Case, Override};
 

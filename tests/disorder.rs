@@ -1,7 +1,7 @@
 //! The remedies against disorder (issue: flows at Re 100-1000): what each does to particles
 //! that are out of order.
 
-mod common;
+use crate::common;
 
 use sph::{Case, Override};
 

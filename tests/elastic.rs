@@ -2,7 +2,7 @@
 //! thin-plate theory, in the bundled case and in other sizes and materials, its energy over
 //! five periods, bad input. (The patch tests are src/structure/elastic.rs's unit tests.)
 
-mod common;
+use crate::common;
 
 use common::{run_text, sph_check};
 

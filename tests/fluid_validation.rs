@@ -1,7 +1,7 @@
 //! Poiseuille and Couette flow against the Morris et al. 1997 series (issue: viscous flow).
 //! At the bundled 40 particles across each run takes a few seconds in release mode.
 
-mod common;
+use crate::common;
 
 use common::{assert_profiles_within, run_bundled, run_bundled_in};
 

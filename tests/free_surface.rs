@@ -2,7 +2,7 @@
 //! pressure, and Martin & Moyce's dam break runs like the experiment, converged, through the
 //! impact on the far wall, without gaining energy.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

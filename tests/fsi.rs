@@ -3,7 +3,7 @@
 //! on its particles; under a column of water it deflects as the same plate alone does under
 //! the same load as gravity, and within 5 % of thin-plate theory (docs/validation.md §10).
 
-mod common;
+use crate::common;
 
 use common::run_text;
 

@@ -1,7 +1,7 @@
 //! Heat between bodies of different materials (issue 15): solids in series and in contact
 //! against their exact solutions, conservation across a material jump, bad input.
 
-mod common;
+use crate::common;
 
 use common::{run_bundled, run_text, sph_check};
 

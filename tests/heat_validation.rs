@@ -1,7 +1,7 @@
 //! The seed's heat conduction problems against their exact solutions (issue: foundation and
 //! heat model). Run with `cargo test --release`: the 40 x 40 cases take a few seconds each.
 
-mod common;
+use crate::common;
 
 use common::run_bundled;
 use sph::{Case, RunOptions};

@@ -3,7 +3,7 @@
 //! ids and leave counted as removed; restarts and thread counts keep the bits; bad buffers are
 //! input errors naming the body.
 
-mod common;
+use crate::common;
 
 use std::process::Command;
 use std::sync::Arc;

@@ -1,7 +1,7 @@
 //! Issue 7: results independent of the thread count, failures that stop loudly with the last
 //! good state on disk, and output folders that cannot be written.
 
-mod common;
+use crate::common;
 
 use std::process::Command;
 

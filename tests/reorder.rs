@@ -2,7 +2,7 @@
 //! particles in cell order at every list rebuild, and that changes where particles live in
 //! memory but not a single bit of any result, nor which particle an instability names.
 
-mod common;
+use crate::common;
 
 use common::fluid_case;
 use sph::integrate::chosen_dt;

@@ -1,7 +1,7 @@
 //! Checkpoint and restart: a resumed run writes the same files, bit for bit, as one that was
 //! never stopped; bad checkpoints and bad resumes are clear input errors.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::Command;

@@ -3,7 +3,7 @@
 //! (The body's own motion, free fall and free rotation, is src/structure/rigid.rs's unit
 //! tests; its restart is tests/restart.rs.)
 
-mod common;
+use crate::common;
 
 use common::{run_bundled, run_text, sph_check};
 

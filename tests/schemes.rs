@@ -1,7 +1,7 @@
 //! The corrected schemes on the seed problems (issue: corrected schemes): disordered
 //! particles, near boundaries, and the flows.
 
-mod common;
+use crate::common;
 
 use common::{assert_profiles_within, run_bundled, run_bundled_in};
 use sph::analytic::ExactSolution;

@@ -1,7 +1,7 @@
 //! `time.method = "steady"`: the direct solve of the steady heat equations gives the answer the
 //! pseudo-time march converges to, with the same outputs, and refuses what it cannot solve.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::{Command, Output};

@@ -1,7 +1,7 @@
 //! The Taylor-Green vortex against its exact decay (issue: flows at Re 100-1000): the bundled
 //! case at the issue's 50 x 50 and Re = 100 to t = 2, what EDAC and the solution refuse.
 
-mod common;
+use crate::common;
 
 use sph::{Case, Override};
 

@@ -1,7 +1,7 @@
 //! Heat in a flow (issue 15): natural convection in a heated cavity against de Vahl Davis
 //! 1983, heat conserved in an insulated box of moving fluid, bad input.
 
-mod common;
+use crate::common;
 
 use common::{run_bundled, run_text, sph_check as check};
 

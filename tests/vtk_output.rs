@@ -3,7 +3,7 @@
 //! back to back at their offsets), the last one holds the state final.csv holds to the bit, and
 //! the .pvd lists exactly the snapshots on disk.
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeSet;
 use std::path::Path;
