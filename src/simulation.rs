@@ -9,7 +9,8 @@ use crate::body::open::{OpenBoundaries, OpenState};
 use crate::body::wall::{self, SurfaceWalls};
 use crate::boundary::{self, GhostRules, WallParticle};
 use crate::case::{
-    Case, DensityDiffusionModel, Disorder, Physics, Pressure, Scheme, ViscousLaplacian, geometry,
+    Case, Density, DensityDiffusionModel, Disorder, Physics, Pressure, Scheme, ViscousLaplacian,
+    geometry,
 };
 use crate::error::{Error, Result};
 use crate::fields::SavedField;
@@ -397,8 +398,9 @@ impl<const D: usize> Simulation<D> {
         let n = self.particles.n_material;
         let m = self.case.material.clone();
         let (rho0, c0) = (m.density, m.sound_speed);
-        let disorder = self.case.disorder;
+        let (disorder, density) = (self.case.disorder, self.case.density);
         self.case.disorder = Disorder::TransportVelocity(rho0 * c0 * c0);
+        self.case.density = Density::Summation;
         self.particles.transport_acceleration = vec![[0.0; D]; self.particles.len()];
         let dt = crate::integrate::stable_dt(&self.case);
         let p = &mut self.particles;
@@ -429,6 +431,7 @@ impl<const D: usize> Simulation<D> {
             }
         }
         self.case.disorder = disorder;
+        self.case.density = density;
         let p = &mut self.particles;
         if !matches!(disorder, Disorder::TransportVelocity(_)) {
             p.transport_acceleration = Vec::new();
@@ -878,6 +881,7 @@ impl<const D: usize> Simulation<D> {
                 .zip(rate)
                 .for_each(|((t, &t0), &r)| *t = t0 + dt * r);
         }
+        let p_b = self.case.background_pressure;
         let Particles {
             x,
             v,
@@ -910,7 +914,8 @@ impl<const D: usize> Simulation<D> {
                 *x = wrap.apply(std::array::from_fn(|k| prev.x[i][k] + dt * moves_with[k]));
                 // rho and p of the last good state, until the continuity pass moves them
                 *rho = prev.rho[i];
-                *record = fluid::FluidRecord::fluid(*x, moves_with, mass[i], *rho, pressure[i]);
+                *record =
+                    fluid::FluidRecord::fluid(*x, moves_with, mass[i], *rho, pressure[i] + p_b);
                 neighbors.has_moved_too_far(i, x)
             })
             .reduce(|| false, |a, b| a | b);
@@ -950,9 +955,8 @@ impl<const D: usize> Simulation<D> {
         self.set_wall_velocities();
         self.set_open_states();
         self.refresh_wall_records();
-        // The transport velocity takes the density by summation (`DensitySummation`), the
-        // others the continuity equation.
-        let summation = matches!(self.case.disorder, Disorder::TransportVelocity(_));
+        // The density by summation (`DensitySummation`) or the continuity equation.
+        let summation = self.case.density == Density::Summation;
         if summation {
             let mut rho = std::mem::take(&mut self.particles.rho);
             self.fluid_pairs()
@@ -970,6 +974,7 @@ impl<const D: usize> Simulation<D> {
             ..
         } = &mut self.particles;
         let (eos, v, drho, prev) = (&self.eos, &*v, &*drho, &self.previous);
+        let p_b = self.case.background_pressure;
         let edac = matches!(self.case.pressure, Pressure::Edac { .. });
         rho[..n]
             .par_iter_mut()
@@ -984,7 +989,8 @@ impl<const D: usize> Simulation<D> {
                 if !edac {
                     *pressure = eos.pressure(*rho);
                 }
-                *record = fluid::FluidRecord::fluid(record.x, v[i], record.mass, *rho, *pressure);
+                *record =
+                    fluid::FluidRecord::fluid(record.x, v[i], record.mass, *rho, *pressure + p_b);
             });
         if !transport.is_empty() {
             // v~' - v' = dt/2 a~, in the order the lists' rebuild may have changed
@@ -1160,7 +1166,11 @@ impl<const D: usize> Simulation<D> {
         if self.case.pressure == Pressure::EquationOfState {
             fluid::update_pressure(&mut self.particles, &self.eos);
         }
-        fluid::pack_fluid(&self.particles, &mut self.records);
+        fluid::pack_fluid(
+            &self.particles,
+            self.case.background_pressure,
+            &mut self.records,
+        );
         self.set_wall_velocities();
         self.set_open_states();
         self.refresh_wall_records();
@@ -1375,17 +1385,17 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// The wall particles' records from their current positions and velocities, with the
-    /// pressures and densities of the last extrapolation: what the continuity pass reads of
-    /// them.
+    /// pressures (raised by the pressure gradient's background pressure) and densities of the
+    /// last extrapolation: what the continuity pass reads of them.
     fn refresh_wall_records(&mut self) {
-        let p = &self.particles;
+        let (p, p_b) = (&self.particles, self.case.background_pressure);
         let n = p.n_material;
         self.records[n..]
             .par_iter_mut()
             .enumerate()
             .for_each(|(w, r)| {
                 let j = n + w;
-                *r = fluid::FluidRecord::fluid(p.x[j], p.v[j], p.mass[j], p.rho[j], p.p[j]);
+                *r = fluid::FluidRecord::fluid(p.x[j], p.v[j], p.mass[j], p.rho[j], p.p[j] + p_b);
             });
     }
 
@@ -1448,6 +1458,7 @@ impl<const D: usize> Simulation<D> {
                 fluid::pack_walls(
                     &self.particles,
                     walls,
+                    self.case.background_pressure,
                     &mut self.records,
                     &mut self.wall_records,
                 );
@@ -1463,6 +1474,7 @@ impl<const D: usize> Simulation<D> {
                 fluid::pack_surface_walls(
                     &self.particles,
                     walls,
+                    self.case.background_pressure,
                     &mut self.records,
                     &mut self.wall_records,
                 );

@@ -57,6 +57,16 @@ pub enum Disorder {
     TransportVelocity(f64),
 }
 
+/// Fluid: how the density is found (`particles.density`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Density {
+    /// Integrated by the continuity equation, seed Eq. 4 (src/physics/terms/continuity.rs).
+    Continuity,
+    /// Summed over the neighbours, rho_i = sum_j m_j W_ij / sigma_0 (Adami, Hu & Adams 2013;
+    /// src/physics/terms/density_summation.rs): it follows the particles' arrangement.
+    Summation,
+}
+
 /// Fluid: what sets the pressure (`particles.pressure`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Pressure {
@@ -229,6 +239,12 @@ pub struct Case {
     pub elastic_clamp: crate::structure::elastic::Clamp,
     /// Fluid: what keeps the particles ordered in shear.
     pub disorder: Disorder,
+    /// Fluid without the transport velocity: the background pressure p_b that the pressure
+    /// gradient adds to every particle's pressure (`particles.background_pressure`, 0 by
+    /// default). The particles' pressures, the outputs and the forces stay gauge pressures.
+    pub background_pressure: f64,
+    /// Fluid: how the density is found.
+    pub density: Density,
     /// Fluid: what sets the pressure.
     pub pressure: Pressure,
     /// One per side, in `SIDE_NAMES` order (4 in 2D, 6 in 3D).
@@ -637,8 +653,14 @@ impl Case {
             )));
         }
         let enclosed = with_bodies && physics == Physics::Fluid && !free_surface;
-        let disorder = check_disorder(p, &material, free_surface, enclosed)?;
+        let (disorder, background_pressure) = check_disorder(p, &material, free_surface, enclosed)?;
         let pressure = check_pressure(p, physics, free_surface, !buffers.is_empty())?;
+        let density = check_density(p, disorder, free_surface)?;
+        if background_pressure != 0.0 && matches!(pressure, Pressure::Edac { .. }) {
+            return Err(Error::input(
+                "particles.background_pressure without the transport velocity is added to the pressure of the equation of state: particles.pressure = \"edac\" does not take it",
+            ));
+        }
         let initial = bodies::check_initial(&raw.initial, dim, &gravity, free_surface)?;
         if let Some(moved) = bodies.iter().find(|b| {
             b.kind == BodyKind::Rigid || (b.kind == BodyKind::Elastic && physics == Physics::Fluid)
@@ -861,6 +883,8 @@ impl Case {
                 schema::RawClamp::Reflected => crate::structure::elastic::Clamp::Reflected,
             },
             disorder,
+            background_pressure,
+            density,
             pressure,
             sides,
             material,
@@ -1708,13 +1732,15 @@ fn add_solution_observers(raw: Option<&schema::RawAnalytic>, case: &mut Case) ->
 
 /// `particles.shifting`, `particles.transport_velocity` and `particles.background_pressure`:
 /// at most one remedy; by default the transport velocity for an `enclosed` flow (a fluid of
-/// bodies without gravity: docs/case-format.md has the rule), none otherwise.
+/// bodies without gravity: docs/case-format.md has the rule), none otherwise. Returns the
+/// remedy and the pressure gradient's background pressure: p_b goes to the transport velocity
+/// when it is on, else to the pressure gradient (0 unless given).
 fn check_disorder(
     p: &schema::RawParticles,
     material: &Material,
     free_surface: bool,
     enclosed: bool,
-) -> Result<Disorder> {
+) -> Result<(Disorder, f64)> {
     if let Some(a) = p.shifting {
         non_negative("particles.shifting", a)?;
     }
@@ -1730,24 +1756,59 @@ fn check_disorder(
             "particles.shifting and particles.transport_velocity both keep the particles ordered: give one",
         ));
     }
-    if p.background_pressure.is_some() && !transport {
-        return Err(Error::input(
-            "particles.background_pressure is the transport velocity's: it needs particles.transport_velocity = true",
-        ));
-    }
     if transport && free_surface {
         return Err(Error::input(
             "particles.transport_velocity = true pulls a free surface inwards (its background pressure acts where the fluid ends): it is for enclosed flows, without forces.gravity",
         ));
     }
+    if p.background_pressure.is_some() && free_surface {
+        return Err(Error::input(
+            "particles.background_pressure pulls a free surface inwards (it acts where the fluid ends): it is for flows without forces.gravity",
+        ));
+    }
     Ok(if transport {
         let rho0_c0_2 = material.density * material.sound_speed * material.sound_speed;
-        Disorder::TransportVelocity(p.background_pressure.unwrap_or(rho0_c0_2))
-    } else if let Some(a) = shifting {
-        Disorder::Shifting(a)
+        let pb = p.background_pressure.unwrap_or(rho0_c0_2);
+        (Disorder::TransportVelocity(pb), 0.0)
     } else {
-        Disorder::None
+        let disorder = shifting.map_or(Disorder::None, Disorder::Shifting);
+        (disorder, p.background_pressure.unwrap_or(0.0))
     })
+}
+
+/// `particles.density`: summed with the transport velocity (Adami, Hu & Adams 2013 sum it;
+/// continuity is refused with it), by the continuity equation otherwise. A sum counts the
+/// neighbours there are, so it is refused under a free surface, where the support is cut.
+/// Density diffusion acts on the continuity equation: it is refused with a sum asked for.
+fn check_density(
+    p: &schema::RawParticles,
+    disorder: Disorder,
+    free_surface: bool,
+) -> Result<Density> {
+    let transport = matches!(disorder, Disorder::TransportVelocity(_));
+    let density = match p.density {
+        None if transport => Density::Summation,
+        None | Some(schema::RawDensity::Continuity) => Density::Continuity,
+        Some(schema::RawDensity::Summation) => Density::Summation,
+    };
+    if transport && density == Density::Continuity {
+        return Err(Error::input(
+            "particles.density = \"continuity\": the transport velocity sums the density (Adami, Hu & Adams 2013); give \"summation\" or leave it out",
+        ));
+    }
+    if p.density == Some(schema::RawDensity::Summation) {
+        if free_surface {
+            return Err(Error::input(
+                "particles.density = \"summation\" counts the neighbours, which a free surface cuts off: it is for flows without forces.gravity",
+            ));
+        }
+        if p.density_diffusion.is_some_and(|d| d > 0.0) {
+            return Err(Error::input(
+                "particles.density_diffusion acts on the continuity equation: particles.density = \"summation\" has none",
+            ));
+        }
+    }
+    Ok(density)
 }
 
 /// `particles.pressure` and `particles.edac_alpha`. EDAC is built for enclosed and periodic
@@ -1865,8 +1926,9 @@ end = 1.0
 
     /// The disorder remedy by rule (docs/case-format.md): an enclosed flow of bodies takes the
     /// transport velocity unless it asks for shifting; a v1 case and a free surface take none;
-    /// two remedies, a background pressure without the transport velocity and the transport
-    /// velocity under a free surface are errors naming the key.
+    /// without it a background pressure goes to the pressure gradient; two remedies, a
+    /// background pressure or the transport velocity under a free surface and a background
+    /// pressure with EDAC are errors naming the key.
     #[test]
     fn the_disorder_remedy_follows_the_rule_and_refuses_what_cannot_be() {
         let bundled = |name: &str| crate::bundled::Bundled::find(name).unwrap().text;
@@ -1891,6 +1953,35 @@ end = 1.0
             disorder("cavity-100", &["particles.transport_velocity=false"]),
             Disorder::None
         );
+        // without the transport velocity p_b goes to the pressure gradient
+        let shifted = parse(
+            "cavity-100",
+            &[
+                "particles.shifting=2.0",
+                "particles.background_pressure=5.0",
+            ],
+        )
+        .unwrap();
+        assert_eq!(
+            (shifted.disorder, shifted.background_pressure),
+            (Disorder::Shifting(2.0), 5.0)
+        );
+        assert_eq!(parse("cavity-100", &[]).unwrap().background_pressure, 0.0);
+        // the density: summed with the transport velocity, by continuity otherwise unless asked
+        let density = |name: &str, set: &[&str]| parse(name, set).unwrap().density;
+        assert_eq!(density("cavity-100", &[]), Density::Summation);
+        assert_eq!(
+            density("cavity-100", &["particles.shifting=2.0"]),
+            Density::Continuity
+        );
+        assert_eq!(
+            density(
+                "cavity-100",
+                &["particles.shifting=2.0", "particles.density=\"summation\""]
+            ),
+            Density::Summation
+        );
+        assert_eq!(density("still-tank", &[]), Density::Continuity);
         assert_eq!(disorder("taylor-couette", &[]), Disorder::Shifting(2.0));
         assert_eq!(disorder("poiseuille", &[]), Disorder::None);
         assert_eq!(disorder("still-tank", &[]), Disorder::None);
@@ -1904,9 +1995,15 @@ end = 1.0
                 "give one",
             ),
             (
+                "still-tank",
+                &["particles.background_pressure=5.0"],
+                "particles.background_pressure",
+            ),
+            (
                 "cavity-100",
                 &[
-                    "particles.shifting=2.0",
+                    "particles.transport_velocity=false",
+                    "particles.pressure=\"edac\"",
                     "particles.background_pressure=5.0",
                 ],
                 "particles.background_pressure",
@@ -1920,6 +2017,25 @@ end = 1.0
                 "still-tank",
                 &["particles.transport_velocity=true"],
                 "particles.transport_velocity",
+            ),
+            (
+                "still-tank",
+                &["particles.density=\"summation\""],
+                "particles.density",
+            ),
+            (
+                "cavity-100",
+                &["particles.density=\"continuity\""],
+                "particles.density",
+            ),
+            (
+                "cavity-100",
+                &[
+                    "particles.shifting=2.0",
+                    "particles.density=\"summation\"",
+                    "particles.density_diffusion=0.1",
+                ],
+                "particles.density_diffusion",
             ),
         ] {
             let e = parse(name, set).unwrap_err();

@@ -286,8 +286,12 @@ pub struct RawParticles {
     /// The transport-velocity formulation (Adami, Hu & Adams 2013); default: by the rule for
     /// enclosed flows.
     pub transport_velocity: Option<bool>,
-    /// Its background pressure p_b, Pa; default rho0 c0^2.
+    /// Its background pressure p_b, Pa; default rho0 c0^2. Without it, the pressure
+    /// gradient's (default 0).
     pub background_pressure: Option<f64>,
+    /// How the density is found: summed (default with the transport velocity) or by the
+    /// continuity equation (default otherwise).
+    pub density: Option<RawDensity>,
     /// The density diffusion coefficient delta (0: none); default: 0.1 for a free-surface
     /// flow, 0 otherwise (`Case::free_surface`).
     pub density_diffusion: Option<f64>,
@@ -328,6 +332,14 @@ pub struct RawParticles {
     /// (src/structure/elastic.rs).
     #[serde(default)]
     pub elastic_clamp: RawClamp,
+}
+
+/// `particles.density`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RawDensity {
+    Continuity,
+    Summation,
 }
 
 /// `particles.elastic_clamp`.

@@ -201,12 +201,17 @@ pub fn pack<const D: usize>(
     records: &mut Vec<FluidRecord<D>>,
     wall_records: &mut Vec<WallRecord<D>>,
 ) {
-    pack_fluid(particles, records);
-    pack_walls(particles, walls, records, wall_records);
+    pack_fluid(particles, 0.0, records);
+    pack_walls(particles, walls, 0.0, records, wall_records);
 }
 
-/// Sizes `records` for every particle and packs the fluid particles' records.
-pub fn pack_fluid<const D: usize>(particles: &Particles<D>, records: &mut Vec<FluidRecord<D>>) {
+/// Sizes `records` for every particle and packs the fluid particles' records, their
+/// pressures raised by the pressure gradient's `background` pressure (`Case::background_pressure`).
+pub fn pack_fluid<const D: usize>(
+    particles: &Particles<D>,
+    background: f64,
+    records: &mut Vec<FluidRecord<D>>,
+) {
     let p = particles;
     let n = p.n_material;
     records.resize(
@@ -214,16 +219,17 @@ pub fn pack_fluid<const D: usize>(particles: &Particles<D>, records: &mut Vec<Fl
         FluidRecord::fluid([0.0; D], [0.0; D], 0.0, 1.0, 0.0),
     );
     records[..n].par_iter_mut().enumerate().for_each(|(i, r)| {
-        *r = FluidRecord::fluid(p.x[i], p.v[i], p.mass[i], p.rho[i], p.p[i]);
+        *r = FluidRecord::fluid(p.x[i], p.v[i], p.mass[i], p.rho[i], p.p[i] + background);
     });
 }
 
 /// Packs the records of the wall particles of any shape (`records[n_material..]`, with
-/// their extrapolated pressure and density) and their wall records (`wall_records`: their
-/// viscous shift and Morris's plane).
+/// their extrapolated pressure, raised by `background`, and density) and their wall records
+/// (`wall_records`: their viscous shift and Morris's plane).
 pub fn pack_surface_walls<const D: usize>(
     particles: &Particles<D>,
     walls: &SurfaceWalls<D>,
+    background: f64,
     records: &mut [FluidRecord<D>],
     wall_records: &mut Vec<WallRecord<D>>,
 ) {
@@ -236,7 +242,7 @@ pub fn pack_surface_walls<const D: usize>(
         .enumerate()
         .for_each(|(w, (r, wall))| {
             let j = n + w;
-            *r = FluidRecord::fluid(p.x[j], p.v[j], p.mass[j], p.rho[j], p.p[j]);
+            *r = FluidRecord::fluid(p.x[j], p.v[j], p.mass[j], p.rho[j], p.p[j] + background);
             // Open boundaries' buffer particles come after the walls: the viscous term
             // takes their own velocity (src/body/open.rs).
             *wall = if w < walls.surface.len() {
@@ -250,11 +256,13 @@ pub fn pack_surface_walls<const D: usize>(
         });
 }
 
-/// Packs the box walls' records (`records[n_material..]`, with their current pressure and
-/// density) and their wall records (`wall_records`: the plane of the side each lies behind).
+/// Packs the box walls' records (`records[n_material..]`, with their current pressure, raised
+/// by `background`, and density) and their wall records (`wall_records`: the plane of the
+/// side each lies behind).
 pub fn pack_walls<const D: usize>(
     particles: &Particles<D>,
     walls: &[WallParticle<D>],
+    background: f64,
     records: &mut [FluidRecord<D>],
     wall_records: &mut Vec<WallRecord<D>>,
 ) {
@@ -269,7 +277,7 @@ pub fn pack_walls<const D: usize>(
         .for_each(|(w, ((r, wall_record), wall))| {
             let j = n + w;
             let high = p.x[j][wall.axis] > wall.plane;
-            *r = FluidRecord::fluid(p.x[j], p.v[j], p.mass[j], p.rho[j], p.p[j]);
+            *r = FluidRecord::fluid(p.x[j], p.v[j], p.mass[j], p.rho[j], p.p[j] + background);
             *wall_record = WallRecord {
                 plane: WallPlane::box_side(wall.axis, wall.plane, high, wall.depth),
                 viscous_shift: [0.0; D],
@@ -857,8 +865,8 @@ mod tests {
         neighbors.build(&p.x, &p.id);
         let eos = Eos::of(&case.material);
         walls.extrapolate(&mut p, &neighbors, kernel, &eos, &[0.0; D]);
-        pack_fluid(&p, &mut records);
-        pack_surface_walls(&p, &walls, &mut records, &mut wall_records);
+        pack_fluid(&p, 0.0, &mut records);
+        pack_surface_walls(&p, &walls, 0.0, &mut records, &mut wall_records);
         (p, Walls::Surfaces(walls), neighbors, records, wall_records)
     }
 
