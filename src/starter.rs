@@ -158,7 +158,13 @@ const TABLES: &[Table] = &[
                 "background_pressure",
                 Off("100.0"),
                 Off("100.0"),
-                "fluid with transport_velocity: background pressure p_b, Pa; default rho0 c0^2",
+                "fluid: background pressure p_b, Pa: the transport velocity's (default rho0 c0^2), else added in the pressure gradient (default 0; a few rho0 U^2)",
+            ),
+            key(
+                "density",
+                Off("\"continuity\""),
+                Off("\"continuity\""),
+                "fluid: \"continuity\" (Eq. 4) | \"summation\" (no free surface); default \"summation\" with transport_velocity",
             ),
             key(
                 "density_diffusion",

@@ -352,72 +352,41 @@ pressure = 0.0
     assert!(sim.particles.n_boundary() > 0);
 }
 
-/// Schaefer & Turek's 2D-2 channel (Re = 100) cut to 0.8 m, 10 particles across the cylinder:
-/// the wake's pressure falls below the outlet's.
-const WAKE: &str = r#"name = "wake"
-
-[domain]
-min = [0.0, 0.0]
-max = [0.8, 0.41]
-
-[particles]
-dx = 0.01
-transport_velocity = false
-shifting = 0.5
-density = "summation"
-background_pressure = 22.5
-
-[material]
-density = 1.0
-kinematic_viscosity = 1e-3
-sound_speed = 15.0
-
-[time]
-end = 1.0
-
-[initial]
-velocity = ["6*y*(0.41 - y)/0.41^2", "0"]
-
-[[body]]
-name = "water"
-kind = "fluid"
-shape = { type = "box", min = [0.0, 0.0], max = [0.8, 0.41] }
-
-[[body]]
-name = "channel"
-kind = "wall"
-container = true
-open = ["left", "right"]
-shape = { type = "box", min = [-0.05, 0.0], max = [0.85, 0.41] }
-
-[[body]]
-name = "cylinder"
-kind = "wall"
-shape = { type = "circle", center = [0.2, 0.2], radius = 0.05 }
-
-[[body]]
-name = "inlet"
-kind = "inflow"
-shape = { type = "box", min = [-0.05, 0.0], max = [0.0, 0.41] }
-velocity = ["6*y*(0.41 - y)/0.41^2", "0"]
-
-[[body]]
-name = "outlet"
-kind = "outflow"
-shape = { type = "box", min = [0.8, 0.0], max = [0.85, 0.41] }
-pressure = 0.0
-"#;
+/// The bundled cylinder-100 (Schaefer & Turek's 2D-2, Re = 100) with its channel cut to 0.8 m,
+/// 10 particles across the cylinder: the wake's pressure falls below the outlet's.
+fn wake(sets: &[&str]) -> Case {
+    let text = sph::bundled::Bundled::find("cylinder-100").unwrap().text;
+    let text = text
+        .split("[analytic]")
+        .next()
+        .unwrap()
+        .replace("max = [2.2, 0.41]", "max = [0.8, 0.41]")
+        .replace("max = [2.25, 0.41]", "max = [0.85, 0.41]")
+        .replace("min = [2.2, 0.0]", "min = [0.8, 0.0]");
+    let o: Vec<Override> = ["particles.dx=0.01", "time.end=1.0"]
+        .iter()
+        .chain(sets)
+        .map(|s| Override::parse(s).unwrap())
+        .collect();
+    Case::parse(&text, "wake", &o).unwrap()
+}
 
 /// Shifting in an open channel past a cylinder: with the continuity equation the fluid
-/// thinned out behind it (23 % fewer particles at t = 1 s, and 1.9 % fewer with the
-/// background pressure too), the summed density alone went unstable in the wake
-/// (rho / rho0 = 0.49 at t = 0.74 s), both together keep the channel full
-/// (docs/validation.md §8). The background pressure leaves the particles' pressures gauge.
+/// thinned out behind it (23 % fewer particles at t = 1 s), the summed density alone went
+/// unstable in the wake (rho / rho0 = 0.49 at t = 0.74 s), the summed density with a
+/// background pressure of rho0 U_max^2 keeps the channel full (docs/validation.md §10). The
+/// background pressure leaves the particles' pressures gauge.
 #[test]
 fn shifting_with_the_summed_density_and_a_background_pressure_keeps_the_channel_full() {
-    let case = Case::parse(WAKE, "wake", &[]).unwrap();
-    // 0.1 rho0 c0^2, in the pressure gradient only
-    assert_eq!(case.background_pressure, 22.5);
+    let case = wake(&[
+        "particles.transport_velocity=false",
+        "particles.shifting=0.5",
+        "particles.density=\"summation\"",
+        "particles.background_pressure=2.25",
+    ]);
+    assert_eq!(case.domain.max, vec![0.8, 0.41]);
+    // rho0 U_max^2, in the pressure gradient only
+    assert_eq!(case.background_pressure, 2.25);
     let mut sim = Simulation::<2>::new(&case).unwrap();
     let start = sim.particles.n_material;
     let dt = sph::integrate::stable_dt(&case);
@@ -439,6 +408,7 @@ fn shifting_with_the_summed_density_and_a_background_pressure_keeps_the_channel_
         "{n} of {start}"
     );
     assert!(fewest as f64 > 0.98 * start as f64, "{fewest} of {start}");
-    // gauge: about rho0 U^2 = 1 Pa upstream of the cylinder, nowhere near p_b = 22.5
-    assert!(mean_pressure.abs() < 2.0, "{mean_pressure}");
+    // gauge: the channel's viscous pressure drop is about 0.1 Pa, the wake's dip below the
+    // outlet's pressure about rho0 U^2 = 1 Pa; p_b = 2.25 added would show
+    assert!(mean_pressure.abs() < 1.0, "{mean_pressure}");
 }

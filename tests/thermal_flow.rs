@@ -12,8 +12,10 @@ fn convection(s: &sph::output::summary::Summary) -> (f64, f64) {
 
 #[test]
 fn the_heated_cavity_at_ra_1e3_meets_de_vahl_davis() {
-    // 50 x 50; measured: Nu 1.104 (-1.2 %), u_max 3.622 (-0.7 %), v_max 3.681 (-0.4 %).
-    let (nu, velocity) = convection(&run_bundled("heated-cavity-1e3", &[]));
+    // 25 x 25 (the bundled 50 x 50 runs in `sph validate heated-cavity-1e3`: Nu 1.104
+    // (-1.2 %), u_max 3.622 (-0.7 %), v_max 3.681 (-0.4 %)); measured here: Nu -0.25 %,
+    // the velocities within 0.52 %.
+    let (nu, velocity) = convection(&run_bundled("heated-cavity-1e3", &["particles.dx=0.04"]));
     assert!(nu <= 0.02, "Nu off by {nu}");
     assert!(velocity <= 0.05, "u_max or v_max off by {velocity}");
 }

@@ -241,7 +241,7 @@ pub struct Case {
     pub disorder: Disorder,
     /// Fluid without the transport velocity: the background pressure p_b that the pressure
     /// gradient adds to every particle's pressure (`particles.background_pressure`, 0 by
-    /// default). The particles' pressures, the outputs and the forces stay gauge pressures.
+    /// default). The particles' pressures, the outputs and the observers stay gauge pressures.
     pub background_pressure: f64,
     /// Fluid: how the density is found.
     pub density: Density,
