@@ -398,9 +398,15 @@ impl<const D: usize> Simulation<D> {
         let n = self.particles.n_material;
         let m = self.case.material.clone();
         let (rho0, c0) = (m.density, m.sound_speed);
-        let (disorder, density) = (self.case.disorder, self.case.density);
+        let (disorder, density, p_b) = (
+            self.case.disorder,
+            self.case.density,
+            self.case.background_pressure,
+        );
+        // The packing is the transport velocity's alone: its p_b, its summed density.
         self.case.disorder = Disorder::TransportVelocity(rho0 * c0 * c0);
         self.case.density = Density::Summation;
+        self.case.background_pressure = 0.0;
         self.particles.transport_acceleration = vec![[0.0; D]; self.particles.len()];
         let dt = crate::integrate::stable_dt(&self.case);
         let p = &mut self.particles;
@@ -432,6 +438,7 @@ impl<const D: usize> Simulation<D> {
         }
         self.case.disorder = disorder;
         self.case.density = density;
+        self.case.background_pressure = p_b;
         let p = &mut self.particles;
         if !matches!(disorder, Disorder::TransportVelocity(_)) {
             p.transport_acceleration = Vec::new();
