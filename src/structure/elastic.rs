@@ -114,6 +114,10 @@ pub struct ElasticBody<const D: usize> {
     /// A reflected clamp's (`ReferenceParticles::mirror`): each clamped particle's mirror
     /// image, whose displacement it takes reversed; empty for a held clamp.
     mirror: Vec<Option<u32>>,
+    /// `mirror` turned round, in compressed rows: the clamp particles whose image particle
+    /// i is are `reflected_onto[reflected_start[i]..reflected_start[i + 1]]`, in their order.
+    reflected_start: Vec<u32>,
+    reflected_onto: Vec<u32>,
     /// x of the last `update_stress`, a reflected clamp's particles at their images'.
     position: Vec<Vector<D>>,
     /// s_i^2 / 12 = V0_i^(2/D) / 12, the cell term's weight (module doc).
@@ -195,6 +199,7 @@ impl<const D: usize> ElasticBody<D> {
             kernel,
             model.gradient,
         );
+        let (reflected_start, reflected_onto) = turned_round(&particles.mirror, n);
         ElasticBody {
             body,
             model,
@@ -208,6 +213,8 @@ impl<const D: usize> ElasticBody<D> {
             volume: particles.volume,
             clamped: particles.clamped,
             mirror: particles.mirror,
+            reflected_start,
+            reflected_onto,
             position: vec![[0.0; D]; n],
             pairs,
             deformation: vec![tensor::identity(); n],
@@ -236,6 +243,7 @@ impl<const D: usize> ElasticBody<D> {
             + (self.volume.capacity() + self.cell_weight.capacity()) * 8
             + self.clamped.capacity()
             + self.mirror.capacity() * 8
+            + (self.reflected_start.capacity() + self.reflected_onto.capacity()) * 4
             + self.position.capacity() * v
             + (self.deformation.capacity() + self.stress.capacity()) * m
             + self.curvature.capacity() * D * m
@@ -403,31 +411,27 @@ impl<const D: usize> ElasticBody<D> {
             }
             sum.map(|s| s / rho0)
         };
+        let reflected = self.reflected();
+        let (start, onto) = (&self.reflected_start, &self.reflected_onto);
         a.par_iter_mut().enumerate().for_each(|(i, a)| {
             *a = if self.clamped[i] {
                 [0.0; D]
             } else {
                 let f = internal(i);
-                std::array::from_fn(|k| f[k] + gravity[k])
+                let mut a_i: Vector<D> = std::array::from_fn(|k| f[k] + gravity[k]);
+                // the forces of the clamp particles whose image i is, reversed
+                if reflected {
+                    for &c in &onto[start[i] as usize..start[i + 1] as usize] {
+                        let c = c as usize;
+                        let (f, ratio) = (internal(c), volume[c] / volume[i]);
+                        for k in 0..D {
+                            a_i[k] -= ratio * f[k];
+                        }
+                    }
+                }
+                a_i
             };
         });
-        // The clamp particles' forces in parallel, passed on in the particles' order (an
-        // image may have more than one).
-        let passed: Vec<(usize, Vector<D>)> = self
-            .mirror
-            .par_iter()
-            .enumerate()
-            .filter_map(|(i, m)| {
-                let m = (*m)? as usize;
-                let ratio = volume[i] / volume[m];
-                Some((m, internal(i).map(|f| ratio * f)))
-            })
-            .collect();
-        for (m, f) in passed {
-            for k in 0..D {
-                a[m][k] -= f[k];
-            }
-        }
     }
 
     /// The discrete strain energy of the last `update_stress`, sum_i V0_i Psi(F_i) and the
@@ -613,6 +617,27 @@ fn neighbour_rows<const D: usize>(reference: &[Vector<D>], radius: f64) -> Vec<V
             row
         })
         .collect()
+}
+
+/// The clamp particles reflected onto each of `n` particles, from each one's image (`mirror`,
+/// empty for a held clamp): compressed rows, each in the clamp particles' order.
+fn turned_round(mirror: &[Option<u32>], n: usize) -> (Vec<u32>, Vec<u32>) {
+    let mut start = vec![0u32; n + 1];
+    for &m in mirror.iter().flatten() {
+        start[m as usize + 1] += 1;
+    }
+    for i in 0..n {
+        start[i + 1] += start[i];
+    }
+    let mut next = start.clone();
+    let mut onto = vec![0u32; start[n] as usize];
+    for (c, &m) in mirror.iter().enumerate() {
+        if let Some(m) = m {
+            onto[next[m as usize] as usize] = c as u32;
+            next[m as usize] += 1;
+        }
+    }
+    (start, onto)
 }
 
 /// `ReferenceParticles::mirror` of a clamp, `clamp_distance` its signed distance (negative
