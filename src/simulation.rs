@@ -396,14 +396,10 @@ impl<const D: usize> Simulation<D> {
     /// case's initial fields are then set at the packed positions.
     fn relax(&mut self, steps: usize) -> Result<()> {
         let n = self.particles.n_material;
-        let m = self.case.material.clone();
-        let (rho0, c0) = (m.density, m.sound_speed);
-        let (disorder, density, p_b) = (
-            self.case.disorder,
-            self.case.density,
-            self.case.background_pressure,
-        );
-        // The packing is the transport velocity's alone: its p_b, its summed density.
+        // The packing is the transport velocity's alone (its p_b, its summed density), on a
+        // copy of the case that the case itself replaces after.
+        let case = self.case.clone();
+        let (rho0, c0) = (case.material.density, case.material.sound_speed);
         self.case.disorder = Disorder::TransportVelocity(rho0 * c0 * c0);
         self.case.density = Density::Summation;
         self.case.background_pressure = 0.0;
@@ -436,11 +432,9 @@ impl<const D: usize> Simulation<D> {
                 )));
             }
         }
-        self.case.disorder = disorder;
-        self.case.density = density;
-        self.case.background_pressure = p_b;
+        self.case = case;
         let p = &mut self.particles;
-        if !matches!(disorder, Disorder::TransportVelocity(_)) {
+        if !matches!(self.case.disorder, Disorder::TransportVelocity(_)) {
             p.transport_acceleration = Vec::new();
         }
         p.transport_acceleration
@@ -449,7 +443,7 @@ impl<const D: usize> Simulation<D> {
         p.v[..n].fill([0.0; D]);
         p.rho[..n].fill(rho0);
         p.p[..n].fill(0.0);
-        set_initial_fields(&self.case, p, &m)?;
+        set_initial_fields(&self.case, p, &self.case.material)?;
         if let BoundaryModel::Surfaces(walls) = &mut self.boundary {
             walls.motion = motion;
             walls.set_motion(&self.case, p, 0.0);
