@@ -355,13 +355,11 @@ fn the_free_surface_particles_are_the_top_row() {
     assert_eq!(surface, top);
 }
 
-/// The bundled 3D dam break with its post, coarse (dx doubled, 2.5e4 particles), through the
-/// first 0.1 s of the collapse: nothing lost, the front on its way, the density within 3 %.
-/// (At its own 1.7e5 particles it is `sph bench`'s dam-break-3d.)
-/// The 3D dam break runs, and its walls hold its water at the post's first impact and the
-/// splash that follows (4x the case's dx, 7 917 particles, to t = 0.6 s): no fluid particle
-/// is more than dx / 2 past the tank's walls (where their first layer lies) or dx / 4 inside
-/// the post. Without the repulsive wall force, 3 were past the tank's walls and 1 inside the
+/// The bundled 3D dam break with its post, coarse (4x the case's dx, 7 917 particles; at its
+/// own 1.7e5 it is `sph bench`'s dam-break-3d): through the collapse's first 0.1 s the front
+/// on its way and the density within 3 %; and its walls hold its water at the post's first
+/// impact and the splash that follows (to t = 0.6 s): nothing lost, no fluid particle more
+/// than dx / 2 past the tank's walls (where their first layer lies) or dx / 4 inside the post. Without the repulsive wall force, 3 were past the tank's walls and 1 inside the
 /// post at t = 0.6 (at 2 dx, 72 inside the post by t = 0.5; docs/validation.md §7).
 #[test]
 fn the_3d_dam_break_keeps_its_water_out_of_the_walls() {
@@ -379,6 +377,14 @@ fn the_3d_dam_break_keeps_its_water_out_of_the_walls() {
     // (measured 0.452 m).
     let early = front_at(&fronts, 0.1);
     assert!(early > 0.4 + dx, "front {early} at t = 0.1 s");
+    // The summary's density deviation is the whole run's (3.7 % with the impact): the first
+    // 0.1 s alone, 3 s more (measured 0.29 %).
+    let collapse = common::run_bundled(
+        "dam-break-3d",
+        &["particles.dx=0.04", "time.end=0.1", "output.plots=false"],
+    );
+    let deviation = collapse.max_density_deviation.unwrap();
+    assert!(deviation < 0.03, "density off by {deviation} by t = 0.1 s");
     let rows = read_csv(&dir.path().join("final.csv"));
     let (mut through_tank, mut in_post) = (0, 0);
     for r in rows.iter().filter(|r| r["kind"] == "fluid") {
