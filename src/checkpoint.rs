@@ -49,8 +49,9 @@ pub const MAGIC: &[u8; 8] = b"SPHCKPT\0";
 /// Version 2 added the neighbour lists' build positions (`EvolvingState::list_positions`);
 /// version 3 encodes the payload with postcard (serde) instead of fixed-width fields; version
 /// 4 saves the particle fields by name, as the registry declares them (src/fields.rs); version
-/// 6 adds the open boundaries' particle set and counters (`EvolvingState::open`).
-pub const FORMAT_VERSION: u32 = 6;
+/// 6 adds the open boundaries' particle set and counters (`EvolvingState::open`); version 7
+/// their non-reflecting buffers' states (`OpenState::characteristic`).
+pub const FORMAT_VERSION: u32 = 7;
 const HEADER_LEN: usize = 8 + 4 + 8 + 4;
 
 /// A run frozen between two steps.
@@ -192,6 +193,14 @@ mod tests {
                     fluid: vec![true, false],
                     body: vec![0, 2],
                     mass: vec![1e-4, 1e-4],
+                    characteristic: vec![
+                        None,
+                        Some(crate::body::open::Characteristic {
+                            pressure: -0.0,
+                            face_velocity: 0.25,
+                            time: 0.3,
+                        }),
+                    ],
                 }),
             },
             record: RunRecord {
@@ -392,14 +401,14 @@ mod tests {
         newer[8] = 9;
         let e = Checkpoint::decode(&newer).unwrap_err();
         assert!(e.contains("newer sph (format 9)"), "{e}");
-        for old in [1u8, 2, 3, 4, 5] {
+        for old in [1u8, 2, 3, 4, 5, 6] {
             let mut older = bytes.clone();
             older[8] = old;
             let e = Checkpoint::decode(&older).unwrap_err();
             assert_eq!(
                 e,
                 format!(
-                    "written by an older sph (format {old}); this build reads format 6: rerun the case"
+                    "written by an older sph (format {old}); this build reads format 7: rerun the case"
                 )
             );
         }

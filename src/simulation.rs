@@ -1196,7 +1196,7 @@ impl<const D: usize> Simulation<D> {
     /// Open boundaries: the buffer particles' velocities, pressures and densities at the end
     /// of the step in progress (src/body/open.rs).
     fn set_open_states(&mut self) {
-        if let Some(open) = &self.open {
+        if let Some(open) = self.open.as_mut() {
             let t = self.time + self.step_dt;
             open.set_states(
                 &self.case,
@@ -1215,6 +1215,7 @@ impl<const D: usize> Simulation<D> {
         let Some(open) = &mut self.open else {
             return;
         };
+        open.commit();
         if !open.exchange(&self.case, &mut self.particles) {
             return;
         }

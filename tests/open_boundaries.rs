@@ -65,8 +65,81 @@ pressure = 0.0
 "#;
 
 fn channel(sets: &[&str]) -> Case {
+    parse(CHANNEL, sets)
+}
+
+fn parse(text: &str, sets: &[&str]) -> Case {
     let o: Vec<Override> = sets.iter().map(|s| Override::parse(s).unwrap()).collect();
-    Case::parse(CHANNEL, "open-channel", &o).unwrap()
+    Case::parse(text, "open-channel", &o).unwrap()
+}
+
+/// The channel with its outflow non-reflecting (`body.non_reflecting`).
+fn non_reflecting_channel() -> String {
+    CHANNEL.replace(
+        "pressure = 0.0\n",
+        "pressure = 0.0\nnon_reflecting = true\n",
+    )
+}
+
+/// The channel's mean pressure in 12 slabs 0.05 long at t = 0.25 s, from the Poiseuille
+/// start with, if `pulse`, a velocity pulse 0.05 exp(-((x - 0.3) / 0.05)^2) m/s along x added:
+/// two sound waves of about rho0 c0 0.025 = 0.25 Pa, one running to each end.
+fn slab_pressures(text: &str, pulse: bool) -> Vec<f64> {
+    let profile = "velocity = [\"6*y*(0.2 - y)/0.2^2\", \"0\"]\n\n[[body]]\nname = \"water\"";
+    let pulsed = "velocity = [\"6*y*(0.2 - y)/0.2^2 + 0.05*exp(-((x - 0.3)/0.05)^2)\", \"0\"]\n\n[[body]]\nname = \"water\"";
+    assert!(text.contains(profile));
+    let text = if pulse {
+        text.replace(profile, pulsed)
+    } else {
+        text.to_string()
+    };
+    let case = parse(&text, &["time.end=0.25"]);
+    let mut sim = Simulation::<2>::new(&case).unwrap();
+    let dt = sph::integrate::stable_dt(&case);
+    while sim.time < 0.25 - 0.5 * dt {
+        sim.advance(dt).unwrap();
+    }
+    let p = &sim.particles;
+    let mut slabs = [(0.0, 0usize); 12];
+    for i in 0..p.n_material {
+        let slab = &mut slabs[((p.x[i][0] / 0.05) as usize).min(11)];
+        slab.0 += p.p[i];
+        slab.1 += 1;
+    }
+    slabs.iter().map(|(sum, n)| sum / *n as f64).collect()
+}
+
+/// The mean square, over the slabs, of the pressure the pulse leaves in the channel at
+/// t = 0.25 s: the pulsed run's slab pressures less those of the same run without it.
+fn pulse_left_in(text: &str) -> f64 {
+    let (pulsed, plain) = (slab_pressures(text, true), slab_pressures(text, false));
+    pulsed
+        .iter()
+        .zip(&plain)
+        .map(|(a, b)| (a - b).powi(2))
+        .sum::<f64>()
+        / 12.0
+}
+
+#[test]
+fn a_non_reflecting_outflow_lets_a_sound_wave_out() {
+    let held = pulse_left_in(CHANNEL);
+    let open = pulse_left_in(&non_reflecting_channel());
+    eprintln!(
+        "mean square pressure left by the pulse at t = 0.25 s: {held:.3e} Pa^2 held at p = 0, {open:.3e} non-reflecting"
+    );
+    // Held at p = 0, the outflow sends the waves back (inverted), the inflow again (upright):
+    // after four crossings of the channel at c0 they are still in it, damped by the scheme.
+    assert!(
+        held > 1e-4,
+        "no pulse left in the held channel: {held:.3e} Pa^2"
+    );
+    // Let out, each leaves at its first arrival at the outflow (the one running upstream
+    // after its reflection at the inflow), by t = 0.09 s.
+    assert!(
+        open < 0.02 * held,
+        "{open:.3e} Pa^2 left against {held:.3e} held"
+    );
 }
 
 #[test]
@@ -205,6 +278,29 @@ fn an_open_channel_resumes_to_the_same_bits_and_ignores_the_thread_count() {
         read(dir.path())
     };
     assert!(on(1) == on(2), "final.csv differs between 1 and 2 threads");
+
+    // A non-reflecting outflow's state is part of the checkpoint.
+    let text = non_reflecting_channel();
+    let (straight, first) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    run_in_dir(&parse(&text, &[every, "time.end=0.06"]), straight.path()).unwrap();
+    run_in_dir(&parse(&text, &[every, "time.end=0.03"]), first.path()).unwrap();
+    let c = sph::checkpoint::Checkpoint::read(first.path()).unwrap();
+    let open = c.state.open.as_ref().expect("the open boundaries' state");
+    assert!(
+        open.characteristic[1].is_some(),
+        "{:?}",
+        open.characteristic
+    );
+    sph::resume(
+        first.path(),
+        &[Override::parse("time.end=0.06").unwrap()],
+        &options,
+    )
+    .unwrap();
+    assert!(
+        read(straight.path()) == read(first.path()),
+        "final.csv differs after the restart with a non-reflecting outflow"
+    );
 }
 
 /// `sph check` on the channel with one key changed: its exit status and stderr.
@@ -276,6 +372,20 @@ fn bad_open_boundaries_exit_2_naming_the_key() {
         e.contains("body[3] (`outlet`") && e.contains("overlaps"),
         "{e}"
     );
+
+    // `non_reflecting` is the outflow's alone.
+    let (code, e) = check(
+        "kind = \"inflow\"\n",
+        "kind = \"inflow\"\nnon_reflecting = true\n",
+    );
+    assert_eq!(code, 2, "{e}");
+    assert!(
+        e.contains("body `inlet`: `non_reflecting` is an outflow key"),
+        "{e}"
+    );
+    let (code, e) = check("pressure = 0.0\n", "pressure = 0.0\nnon_reflecting = 1\n");
+    assert_eq!(code, 2, "{e}");
+    assert!(e.contains("non_reflecting"), "{e}");
 }
 
 /// The Schaefer & Turek channel, 2.2 x 0.41 with a cylinder, and these buffers: accepted.

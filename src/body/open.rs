@@ -23,6 +23,27 @@
 //! inflow particle pushed out of the back of its buffer and a buffer particle out through one of
 //! its buffer's side faces. Particles are stored fluid first, then
 //! walls, then buffer particles (`first_buffer`).
+//!
+//! A non-reflecting outflow (`body.non_reflecting`) lets the fluid's sound waves out. Held
+//! exactly, a pressure reflects every wave that reaches it (inverted), and so does a prescribed
+//! velocity (upright): a channel between an inflow and an outflow rings at its quarter-wave modes
+//! (2k + 1) c0 / 4L, with nothing but viscosity to damp them. Along the outward normal n, a
+//! plane sound wave going out has p' = rho0 c0 u'_n and one coming in p' = -rho0 c0 u'_n; the
+//! outflow holds the incoming one at zero (Thompson 1987's characteristic condition), in Rudy &
+//! Strikwerda 1980's partially reflecting form, which pulls the mean back to `pressure`: the
+//! pressure P its particles hold follows the fluid's mean outward velocity U over the inner
+//! face,
+//!
+//! dP/dt = rho0 c0 dU/dt - K (P - p_out), K = sigma c0 / L,
+//!
+//! sigma = 0.25 (`RELAXATION`), L the domain's length along n. Steady, P = p_out. U is the mean
+//! at fixed probe points dx apart on the inner face (a mean over the buffer's particles would
+//! jump as they come and go), interpolated as at the mirror points. The mean velocity over a
+//! section of an incompressible flow is its flux, which eddies crossing it do not change, so
+//! the condition sees the sound in the flow and not its vortices. An inflow stays reflecting:
+//! the same condition there lets its velocity fall by the rise of the inlet's pressure over
+//! rho0 c0 until K pulls it back (3 % of the mean flow over t = 2-4 s in the Re = 20 cylinder
+//! channel at 10 particles across, measured).
 
 use rayon::prelude::*;
 
@@ -47,7 +68,24 @@ pub struct OpenState {
     pub fluid: Vec<bool>,
     pub body: Vec<u16>,
     pub mass: Vec<f64>,
+    /// Per buffer: a non-reflecting outflow's state (once started), else None.
+    pub characteristic: Vec<Option<Characteristic>>,
 }
+
+/// A non-reflecting outflow's state at the end of a step (module doc).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Characteristic {
+    /// The pressure its particles hold, Pa.
+    pub pressure: f64,
+    /// The fluid's mean outward velocity over the inner face it was set from, m/s.
+    pub face_velocity: f64,
+    /// When, s.
+    pub time: f64,
+}
+
+/// sigma of K = sigma c0 / L, how fast a non-reflecting outflow pulls its pressure back (module doc):
+/// Rudy & Strikwerda 1980 found about 0.27 best; Poinsot & Lele 1992 use 0.25.
+pub const RELAXATION: f64 = 0.25;
 
 /// The open boundaries of a flow.
 #[derive(Debug, Clone)]
@@ -64,6 +102,12 @@ pub struct OpenBoundaries<const D: usize> {
     /// Inflow particles created, and particles removed past an outflow, so far.
     pub created: u64,
     pub removed: u64,
+    /// Per buffer: the probe points on its inner face (a non-reflecting outflow's only).
+    probes: Vec<Vec<Vector<D>>>,
+    /// Per buffer: a non-reflecting outflow's state at the last good step, and at the step in
+    /// progress (taken by `commit` once it is good).
+    characteristic: Vec<Option<Characteristic>>,
+    trial: Vec<Option<Characteristic>>,
 }
 
 impl<const D: usize> OpenBoundaries<D> {
@@ -88,6 +132,12 @@ impl<const D: usize> OpenBoundaries<D> {
                 )
             })
             .collect();
+        let probes = case
+            .buffers
+            .iter()
+            .zip(&bounds)
+            .map(|(b, bounds)| face_probes(case, b, bounds))
+            .collect();
         Some(OpenBoundaries {
             buffers: case.buffers.clone(),
             of_body,
@@ -96,7 +146,68 @@ impl<const D: usize> OpenBoundaries<D> {
             next_id: particles.id.iter().max().map_or(0, |m| m + 1),
             created: 0,
             removed: 0,
+            probes,
+            characteristic: vec![None; case.buffers.len()],
+            trial: vec![None; case.buffers.len()],
         })
+    }
+
+    /// The step in progress was good: its non-reflecting outflows' states are the ones the
+    /// next step starts from.
+    pub fn commit(&mut self) {
+        self.characteristic.clone_from(&self.trial);
+    }
+
+    /// The pressure each non-reflecting outflow holds at time t (module doc), from the fluid's
+    /// mean outward velocity over its inner face; None for a reflecting buffer. A buffer's
+    /// first call starts it at its `pressure`.
+    #[allow(clippy::too_many_arguments)]
+    fn outflow_pressures(
+        &mut self,
+        case: &Case,
+        fluid: &FluidAt<D>,
+        p_fluid: &[f64],
+        neighbors: &NeighborList<D>,
+        kernel: &SmoothingKernel,
+        eos: &Eos,
+        t: f64,
+    ) -> Vec<Option<f64>> {
+        let mut weights = Vec::new();
+        let mut held = vec![None; self.buffers.len()];
+        for (k, buffer) in self.buffers.iter().enumerate() {
+            let Some(OpenFlow::Pressure(p_out)) = case.bodies[buffer.body].open else {
+                continue;
+            };
+            if !buffer.non_reflecting {
+                continue;
+            }
+            let (mut sum, mut count) = (0.0, 0usize);
+            for probe in &self.probes[k] {
+                if let Some((_, v)) =
+                    fluid.values_at(p_fluid, probe, neighbors, kernel, &mut weights)
+                {
+                    sum -= buffer.inward() * v[buffer.axis];
+                    count += 1;
+                }
+            }
+            let face_velocity = sum / count.max(1) as f64;
+            let last = *self.characteristic[k].get_or_insert(Characteristic {
+                pressure: p_out,
+                face_velocity,
+                time: t,
+            });
+            let relaxation = RELAXATION * eos.c0 / case.domain.extent(buffer.axis);
+            // Rudy & Strikwerda 1980: dP/dt = rho0 c0 dU/dt - K (P - p_out)
+            let pressure = last.pressure + eos.rho0 * eos.c0 * (face_velocity - last.face_velocity)
+                - relaxation * (t - last.time) * (last.pressure - p_out);
+            self.trial[k] = Some(Characteristic {
+                pressure,
+                face_velocity,
+                time: t,
+            });
+            held[k] = Some(pressure);
+        }
+        held
     }
 
     /// The index of the first buffer particle.
@@ -155,7 +266,7 @@ impl<const D: usize> OpenBoundaries<D> {
     /// Velocity, pressure and density of every buffer particle at time t (module doc), from
     /// the fluid's current positions, velocities and pressures.
     pub fn set_states(
-        &self,
+        &mut self,
         case: &Case,
         p: &mut Particles<D>,
         neighbors: &NeighborList<D>,
@@ -170,6 +281,14 @@ impl<const D: usize> OpenBoundaries<D> {
         let (p_rest, p_buffer) = p.p.split_at_mut(first);
         let (rho_rest, rho_buffer) = p.rho.split_at_mut(first);
         let (v_fluid, p_fluid, rho_fluid) = (&v_rest[..n], &p_rest[..n], &rho_rest[..n]);
+        let fluid = FluidAt {
+            x,
+            id,
+            mass,
+            rho: rho_fluid,
+            v: v_fluid,
+        };
+        let held = self.outflow_pressures(case, &fluid, p_fluid, neighbors, kernel, eos, t);
         v_buffer
             .par_iter_mut()
             .zip(p_buffer.par_iter_mut())
@@ -177,41 +296,13 @@ impl<const D: usize> OpenBoundaries<D> {
             .enumerate()
             .for_each(|(w, ((v, pressure), rho))| {
                 let b = first + w;
-                let buffer = &self.buffers[self.of_body[body[b] as usize].expect("a buffer")];
+                let k = self.of_body[body[b] as usize].expect("a buffer");
+                let buffer = &self.buffers[k];
                 // The mirror point across the inner face.
                 let mut mirror = x[b];
                 mirror[buffer.axis] -= 2.0 * buffer.inside(&x[b]) * buffer.inward();
-                let fluid = FluidAt {
-                    x,
-                    id,
-                    mass,
-                    rho: rho_fluid,
-                    v: v_fluid,
-                };
                 let mut weights = Vec::new();
-                let found = fluid.weights_at(&mirror, neighbors, kernel, &mut weights);
-                let (mut sum_p, mut sum_v) = (0.0, [0.0; D]);
-                // The range of the values the fit is made from: a mirror point next to a wall
-                // has fluid on one side only, where the linear fit extrapolates and can
-                // overshoot (outflow particles at 5-7 m/s in a flow of 0.5 m/s at the floor of
-                // the Re = 100 channel); its value is limited to that range, as a slope
-                // limiter keeps a reconstruction within its neighbours' values.
-                let (mut p_range, mut v_range) = ((f64::MAX, f64::MIN), [(f64::MAX, f64::MIN); D]);
-                let widen = |r: &mut (f64, f64), value: f64| *r = (r.0.min(value), r.1.max(value));
-                for &(f, c) in &weights {
-                    sum_p += c * p_fluid[f];
-                    widen(&mut p_range, p_fluid[f]);
-                    for k in 0..D {
-                        sum_v[k] += c * v_fluid[f][k];
-                        widen(&mut v_range[k], v_fluid[f][k]);
-                    }
-                }
-                if found {
-                    sum_p = sum_p.clamp(p_range.0, p_range.1);
-                    for k in 0..D {
-                        sum_v[k] = sum_v[k].clamp(v_range[k].0, v_range[k].1);
-                    }
-                }
+                let found = fluid.values_at(p_fluid, &mirror, neighbors, kernel, &mut weights);
                 match case.bodies[buffer.body]
                     .open
                     .as_ref()
@@ -219,15 +310,15 @@ impl<const D: usize> OpenBoundaries<D> {
                 {
                     OpenFlow::Velocity(u) => {
                         *v = velocity_at(u, &x[b], t);
-                        if found {
-                            *pressure = sum_p;
+                        if let Some((p_mirror, _)) = found {
+                            *pressure = p_mirror;
                         }
                     }
                     OpenFlow::Pressure(p_out) => {
-                        if found {
-                            *v = sum_v;
+                        if let Some((_, v_mirror)) = found {
+                            *v = v_mirror;
                         }
-                        *pressure = *p_out;
+                        *pressure = held[k].unwrap_or(*p_out);
                     }
                 }
                 *rho = eos.density(*pressure);
@@ -341,6 +432,7 @@ impl<const D: usize> OpenBoundaries<D> {
             fluid: index.iter().map(|&i| i < p.n_material).collect(),
             body: index.iter().map(|&i| p.body[i]).collect(),
             mass: index.iter().map(|&i| p.mass[i]).collect(),
+            characteristic: self.characteristic.clone(),
         }
     }
 
@@ -390,12 +482,95 @@ impl<const D: usize> OpenBoundaries<D> {
             q.id[last] = s.id[k];
             q.body[last] = s.body[k];
         }
+        if s.characteristic.len() != self.buffers.len() {
+            return Err(format!(
+                "it has the states of {} open boundaries; this case has {}",
+                s.characteristic.len(),
+                self.buffers.len()
+            ));
+        }
         *p = q;
+        self.characteristic.clone_from(&s.characteristic);
+        self.trial.clone_from(&s.characteristic);
         self.next_id = s.next_id;
         self.created = s.created;
         self.removed = s.removed;
         Ok(())
     }
+}
+
+impl<const D: usize> FluidAt<'_, D> {
+    /// The fluid's pressure and velocity at `point`, interpolated exactly for linear fields
+    /// (`weights_at`); None where no fluid particle is within the support. A point next to a
+    /// wall has fluid on one side only, where the linear fit extrapolates and can overshoot
+    /// (outflow particles at 5-7 m/s in a flow of 0.5 m/s at the floor of the Re = 100
+    /// channel): each value is limited to the range of those it is made from, as a slope
+    /// limiter keeps a reconstruction within its neighbours' values.
+    fn values_at(
+        &self,
+        pressure: &[f64],
+        point: &Vector<D>,
+        neighbors: &NeighborList<D>,
+        kernel: &SmoothingKernel,
+        weights: &mut Vec<(usize, f64)>,
+    ) -> Option<(f64, Vector<D>)> {
+        if !self.weights_at(point, neighbors, kernel, weights) {
+            return None;
+        }
+        let (mut sum_p, mut sum_v) = (0.0, [0.0; D]);
+        let (mut p_range, mut v_range) = ((f64::MAX, f64::MIN), [(f64::MAX, f64::MIN); D]);
+        let widen = |r: &mut (f64, f64), value: f64| *r = (r.0.min(value), r.1.max(value));
+        for &(f, c) in weights.iter() {
+            sum_p += c * pressure[f];
+            widen(&mut p_range, pressure[f]);
+            for k in 0..D {
+                sum_v[k] += c * self.v[f][k];
+                widen(&mut v_range[k], self.v[f][k]);
+            }
+        }
+        let v = std::array::from_fn(|k| sum_v[k].clamp(v_range[k].0, v_range[k].1));
+        Some((sum_p.clamp(p_range.0, p_range.1), v))
+    }
+}
+
+/// Probe points dx apart over buffer `b`'s inner face, within the domain across it, where a
+/// non-reflecting outflow takes the fluid's mean velocity; none for any other buffer.
+fn face_probes<const D: usize>(
+    case: &Case,
+    b: &Buffer,
+    (lo, hi): &(Vector<D>, Vector<D>),
+) -> Vec<Vector<D>> {
+    if !b.non_reflecting {
+        return Vec::new();
+    }
+    let dx = case.dx;
+    // Points per lateral axis (1 along the buffer's own), and their first coordinates.
+    let count: [usize; D] = std::array::from_fn(|a| {
+        if a == b.axis {
+            1
+        } else {
+            let from = lo[a].max(case.domain.min[a]);
+            let to = hi[a].min(case.domain.max[a]);
+            ((to - from) / dx + 1e-9).floor().max(0.0) as usize
+        }
+    });
+    let start: Vector<D> = std::array::from_fn(|a| {
+        if a == b.axis {
+            b.face
+        } else {
+            lo[a].max(case.domain.min[a]) + 0.5 * dx
+        }
+    });
+    let total: usize = count.iter().product();
+    (0..total)
+        .map(|mut index| {
+            std::array::from_fn(|a| {
+                let along = index % count[a];
+                index /= count[a];
+                start[a] + along as f64 * dx
+            })
+        })
+        .collect()
 }
 
 /// The inflow velocity at x and time t.

@@ -102,6 +102,8 @@ pub struct RawBody {
     pub heat_flux: Option<f64>,
     /// Outflow: the prescribed pressure (Pa, default 0).
     pub pressure: Option<f64>,
+    /// Outflow: whether the buffer lets the fluid's sound waves out.
+    pub non_reflecting: Option<bool>,
     /// Elastic: the region whose particles are held in place.
     pub clamp: Option<RawShape>,
 }
@@ -282,6 +284,9 @@ pub struct Body {
     /// Inflow and outflow bodies only: what the buffer prescribes. Where the buffer lies
     /// (its side of the domain) is found once the domain is known (`Case::open`).
     pub open: Option<OpenFlow>,
+    /// Outflow bodies only: the buffer lets sound waves out (a characteristic condition,
+    /// src/body/open.rs) instead of holding its pressure exactly.
+    pub non_reflecting: bool,
     /// Elastic bodies: the region whose particles are held in place.
     pub clamp: Option<Shape>,
 }
@@ -318,6 +323,8 @@ pub struct Buffer {
     /// Lattice layers the buffer holds along `axis`, and its thickness `layers * dx`.
     pub layers: usize,
     pub thickness: f64,
+    /// Whether it lets sound waves out (`Body::non_reflecting`).
+    pub non_reflecting: bool,
 }
 
 impl Buffer {
@@ -408,10 +415,14 @@ pub fn check_buffers(
             face,
             layers: have,
             thickness: have as f64 * dx,
+            non_reflecting: b.non_reflecting,
         });
     }
     Ok(buffers)
 }
+
+/// `body.non_reflecting` when an outflow does not give it.
+pub const NON_REFLECTING_DEFAULT: bool = false;
 
 /// What an open boundary's buffer prescribes.
 #[derive(Debug, Clone)]
@@ -633,6 +644,17 @@ pub fn check_bodies(
                 )));
             }
         };
+        let non_reflecting = match (b.non_reflecting, kind) {
+            (Some(given), BodyKind::Outflow) => given,
+            (None, BodyKind::Outflow) => NON_REFLECTING_DEFAULT,
+            (Some(_), _) => {
+                return Err(Error::input(format!(
+                    "{label}: `non_reflecting` is an outflow key; kind = \"{}\" does not take it",
+                    kind.name()
+                )));
+            }
+            (None, _) => false,
+        };
         bodies.push(Body {
             name,
             kind,
@@ -640,6 +662,7 @@ pub fn check_bodies(
             shape,
             wall,
             open,
+            non_reflecting,
             clamp,
         });
     }
