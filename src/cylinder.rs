@@ -71,7 +71,14 @@ pub struct Coefficients {
     pub strouhal: Option<f64>,
     pub drag_max: Option<f64>,
     pub lift_max: Option<f64>,
+    /// 2D-1: the standard error of `drag` (`standard_error`); None for the periodic 2D-2, and
+    /// with fewer than `MIN_BLOCKS` blocks sampled.
+    pub drag_sem: Option<f64>,
 }
+
+/// Blocks of `BLOCK` D / U over which `standard_error` averages Cd, and how many it needs.
+const BLOCK: f64 = 0.4;
+const MIN_BLOCKS: usize = 8;
 
 impl Cylinder {
     /// The cylinder of a case (module doc); `Err` says what the case lacks.
@@ -183,12 +190,17 @@ impl Cylinder {
             .benchmark
             .strouhal
             .and_then(|_| self.periodic(&samples, lift));
+        let drag_sem = match self.benchmark.strouhal {
+            None => standard_error(&samples, BLOCK * self.diameter / self.mean_speed),
+            Some(_) => None,
+        };
         Coefficients {
             drag,
             lift,
             strouhal: periodic.map(|p| p.0),
             drag_max: periodic.map(|p| p.1),
             lift_max: periodic.map(|p| p.2),
+            drag_sem,
         }
     }
 
@@ -303,6 +315,42 @@ impl Cylinder {
     }
 }
 
+/// The standard error of the mean Cd of samples (t, Cd, Cl): the standard deviation of Cd's
+/// means over consecutive blocks of `block` seconds, over the square root of their number
+/// (the batch means method). A weakly compressible fluid's force is mostly noise, a standard
+/// deviation of 40 % of the mean drag at Re = 20, and white over the block lengths that matter:
+/// the same run gave 0.159, 0.162, 0.162, 0.188 and 0.144 for blocks of 0.2, 0.4, 0.8, 1 and 2 D / U
+/// (docs/validation.md §8). None with fewer than `MIN_BLOCKS` whole blocks.
+fn standard_error(samples: &[(f64, f64, f64)], block: f64) -> Option<f64> {
+    let first = samples.first()?.0;
+    let mut means: Vec<(f64, usize)> = Vec::new();
+    for &(t, cd, _) in samples {
+        let k = ((t - first) / block + 1e-9).floor() as usize;
+        if means.len() <= k {
+            means.resize(k + 1, (0.0, 0));
+        }
+        means[k].0 += cd;
+        means[k].1 += 1;
+    }
+    // The last block is whole only if the samples reach its end.
+    let last = samples.last()?.0;
+    if last < first + means.len() as f64 * block - 1e-9 * block {
+        means.pop();
+    }
+    let means: Vec<f64> = means
+        .iter()
+        .filter(|m| m.1 > 0)
+        .map(|(sum, n)| sum / *n as f64)
+        .collect();
+    let k = means.len();
+    if k < MIN_BLOCKS {
+        return None;
+    }
+    let mean = means.iter().sum::<f64>() / k as f64;
+    let variance = means.iter().map(|m| (m - mean).powi(2)).sum::<f64>() / (k - 1) as f64;
+    Some((variance / k as f64).sqrt())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -366,6 +414,44 @@ mod tests {
         );
         let e = c.error(&got);
         assert!(e.l2_relative == 1.0 && e.max_relative == 1.0, "{e:?}");
+    }
+
+    /// 2D-1: the standard error of the mean drag under a white noise of standard deviation
+    /// sigma, sampled N times, is sigma / sqrt(N), which the block means find; the 2D-2 and a
+    /// short series give none.
+    #[test]
+    fn the_drag_standard_error_of_a_white_noise() {
+        let c = cylinder(&BENCHMARKS[0]);
+        let half = 0.5 * c.diameter;
+        let mut seed = 777_u64;
+        let mut noise = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            // uniform in [-2, 2): sigma = 2 / sqrt(3)
+            4.0 * ((seed >> 11) as f64 / (1u64 << 53) as f64) - 2.0
+        };
+        // 8000 samples over 8 s: 200 blocks of 0.4 D / U = 0.04 s.
+        let rows = (0..8000)
+            .map(|k| vec![k as f64 * 0.001, half * (5.58 + noise()), 0.0, 0.0])
+            .collect();
+        let got = c.coefficients(&Series { rows }, 0.0);
+        let exact = 2.0 / 3f64.sqrt() / 8000f64.sqrt();
+        let sem = got.drag_sem.unwrap();
+        // The estimate from 200 blocks is itself uncertain by 1 / sqrt(2 * 199) = 5 %.
+        assert!((sem / exact - 1.0).abs() < 0.15, "{sem} against {exact}");
+        assert!((got.drag - 5.58).abs() < 4.0 * exact, "{got:?}");
+        // Seven blocks: none.
+        let rows = (0..280)
+            .map(|k| vec![k as f64 * 0.001, half * 5.58, 0.0, 0.0])
+            .collect();
+        assert_eq!(c.coefficients(&Series { rows }, 0.0).drag_sem, None);
+        // The periodic benchmark: none.
+        let c = cylinder(&BENCHMARKS[1]);
+        let rows = (0..8000)
+            .map(|k| vec![k as f64 * 0.001, half * 3.2, 0.0, 0.0])
+            .collect();
+        assert_eq!(c.coefficients(&Series { rows }, 0.0).drag_sem, None);
     }
 
     /// 2D-1: the error is Cd's alone.

@@ -375,5 +375,15 @@ fn print_summary(s: &Summary) {
             line += &format!(" (away from the corners: L2 {l2:.4e}, max {max:.4e})");
         }
     }
+    if let Some(c) = &s.coefficients {
+        line += &format!("\n  Cd {:.4}", c.drag);
+        if let Some(sem) = c.drag_sem {
+            line += &format!(" (standard error {sem:.3})");
+        }
+        line += &format!(", Cl {:.4}", c.lift);
+        if let (Some(st), Some(cd_max)) = (c.strouhal, c.drag_max) {
+            line += &format!(", St {st:.4}, Cd_max {cd_max:.4}");
+        }
+    }
     println!("{line}");
 }

@@ -602,6 +602,12 @@ const TABLES: &[Table] = &[
                 "outflow: the prescribed pressure, Pa; default 0",
             ),
             key(
+                "non_reflecting",
+                Off("true"),
+                Off("true"),
+                "outflow: let sound waves out (Thompson 1987); default false, held at pressure",
+            ),
+            key(
                 "clamp",
                 Off("{ type = \"box\", min = [0.0, 0.0], max = [0.1, 0.1] }"),
                 Off("{ type = \"box\", min = [0.0, 0.0], max = [0.1, 0.1] }"),

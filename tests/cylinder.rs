@@ -27,6 +27,8 @@ fn a_coarse_cylinder_reports_its_drag_and_lift() {
     assert!(c.lift.abs() < 0.2 * c.drag, "{c:?}");
     // A steady benchmark: no Strouhal number, no largest values of a period.
     assert!(c.strouhal.is_none() && c.drag_max.is_none() && c.lift_max.is_none());
+    // Its standard error needs 8 blocks of 0.4 D / U = 0.2 s; t = 0.5-1 holds 2.
+    assert_eq!(c.drag_sem, None);
     let e = s.error.unwrap();
     assert_eq!(e.solution, "schaefer-turek");
     assert!((e.l2_relative - (c.drag / 5.5795 - 1.0).abs()).abs() < 1e-12);

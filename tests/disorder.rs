@@ -138,3 +138,22 @@ fn packing_spreads_the_particles_before_t_0_and_sets_the_initial_fields_there() 
 fn text_with_gravity() -> String {
     JITTERED.replace("[time]", "[forces]\ngravity = [0.0, -9.81]\n\n[time]")
 }
+
+/// With the summed density the equation of state's pressure follows the particles'
+/// arrangement from the first step, so that `initial.pressure` has no lasting effect: a run
+/// warns of it; with the continuity equation, or EDAC's own pressure, it holds and nothing is said.
+#[test]
+fn an_initial_pressure_the_summed_density_overrides_is_warned_of() {
+    let text = format!("{JITTERED}\n[initial]\npressure = \"0.1*x\"\n");
+    let warned = |sets: &[&str]| {
+        let o: Vec<Override> = sets.iter().map(|s| Override::parse(s).unwrap()).collect();
+        Case::parse(&text, "jittered", &o)
+            .unwrap()
+            .warnings()
+            .iter()
+            .any(|w| w.contains("initial.pressure has no effect"))
+    };
+    assert!(warned(&[]), "the transport velocity sums the density");
+    assert!(!warned(&["particles.transport_velocity=false"]));
+    assert!(!warned(&["particles.pressure=edac"]));
+}

@@ -263,13 +263,14 @@ fn broken_checkpoints_exit_2_without_a_panic() {
     // A checkpoint of format 2 (fixed-width fields, before postcard) under its own header.
     let mut older = good.clone();
     older[8..12].copy_from_slice(&2u32.to_le_bytes());
+    let older_message = format!(
+        "written by an older sph (format 2); this build reads format {}: rerun the case",
+        sph::checkpoint::FORMAT_VERSION
+    );
     for (bytes, needle) in [
         (good[..good.len() - 3].to_vec(), "truncated"),
         (flipped, "checksum"),
-        (
-            older,
-            "written by an older sph (format 2); this build reads format 6: rerun the case",
-        ),
+        (older, older_message.as_str()),
         (b"garbage".to_vec(), "not an sph checkpoint"),
     ] {
         std::fs::write(&path, bytes).unwrap();

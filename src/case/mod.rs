@@ -1032,6 +1032,14 @@ impl Case {
                 "warning: the fluid's material gives thermal_expansion but forces.gravity is zero: no buoyancy".to_string(),
             );
         }
+        if self.initial.pressure.is_some()
+            && self.density == Density::Summation
+            && self.pressure == Pressure::EquationOfState
+        {
+            warnings.push(
+                "warning: initial.pressure has no effect: the density is summed from the particles' arrangement (particles.density = \"summation\", the transport velocity's default) and the equation of state's pressure follows it from the first step".to_string(),
+            );
+        }
         warnings
     }
 
