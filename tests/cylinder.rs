@@ -69,9 +69,8 @@ fn schaefer_turek_refuses_a_channel_it_has_no_benchmark_for() {
 }
 
 /// The force observer's quadrature on the cylinder itself (20 across, the bundled case's
-/// particles): a pressure p = G x pushes it with -G pi R^2 along x (measured 0.08 % high at 20
-/// across, 0.24 % at 10), and a uniform shear, whose stress is the same everywhere, not at all.
-/// So the force measure is not what sets the drag's error (docs/validation.md §8).
+/// particles): a pressure p = G x, carried by the walls too, pushes it with -G pi R^2 along x
+/// (within 0.2 %), and a uniform shear, whose stress is the same everywhere, not at all.
 #[test]
 fn the_force_on_the_cylinder_integrates_linear_fields() {
     let case = Case::parse(bundled(), "cylinder-20", &[]).unwrap();
@@ -85,8 +84,12 @@ fn the_force_on_the_cylinder_integrates_linear_fields() {
         .clone();
     let n = sim.particles.n_material;
     let gradient = 1.0;
-    for i in 0..n {
+    // the walls carrying the field's continuation, as their extrapolation does for a pressure
+    // that meets the wall's condition
+    for i in 0..sim.particles.x.len() {
         sim.particles.p[i] = gradient * sim.particles.x[i][0];
+    }
+    for i in 0..n {
         sim.particles.v[i] = [0.0, 0.0];
     }
     let force = sph::observe::measure::measure(&sim, &observer)[0].clone();
@@ -96,8 +99,8 @@ fn the_force_on_the_cylinder_integrates_linear_fields() {
         "{force:?} against {exact}"
     );
     assert!(force[1].abs() < 1e-3 * exact.abs(), "{force:?}");
+    sim.particles.p.fill(0.0);
     for i in 0..n {
-        sim.particles.p[i] = 0.0;
         sim.particles.v[i] = [sim.particles.x[i][1] - 0.2, 0.0];
     }
     let shear = sph::observe::measure::measure(&sim, &observer)[0].clone();

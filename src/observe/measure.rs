@@ -18,9 +18,10 @@
 //!   tests/observers.rs). Between 0.4 and 2 dx off the wall the one-sided fit of the material
 //!   alone happens to err less, its extrapolating weights cancelling part of f'' sigma^2 / 2;
 //! - force: the force and torque of the fluid on a wall body, the surface integral of the
-//!   fluid's stress sigma = -p I + mu (grad v + grad v^T) over the body's surface, p and grad v
-//!   fitted at the surface points (quadratic moving least squares from the fluid); per metre of
-//!   depth in 2D. (Summing Morris's pair forces instead gives the traction mu dv/dn of the
+//!   fluid's stress sigma = -p I + mu (grad v + grad v^T) over the body's surface, grad v
+//!   fitted at the surface points by quadratic moving least squares from the fluid, p by the
+//!   linear fit of `at_point` from the fluid and the walls (`pressure_at`); per metre of depth
+//!   in 2D. (Summing Morris's pair forces instead gives the traction mu dv/dn of the
 //!   Laplacian form, which misses mu (grad v)^T n: 33 % of the torque on Taylor-Couette's
 //!   rotor, where the surface turns.)
 //! - nusselt: Nu = q L / (k delta_t), q = Q / A the mean heat flux from a wall body into the
@@ -311,7 +312,9 @@ fn force<const D: usize>(sim: &Simulation<D>, body: usize, center: &Vector<D>) -
         if mls::quadratic_weights(&samples, kernel.h, &mut weights) == mls::Fit::Empty {
             continue;
         }
-        let pressure: f64 = weights.iter().map(|&(j, c, _)| c * p.p[j]).sum();
+        let Some(pressure) = pressure_at(sim, &at) else {
+            continue;
+        };
         // grad_v[k][a] = d v_k / d x_a
         let grad_v: [Vector<D>; D] = std::array::from_fn(|k| {
             std::array::from_fn(|a| weights.iter().map(|(j, _, g)| g[a] * p.v[*j][k]).sum())
@@ -349,6 +352,29 @@ fn force<const D: usize>(sim: &Simulation<D>, body: usize, center: &Vector<D>) -
         row.extend(torque);
     }
     row
+}
+
+/// The pressure at a surface point `at` by linear moving least squares from every particle
+/// within the support, the walls' with the pressure extrapolated to them (as `at_point`): the
+/// wall's condition (Adami, Hu & Adams 2012: dp/dn = rho (g - a_w) . n, the normal momentum
+/// balance at a no-slip wall) makes the fit two-sided. A one-sided quadratic fit from the
+/// fluid alone extrapolates the noise and the first layer's error onto the surface: at
+/// Re = 100 it gave the cylinder's mean pressure drag half of what the pressure around it
+/// says (docs/validation.md §8). None where no fluid particle is near.
+fn pressure_at<const D: usize>(sim: &Simulation<D>, at: &Vector<D>) -> Option<f64> {
+    let p = &sim.particles;
+    let (n, kernel) = (p.n_material, &sim.kernel);
+    let (mut samples, mut fluid) = (Vec::new(), false);
+    sim.neighbors()
+        .for_each_near_by_id(&p.x, &p.id, at, kernel.support_radius(), |j, r, r2| {
+            fluid |= j < n;
+            samples.push((j, r, p.mass[j] / p.rho[j] * kernel.w(r2.sqrt())));
+        });
+    let mut weights = Vec::new();
+    if !fluid || mls::linear_weights(&samples, &mut weights) == mls::Fit::Empty {
+        return None;
+    }
+    Some(weights.iter().map(|&(j, c)| c * p.p[j]).sum())
 }
 
 /// (kinetic, potential) over the fluid; the potential of gravity g is sum m (-g . x).
