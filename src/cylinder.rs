@@ -317,10 +317,10 @@ impl Cylinder {
 
 /// The standard error of the mean Cd of samples (t, Cd, Cl): the standard deviation of Cd's
 /// means over consecutive blocks of `block` seconds, over the square root of their number
-/// (the batch means method). A weakly compressible fluid's force is mostly noise, a standard
-/// deviation of 40 % of the mean drag at Re = 20, and white over the block lengths that matter:
-/// the same run gave 0.159, 0.162, 0.162, 0.188 and 0.144 for blocks of 0.2, 0.4, 0.8, 1 and 2 D / U
-/// (docs/validation.md §8). None with fewer than `MIN_BLOCKS` whole blocks.
+/// (the batch means method). A weakly compressible fluid's force is noisy, a standard
+/// deviation of 13 % of the mean drag at Re = 20, and white over the block lengths that
+/// matter: one run gave 0.159, 0.162, 0.162, 0.188 and 0.144 for blocks of 0.2, 0.4, 0.8, 1
+/// and 2 D / U (docs/validation.md §8). None with fewer than `MIN_BLOCKS` whole blocks.
 fn standard_error(samples: &[(f64, f64, f64)], block: f64) -> Option<f64> {
     let first = samples.first()?.0;
     let mut means: Vec<(f64, usize)> = Vec::new();
@@ -375,14 +375,7 @@ mod tests {
         let c = cylinder(&BENCHMARKS[1]);
         let f = 0.3 * c.mean_speed / c.diameter;
         let half = 0.5 * c.diameter;
-        let mut seed = 12345_u64;
-        let mut noise = move || {
-            // a linear congruential generator: uniform in [-2, 2)
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            4.0 * ((seed >> 11) as f64 / (1u64 << 53) as f64) - 2.0
-        };
+        let mut noise = uniform_noise(12345);
         let rows = (0..=8000)
             .map(|k| {
                 let t = k as f64 * 0.001;
@@ -416,6 +409,16 @@ mod tests {
         assert!(e.l2_relative == 1.0 && e.max_relative == 1.0, "{e:?}");
     }
 
+    /// A white noise uniform in [-2, 2), from a linear congruential generator.
+    fn uniform_noise(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            4.0 * ((seed >> 11) as f64 / (1u64 << 53) as f64) - 2.0
+        }
+    }
+
     /// 2D-1: the standard error of the mean drag under a white noise of standard deviation
     /// sigma, sampled N times, is sigma / sqrt(N), which the block means find; the 2D-2 and a
     /// short series give none.
@@ -423,14 +426,8 @@ mod tests {
     fn the_drag_standard_error_of_a_white_noise() {
         let c = cylinder(&BENCHMARKS[0]);
         let half = 0.5 * c.diameter;
-        let mut seed = 777_u64;
-        let mut noise = move || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            // uniform in [-2, 2): sigma = 2 / sqrt(3)
-            4.0 * ((seed >> 11) as f64 / (1u64 << 53) as f64) - 2.0
-        };
+        // sigma = 2 / sqrt(3)
+        let mut noise = uniform_noise(777);
         // 8000 samples over 8 s: 200 blocks of 0.4 D / U = 0.04 s.
         let rows = (0..8000)
             .map(|k| vec![k as f64 * 0.001, half * (5.58 + noise()), 0.0, 0.0])
