@@ -284,7 +284,8 @@ fn force<const D: usize>(sim: &Simulation<D>, body: usize, center: &Vector<D>) -
     let mu = sim.case.material.density * sim.case.material.kinematic_viscosity;
     let mut total = [0.0; D];
     let mut torque = [0.0; 3];
-    let (mut samples, mut weights) = (Vec::new(), Vec::new());
+    let (mut near, mut samples, mut weights, mut linear) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     // The surface integral as a volume integral over the wall's band 0 < d < L:
     //   oint f dA = int f(x_s) phi(d) (A_s / A(d)) dV,  phi(d) = 30/L (d/L)^2 (1 - d/L)^2,
     // phi of unit integral and smooth at both ends, so that the lattice samples the band
@@ -297,22 +298,20 @@ fn force<const D: usize>(sim: &Simulation<D>, body: usize, center: &Vector<D>) -
             continue;
         }
         let at = s.surface_point(&p.x[n + w]);
-        samples.clear();
+        near.clear();
         sim.neighbors().for_each_near_by_id(
             &p.x,
             &p.id,
             &at,
             kernel.support_radius(),
-            |j, r, r2| {
-                if j < n {
-                    samples.push((j, r, p.mass[j] / p.rho[j] * kernel.w(r2.sqrt())));
-                }
-            },
+            |j, r, r2| near.push((j, r, p.mass[j] / p.rho[j] * kernel.w(r2.sqrt()))),
         );
+        samples.clear();
+        samples.extend(near.iter().filter(|s| s.0 < n));
         if mls::quadratic_weights(&samples, kernel.h, &mut weights) == mls::Fit::Empty {
             continue;
         }
-        let Some(pressure) = pressure_at(sim, &at) else {
+        let Some(pressure) = pressure_at(p, &near, &mut linear) else {
             continue;
         };
         // grad_v[k][a] = d v_k / d x_a
@@ -354,24 +353,20 @@ fn force<const D: usize>(sim: &Simulation<D>, body: usize, center: &Vector<D>) -
     row
 }
 
-/// The pressure at a surface point `at` by linear moving least squares from every particle
-/// within the support, the walls' with the pressure extrapolated to them (as `at_point`): the
-/// wall's condition (Adami, Hu & Adams 2012: dp/dn = rho (g - a_w) . n, the normal momentum
-/// balance at a no-slip wall) makes the fit two-sided. A one-sided quadratic fit from the
-/// fluid alone extrapolates the noise and the first layer's error onto the surface: at
-/// Re = 100 it gave the cylinder's mean pressure drag half of what the pressure around it
-/// says (docs/validation.md §8). None where no fluid particle is near.
-fn pressure_at<const D: usize>(sim: &Simulation<D>, at: &Vector<D>) -> Option<f64> {
-    let p = &sim.particles;
-    let (n, kernel) = (p.n_material, &sim.kernel);
-    let (mut samples, mut fluid) = (Vec::new(), false);
-    sim.neighbors()
-        .for_each_near_by_id(&p.x, &p.id, at, kernel.support_radius(), |j, r, r2| {
-            fluid |= j < n;
-            samples.push((j, r, p.mass[j] / p.rho[j] * kernel.w(r2.sqrt())));
-        });
-    let mut weights = Vec::new();
-    if !fluid || mls::linear_weights(&samples, &mut weights) == mls::Fit::Empty {
+/// The pressure at a surface point by linear moving least squares from `near`, every particle
+/// within the support (j, x - x_j, V_j W), the walls' with the pressure extrapolated to them
+/// (as `at_point`): the wall's condition (Adami, Hu & Adams 2012: dp/dn = rho (g - a_w) . n,
+/// the normal momentum balance at a no-slip wall) makes the fit two-sided. A one-sided
+/// quadratic fit from the fluid alone extrapolates the noise and the first layer's error onto
+/// the surface: at Re = 100 it gave the cylinder's mean pressure drag half of what the
+/// pressure around it says (docs/validation.md §8). None where no fluid particle is near.
+fn pressure_at<const D: usize>(
+    p: &Particles<D>,
+    near: &[(usize, Vector<D>, f64)],
+    weights: &mut Vec<(usize, f64)>,
+) -> Option<f64> {
+    let fluid = near.iter().any(|s| s.0 < p.n_material);
+    if !fluid || mls::linear_weights(near, weights) == mls::Fit::Empty {
         return None;
     }
     Some(weights.iter().map(|&(j, c)| c * p.p[j]).sum())
