@@ -230,7 +230,7 @@ fn a_force_balance_it_cannot_take_is_refused() {
         assert_eq!(code, Some(2), "{e}");
         assert!(e.contains("observer `f`") && e.contains(expected), "{e}");
     }
-    // A cylinder 0.02 off the floor: the band, 3 supports (0.036 m at 20 across), reaches
+    // A cylinder 0.02 off the floor: the band, 3 supports (0.06 m at 20 across), reaches
     // the channel's wall.
     let near_floor = bundled().replace("center = [0.2, 0.2]", "center = [0.2, 0.07]");
     let case = Case::parse(&near_floor, "cylinder-20", &[]).unwrap();
