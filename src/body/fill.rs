@@ -212,6 +212,78 @@ fn lattice_origin<const D: usize>(case: &Case) -> Vector<D> {
     })
 }
 
+/// Warnings (`Case::warnings`): a box wall's face (not an open one) on a row of the shared
+/// lattice puts that row on the surface, in the wall at depth 0 or in the material on its
+/// face, where a face between two rows has its wall's first layer dx/2 behind it and the
+/// material's dx/2 before it. The wall then stands dx/2 nearer the material there than
+/// elsewhere (0.41 m at dx = 1/150 m is 61.5 spacings: a channel's top wall so placed).
+/// Faces that no material body's bounds come within the kernel's reach of are left alone.
+pub fn face_warnings(case: &Case) -> Vec<String> {
+    fn warnings<const D: usize>(case: &Case) -> Vec<String> {
+        let origin = lattice_origin::<D>(case);
+        let shapes: Vec<CaseShape<D>> = case
+            .bodies
+            .iter()
+            .map(|b| CaseShape::new(&b.shape, case))
+            .collect();
+        let reach = case.boundary_layers as f64 * case.dx;
+        let mut out = Vec::new();
+        for (b, body) in case.bodies.iter().enumerate() {
+            let (Some(wall), Shape::Box { min, max }) = (&body.wall, &body.shape) else {
+                continue;
+            };
+            if own_lattice(case, &shapes, b, reach) {
+                continue;
+            }
+            // Whether a material body's bounds, widened by `reach`, meet the face on axis k at
+            // `face` (a face no material reaches, a lid's outer side, does not matter).
+            let material_near = |k: usize, face: f64| {
+                case.bodies
+                    .iter()
+                    .filter(|m| m.kind.is_material())
+                    .any(|m| {
+                        let (lo, hi) = m.shape.bounds();
+                        (0..D).all(|a| {
+                            let (f_lo, f_hi) = if a == k {
+                                (face, face)
+                            } else {
+                                (min[a], max[a])
+                            };
+                            lo[a] - reach <= f_hi && f_lo <= hi[a] + reach
+                        })
+                    })
+            };
+            for k in (0..D).filter(|&k| shapes[b].extruded[k].is_none()) {
+                for (side, face) in [(2 * k, min[k]), (2 * k + 1, max[k])] {
+                    let rows = (face - origin[k]) / case.dx - 0.5;
+                    if (wall.container && wall.open[side])
+                        || (rows - rows.round()).abs() > 1e-6
+                        || !material_near(k, face)
+                    {
+                        continue;
+                    }
+                    out.push(format!(
+                        "warning: body `{}`: its {} face ({} = {face}) lies on a row of lattice points (particles.dx = {}, rows at {} + (i + 1/2) dx): that row is on the surface, dx/2 nearer the material than behind a face between rows; make the extent from the lattice's origin a whole number of spacings",
+                        body.name,
+                        crate::case::SIDE_NAMES[side],
+                        ["x", "y", "z"][k],
+                        case.dx,
+                        origin[k],
+                    ));
+                }
+            }
+        }
+        out
+    }
+    if case.bodies.is_empty() {
+        return Vec::new();
+    }
+    match case.dim {
+        2 => warnings::<2>(case),
+        _ => warnings::<3>(case),
+    }
+}
+
 /// The lattice indices from `origin` to visit: the domain and every body's bounds, widened by
 /// `reach` on the non-periodic axes; exactly one period on a periodic axis.
 fn lattice_span<const D: usize>(
@@ -566,6 +638,19 @@ end = 0.1
             depths.iter().any(|d| (d - 0.085).abs() < 1e-12),
             "{depths:?}"
         );
+    }
+
+    #[test]
+    fn a_box_face_on_a_lattice_row_is_warned_of() {
+        // On the shared lattice (rows at (i + 1/2) 0.1) the post's faces at y = 0.25 and 0.65
+        // lie on rows; its x faces and the tank's lie between them.
+        let warnings = face_warnings(&tank_with_post([0.25, 0.65], 1.1));
+        assert_eq!(warnings.len(), 2, "{warnings:?}");
+        assert!(warnings[0].contains("body `post`: its bottom face (y = 0.25)"));
+        assert!(warnings[1].contains("its top face (y = 0.65)"));
+        // Between rows, or on a lattice of its own: none.
+        assert!(face_warnings(&tank_with_post([0.2, 0.6], 1.1)).is_empty());
+        assert!(face_warnings(&tank_with_post([0.25, 0.65], 0.4)).is_empty());
     }
 
     #[test]

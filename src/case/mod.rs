@@ -1040,6 +1040,7 @@ impl Case {
                 "warning: initial.pressure has no effect: the density is summed from the particles' arrangement (particles.density = \"summation\", the transport velocity's default) and the equation of state's pressure follows it from the first step".to_string(),
             );
         }
+        warnings.extend(crate::body::fill::face_warnings(self));
         warnings
     }
 
