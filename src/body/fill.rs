@@ -275,9 +275,6 @@ pub fn face_warnings(case: &Case) -> Vec<String> {
         }
         out
     }
-    if case.bodies.is_empty() {
-        return Vec::new();
-    }
     match case.dim {
         2 => warnings::<2>(case),
         _ => warnings::<3>(case),
