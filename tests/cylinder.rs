@@ -13,8 +13,11 @@ fn bundled() -> &'static str {
 
 #[test]
 fn a_coarse_cylinder_reports_its_drag_and_lift() {
+    // 10 across (40 spacings in the channel); h = 2 dx, since the case's 2.5 dx would make
+    // the support, 0.051 m, thicker than the 0.05 m buffers at this spacing.
     let sets = [
         "particles.dx=0.01025",
+        "particles.h_ratio=2.0",
         "time.end=1",
         "analytic.average_from=0.5",
         "output.vtk=false",
