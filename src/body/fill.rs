@@ -238,20 +238,12 @@ pub fn face_warnings(case: &Case) -> Vec<String> {
             // Whether a material body's bounds, widened by `reach`, meet the face on axis k at
             // `face` (a face no material reaches, a lid's outer side, does not matter).
             let material_near = |k: usize, face: f64| {
+                let (mut face_lo, mut face_hi) = (min.clone(), max.clone());
+                (face_lo[k], face_hi[k]) = (face, face);
                 case.bodies
                     .iter()
                     .filter(|m| m.kind.is_material())
-                    .any(|m| {
-                        let (lo, hi) = m.shape.bounds();
-                        (0..D).all(|a| {
-                            let (f_lo, f_hi) = if a == k {
-                                (face, face)
-                            } else {
-                                (min[a], max[a])
-                            };
-                            lo[a] - reach <= f_hi && f_lo <= hi[a] + reach
-                        })
-                    })
+                    .any(|m| boxes_meet(m.shape.bounds(), (&face_lo, &face_hi), reach))
             };
             for k in (0..D).filter(|&k| shapes[b].extruded[k].is_none()) {
                 for (side, face) in [(2 * k, min[k]), (2 * k + 1, max[k])] {
@@ -436,12 +428,20 @@ fn own_lattice<const D: usize>(case: &Case, shapes: &[CaseShape<D>], b: usize, r
     }
     let margin = reach + case.dx;
     case.bodies.iter().enumerate().all(|(other, o)| {
-        if other == b || o.wall.as_ref().is_some_and(|w| w.container) {
-            return true;
-        }
-        let (lo, hi) = o.shape.bounds();
-        (0..D).any(|k| hi[k] < min[k] - margin || lo[k] > max[k] + margin)
+        other == b
+            || o.wall.as_ref().is_some_and(|w| w.container)
+            || !boxes_meet(o.shape.bounds(), (min, max), margin)
     })
+}
+
+/// Whether box `a` (its lowest and highest corners), widened by `margin` on every side, meets
+/// box `b`.
+fn boxes_meet(
+    (a_lo, a_hi): (Vec<f64>, Vec<f64>),
+    (b_lo, b_hi): (&[f64], &[f64]),
+    margin: f64,
+) -> bool {
+    (0..a_lo.len()).all(|k| a_lo[k] <= b_hi[k] + margin && b_lo[k] <= a_hi[k] + margin)
 }
 
 /// The wall particles of box obstacle `b` on its own lattice, centred in the box: per axis
