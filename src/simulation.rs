@@ -433,6 +433,8 @@ impl<const D: usize> Simulation<D> {
             }
         }
         self.case = case;
+        // The run's extremes are of t >= 0, not of the packing's steps.
+        self.max_density_deviation = 0.0;
         let p = &mut self.particles;
         if !matches!(self.case.disorder, Disorder::TransportVelocity(_)) {
             p.transport_acceleration = Vec::new();

@@ -97,18 +97,25 @@ fn the_transport_velocity_evens_out_a_jittered_fluid_at_rest() {
 fn packing_spreads_the_particles_before_t_0_and_sets_the_initial_fields_there() {
     // 300 steps of packing from the jittered start: the closest pair at t = 0 is what the
     // transport velocity reaches at t = 0.3 (about 0.7 dx), and the initial velocity is the
-    // expression evaluated at the packed positions.
+    // expression evaluated at the packed positions. The summary's largest density deviation
+    // is of t >= 0: 0.011 packed (measured), where the jittered start's summed density is 0.36
+    // off rho0 and the packing's first steps, once counted, reported 0.32.
     let text = JITTERED.replace(
         "[time]",
         "[initial]\nvelocity = [\"sin(2*pi*y)\", \"0\"]\n\n[time]",
     );
-    let (_, dir) = common::run_text(
+    let (summary, dir) = common::run_text(
         &text,
         "packed",
         &["particles.relax_steps=300", "time.end=1e-9", "time.dt=1e-9"],
     );
     let closest = closest_pair(dir.path(), 0.04);
     assert!(closest > 0.6, "closest pair after packing {closest} dx");
+    let deviation = summary.max_density_deviation.unwrap();
+    assert!(
+        deviation < 0.05,
+        "largest density deviation after packing {deviation}"
+    );
     let text = std::fs::read_to_string(dir.path().join("final.csv")).unwrap();
     for line in text.lines().skip(1) {
         let c: Vec<f64> = line
