@@ -433,8 +433,9 @@ impl<const D: usize> Simulation<D> {
             }
         }
         self.case = case;
-        // The run's extremes are of t >= 0, not of the packing's steps.
+        // The run's extremes and counts are of t >= 0, not of the packing's steps.
         self.max_density_deviation = 0.0;
+        self.scheme_fallbacks = 0;
         let p = &mut self.particles;
         if !matches!(self.case.disorder, Disorder::TransportVelocity(_)) {
             p.transport_acceleration = Vec::new();

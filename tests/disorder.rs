@@ -142,6 +142,33 @@ fn packing_spreads_the_particles_before_t_0_and_sets_the_initial_fields_there() 
     assert!(e.contains("particles.relax_steps = 10"), "{e}");
 }
 
+#[test]
+fn the_packing_steps_count_in_no_fallback() {
+    // fpm with a narrow cubic spline (h = 0.6 dx) falls back on the jittered start's
+    // ill-conditioned particles (14 particle-steps in one step, measured) and on none packed:
+    // the 17 the packing's own steps met were counted before.
+    let sets = [
+        "particles.scheme=fpm",
+        "particles.kernel=cubic",
+        "particles.h_ratio=0.6",
+        "time.end=1e-9",
+        "time.dt=1e-9",
+    ];
+    let (jittered, _) = common::run_text(JITTERED, "jittered", &sets);
+    let packed_sets: Vec<&str> = sets
+        .iter()
+        .copied()
+        .chain(["particles.relax_steps=300"])
+        .collect();
+    let (packed, _) = common::run_text(JITTERED, "packed", &packed_sets);
+    assert!(
+        jittered.scheme_fallbacks.unwrap() > 0,
+        "{:?}",
+        jittered.scheme_fallbacks
+    );
+    assert_eq!(packed.scheme_fallbacks, Some(0));
+}
+
 fn text_with_gravity() -> String {
     JITTERED.replace("[time]", "[forces]\ngravity = [0.0, -9.81]\n\n[time]")
 }
