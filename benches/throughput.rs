@@ -7,7 +7,7 @@ use sph::case::Override;
 use sph::{Case, Simulation};
 
 fn case(name: &str, sets: &[String]) -> Case {
-    let b = sph::bundled::Bundled::find(name).expect("bundled case");
+    let b = sph::base::bundled::Bundled::find(name).expect("bundled case");
     let mut o: Vec<Override> = sets.iter().map(|s| Override::parse(s).unwrap()).collect();
     o.push(Override::parse("analytic.solution=none").unwrap());
     o.push(Override::parse("analytic.times=[]").unwrap());

@@ -11,7 +11,7 @@ use sph::output::{animation, vtk, write_atomic};
 const FRAMES: usize = 60;
 
 fn main() -> sph::Result<()> {
-    let text = sph::bundled::Bundled::find("poiseuille-pysph")
+    let text = sph::base::bundled::Bundled::find("poiseuille-pysph")
         .expect("bundled case")
         .text;
     let overrides: Vec<Override> = [

@@ -13,15 +13,15 @@
 // Index loops over the two components read like the component formulas, as in the library.
 #![allow(clippy::needless_range_loop)]
 
-use sph::boundary::{WallParticle, push_walls};
-use sph::bundled::Bundled;
+use sph::base::bundled::Bundled;
 use sph::case::Scheme;
-use sph::case::geometry::material_lattice;
 use sph::kernel::SmoothingKernel;
-use sph::neighbors::NeighborList;
-use sph::particles::{Kind, Particles};
 use sph::physics::fluid::{FluidPairs, FluidRecord, Remedy, pack};
 use sph::physics::terms::{Diffusion, WallRepulsion};
+use sph::setup::box_walls::{WallParticle, push_walls};
+use sph::setup::lattice::material_lattice;
+use sph::store::neighbors::NeighborList;
+use sph::store::particles::{Kind, Particles};
 use sph::{Case, Override};
 use std::time::Instant;
 

@@ -20,7 +20,7 @@
 //!    8 f32 lanes, the crate's quintic kernel, the crate's `NeighborList` on a 2D lattice) at
 //!    1e5 and 1e6 particles, each record loaded field by field (as the solver) or whole.
 //!
-//! The crate's `Real` trait (src/lanes.rs) has impls for f64 and `F64x4` only; the f32 scalar
+//! The crate's `Real` trait (src/base/lanes.rs) has impls for f64 and `F64x4` only; the f32 scalar
 //! and lane types here (`F32`, `F32x8`) implement it, so the crate's kernels evaluate in f32.
 
 // Index loops over the two components read like the component formulas, as in the library.
@@ -30,10 +30,10 @@ use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssi
 use std::time::Instant;
 
 use rayon::prelude::*;
-use sph::case::geometry::SplitMix64;
+use sph::base::lanes::Real;
+use sph::base::rng::SplitMix64;
 use sph::kernel::{KernelKind, QuinticSpline, SmoothingKernel};
-use sph::lanes::Real;
-use sph::neighbors::NeighborList;
+use sph::store::neighbors::NeighborList;
 
 const G: f64 = 9.81;
 const H: f64 = 1.0;
@@ -140,7 +140,7 @@ impl Real for F32 {
 }
 
 /// Lanes of one precision, both built by `lanes!` on the pattern of the crate's `F64x4`
-/// (src/lanes.rs): one AVX register where the build targets AVX and FMA (the project's
+/// (src/base/lanes.rs): one AVX register where the build targets AVX and FMA (the project's
 /// default, .cargo/config.toml), an array otherwise. The example keeps its own f64 lanes,
 /// `F64L`, with the crate's instructions, so that both precisions are built and loaded the
 /// same way: from arrays written out lane by lane (`std::array::from_fn` and `array::map`,
@@ -392,7 +392,7 @@ mod imp32 {
     }
 }
 
-/// The crate's F64x4 instructions (src/lanes.rs).
+/// The crate's F64x4 instructions (src/base/lanes.rs).
 #[cfg(all(
     target_arch = "x86_64",
     target_feature = "avx2",

@@ -13,7 +13,7 @@
 
 use std::time::Instant;
 
-use sph::bundled::Bundled;
+use sph::base::bundled::Bundled;
 use sph::integrate::chosen_dt;
 use sph::{Case, Override, Simulation};
 
@@ -34,7 +34,7 @@ fn case(n: usize, reorder: bool) -> Case {
 fn throughput(case: &Case, shuffle: bool, steps: usize) -> f64 {
     let mut sim = Simulation::<2>::new(case).unwrap();
     if shuffle {
-        let order = sph::reorder::random_order(sim.particles.n_material, 1);
+        let order = sph::base::permutation::random_order(sim.particles.n_material, 1);
         sim.store_material_in(&order).unwrap();
     }
     let dt = chosen_dt(case).0;

@@ -10,7 +10,7 @@ use sph::case::{Case, Override};
 use sph::output::{vtk, write_atomic};
 
 fn main() -> sph::Result<()> {
-    let text = sph::bundled::Bundled::find("poiseuille-pysph")
+    let text = sph::base::bundled::Bundled::find("poiseuille-pysph")
         .expect("bundled case")
         .text;
     let overrides: Vec<Override> = ["particles.dx=1e-3", "domain.max=[1.0, 1.0]"]

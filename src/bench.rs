@@ -7,11 +7,11 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::bundled::Bundled;
+use crate::base::bundled::Bundled;
+use crate::base::error::{Error, Result};
+use crate::base::memory;
 use crate::case::{Case, Override};
-use crate::error::{Error, Result};
 use crate::integrate::chosen_dt;
-use crate::memory;
 use crate::simulation::Simulation;
 
 /// One benchmark: a bundled case resized to about `particles` particles.
@@ -166,7 +166,7 @@ fn bench_case(bench: &Bench) -> Result<Case> {
 /// Runs one benchmark for about `particle_steps` particle-steps (at least 5 steps).
 pub fn run_bench(bench: &Bench, particle_steps: f64) -> Result<BenchResult> {
     let case = bench_case(bench)?;
-    // On a pool worker, as `run` does (src/run.rs).
+    // On a pool worker, as `run` does (src/run/mod.rs).
     rayon::scope(|_| match bench.dim {
         2 => measure::<2>(bench, &case, particle_steps),
         _ => measure::<3>(bench, &case, particle_steps),
@@ -274,7 +274,7 @@ mod tests {
             let c = bench_case(&b).unwrap();
             if b.name == "dam-break-3d" {
                 // the bundled case at its own size: 1.7e5 particles, 8.04e4 of them fluid
-                let all = c.material_particle_estimate() as f64;
+                let all = crate::setup::lattice::material_particle_estimate(&c) as f64;
                 assert!(all > 8e4, "{}: {all} fluid particles", b.name);
                 continue;
             }
@@ -288,7 +288,7 @@ mod tests {
                 .unwrap();
             // (the estimate of a case of bodies is its bounding box's lattice: count them)
             let material = if c.bodies.is_empty() {
-                c.material_particle_estimate() as f64
+                crate::setup::lattice::material_particle_estimate(&c) as f64
             } else {
                 let sim = crate::simulation::Simulation::<2>::new(&c).unwrap();
                 sim.particles.n_material as f64

@@ -15,7 +15,7 @@ pub fn assumed_throughput(case: &Case) -> f64 {
 
 /// Estimated wall seconds for `steps` steps.
 pub fn estimated_seconds(case: &Case, steps: f64) -> f64 {
-    case.estimated_particles() as f64 * steps / assumed_throughput(case)
+    crate::setup::lattice::estimated_particles(case) as f64 * steps / assumed_throughput(case)
 }
 
 #[cfg(test)]

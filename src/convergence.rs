@@ -4,8 +4,8 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use crate::base::error::{Error, Result};
 use crate::case::{Case, Override, Physics};
-use crate::error::{Error, Result};
 use crate::output::chart::{self, Labels, LogLogSeries};
 use crate::run::{RunOptions, run};
 use crate::validate::select;

@@ -36,7 +36,7 @@
 //! initial.pressure = "cosh2(x)": unknown function `cosh2` at column 1; the functions are sin, cos, ...
 //! ```
 
-use crate::error::{Error, Result};
+use crate::base::error::{Error, Result};
 use exmex::prelude::*;
 use exmex::{FloatOpsFactory, MatchLiteral, literal_matcher_from_pattern};
 use serde::{Deserialize, Serialize};

@@ -1,8 +1,8 @@
 //! Time stepping: stability limits, and a schedule that lands steps exactly on the output
 //! times, the analytic comparison times and `time.end`.
 
+use crate::base::vector::norm;
 use crate::case::{Case, Physics};
-use crate::vector::norm;
 
 /// The stable explicit step of a case, before `time.dt` overrides it (an adaptive run's
 /// first step, `Simulation::adaptive_dt`, is the same at rest). With the default

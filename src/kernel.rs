@@ -6,7 +6,7 @@
 
 use serde::Deserialize;
 
-use crate::lanes::Real;
+use crate::base::lanes::Real;
 
 /// A radially symmetric smoothing kernel, as a dimensionless shape w(q), q = r / h.
 pub trait Kernel {

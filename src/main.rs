@@ -14,7 +14,7 @@ use sph::{Case, Error, RunOptions};
 
 /// Counts heap bytes, so that `sph bench` can report the peak memory per particle.
 #[global_allocator]
-static ALLOCATOR: sph::memory::PeakTracker = sph::memory::PeakTracker;
+static ALLOCATOR: sph::base::memory::PeakTracker = sph::base::memory::PeakTracker;
 
 #[derive(Parser)]
 #[command(
@@ -183,11 +183,11 @@ fn execute(command: Command) -> sph::Result<ExitCode> {
             // Bodies are filled to be counted: their geometry errors show here too.
             let (total, material) = if case.bodies.is_empty() {
                 (
-                    case.estimated_particles(),
-                    case.material_particle_estimate(),
+                    sph::setup::lattice::estimated_particles(&case),
+                    sph::setup::lattice::material_particle_estimate(&case),
                 )
             } else {
-                sph::body::fill::count(&case)?
+                sph::setup::fill::count(&case)?
             };
             println!(
                 "{}: {}D {}, about {} particles ({} material), dx = {:e}, h = {:e}, dt = {:.4e}, up to {} steps to t = {:e}",
@@ -299,7 +299,7 @@ fn execute(command: Command) -> sph::Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Cases => {
-            for b in sph::bundled::CASES {
+            for b in sph::base::bundled::CASES {
                 println!("cases/{}.toml  {}", b.name, b.description());
             }
             Ok(ExitCode::SUCCESS)

@@ -3,20 +3,18 @@
 
 use rayon::prelude::*;
 
-use crate::approx::{Correction, Moments};
-use crate::body::fill::{self, Filled};
-use crate::body::open::{OpenBoundaries, OpenState};
-use crate::body::wall::{self, SurfaceWalls};
-use crate::boundary::{self, GhostRules, WallParticle};
+use crate::store::domain::PeriodicWrap;
+
+use crate::base::error::{Error, Result};
+use crate::base::permutation::Permutation;
+use crate::base::vector::{Vector, from_slice};
+use crate::boundary::open::{OpenBoundaries, OpenState};
+use crate::boundary::wall::{self, SurfaceWalls};
 use crate::case::{
     Case, Density, DensityDiffusionModel, Disorder, Physics, Pressure, Scheme, ViscousLaplacian,
-    geometry,
 };
-use crate::error::{Error, Result};
-use crate::fields::SavedField;
 use crate::kernel::SmoothingKernel;
-use crate::neighbors::NeighborList;
-use crate::particles::{Kind, Particles};
+use crate::physics::approx::{Correction, Moments};
 use crate::physics::eos::Eos;
 use crate::physics::fluid;
 use crate::physics::heat::{ConductionOperator, HeatProperties};
@@ -25,10 +23,14 @@ use crate::physics::terms::{
     RenormalisedDensityDiffusion, TransportVelocity, WallRepulsion,
 };
 use crate::physics::thermal::{self, ThermalFlow};
-use crate::reorder::Permutation;
+use crate::setup::box_walls::{self, GhostRules, WallParticle};
+use crate::setup::fill::{self, Filled};
+use crate::setup::lattice;
+use crate::store::fields::SavedField;
+use crate::store::neighbors::NeighborList;
+use crate::store::particles::{Kind, Particles};
 use crate::structure::ElasticBody;
 use crate::structure::elastic::{ElasticModel, ReferenceParticles};
-use crate::vector::{Vector, from_slice};
 
 /// The neighbour-list skin of moving particles, as a fraction of h: lists hold pairs within
 /// the support plus this, and are rebuilt once a particle has moved half of it.
@@ -51,7 +53,7 @@ pub enum BoundaryModel<const D: usize> {
 }
 
 /// Every evolving value of a simulation, in exact f64 form: every field of the registry
-/// (src/fields.rs) for every particle in id order, boundary included, and the time loop's
+/// (src/store/fields.rs) for every particle in id order, boundary included, and the time loop's
 /// counters: what a checkpoint stores. The rest of a `Simulation` (masses, kinds, boundary
 /// rules, grid) is rebuilt from the case.
 #[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
@@ -72,12 +74,12 @@ pub struct EvolvingState {
     /// The ids of the particles removed so far (`Simulation::lost`): a state holds `fields`
     /// for the others only.
     pub lost: Vec<usize>,
-    /// Open boundaries: the particle set and the counters (src/body/open.rs).
+    /// Open boundaries: the particle set and the counters (src/boundary/open.rs).
     pub open: Option<OpenState>,
 }
 
 impl EvolvingState {
-    /// The saved values of the field `name` (src/particles.rs), if the state has it.
+    /// The saved values of the field `name` (src/store/particles.rs), if the state has it.
     pub fn field(&self, name: &str) -> Option<&[f64]> {
         self.fields
             .iter()
@@ -149,7 +151,7 @@ pub struct Simulation<const D: usize> {
     /// order, and the fluid particles the run started with.
     pub lost: Vec<usize>,
     pub initial_fluid: usize,
-    /// Inflow and outflow buffers (src/body/open.rs), if the case has any.
+    /// Inflow and outflow buffers (src/boundary/open.rs), if the case has any.
     open: Option<OpenBoundaries<D>>,
     /// Elastic bodies (src/structure/elastic.rs), one per body of kind elastic.
     pub structure: Vec<ElasticBody<D>>,
@@ -177,13 +179,13 @@ impl<const D: usize> Simulation<D> {
         let mut surfaces = Vec::new();
         let mut open = None;
         let boundary = if case.bodies.is_empty() {
-            let material = geometry::material_lattice::<D>(case);
+            let material = lattice::material_lattice::<D>(case);
             match case.physics {
                 Physics::Heat => {
                     for &x in &material {
                         particles.push(Kind::Solid, x, mass, rho0, m.initial_temperature);
                     }
-                    let ghosts = boundary::mirrored_ghosts(case, &material);
+                    let ghosts = box_walls::mirrored_ghosts(case, &material);
                     let mut rules = GhostRules::default();
                     for (x, g) in ghosts {
                         let t = g.offset + g.sign * m.initial_temperature;
@@ -196,7 +198,7 @@ impl<const D: usize> Simulation<D> {
                     for &x in &material {
                         particles.push(Kind::Fluid, x, mass, rho0, 0.0);
                     }
-                    BoundaryModel::Walls(boundary::push_walls(case, &mut particles, mass, rho0))
+                    BoundaryModel::Walls(box_walls::push_walls(case, &mut particles, mass, rho0))
                 }
                 Physics::Elastic => unreachable!("an elastic case has bodies"),
             }
@@ -211,7 +213,7 @@ impl<const D: usize> Simulation<D> {
                 Physics::Fluid => Kind::Fluid,
                 Physics::Elastic => Kind::Elastic,
             };
-            let mut rng = geometry::SplitMix64::new(case.seed);
+            let mut rng = crate::base::rng::SplitMix64::new(case.seed);
             for (x, b) in material {
                 let x = if case.jitter > 0.0 {
                     x.map(|xk| xk + case.jitter * case.dx * rng.symmetric())
@@ -1066,9 +1068,9 @@ impl<const D: usize> Simulation<D> {
                     max_acceleration2: if escaped {
                         0.0
                     } else {
-                        crate::vector::dot(&a[i], &a[i])
+                        crate::base::vector::dot(&a[i], &a[i])
                     },
-                    max_speed2: crate::vector::dot(v, v),
+                    max_speed2: crate::base::vector::dot(v, v),
                     max_density_deviation: (ratio - 1.0).abs(),
                     first_bad: bad.then_some((id[i], i)),
                     escaped: escaped as usize,
@@ -1131,8 +1133,8 @@ impl<const D: usize> Simulation<D> {
     fn remove(&mut self, gone: &[bool]) {
         self.particles.remove_material(gone);
         self.previous.remove_material_fields(gone);
-        crate::fields::retain(&mut self.fell_back, gone);
-        crate::fields::retain(&mut self.records, gone);
+        crate::store::fields::retain(&mut self.fell_back, gone);
+        crate::store::fields::retain(&mut self.records, gone);
         self.neighbors.set_rows(self.particles.len());
         self.follow_wall_section();
         self.rebuild_lists();
@@ -1210,7 +1212,7 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// Open boundaries: the buffer particles' velocities, pressures and densities at the end
-    /// of the step in progress (src/body/open.rs).
+    /// of the step in progress (src/boundary/open.rs).
     fn set_open_states(&mut self) {
         if let Some(open) = self.open.as_mut() {
             let t = self.time + self.step_dt;
@@ -1226,7 +1228,7 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// Open boundaries, after a good step: particles change roles, are created and removed
-    /// (src/body/open.rs); every per-particle array follows and the lists are rebuilt.
+    /// (src/boundary/open.rs); every per-particle array follows and the lists are rebuilt.
     fn exchange_open(&mut self) {
         let Some(open) = &mut self.open else {
             return;
@@ -1466,7 +1468,7 @@ impl<const D: usize> Simulation<D> {
     fn accelerations(&mut self) {
         match &mut self.boundary {
             BoundaryModel::Walls(walls) => {
-                fluid::extrapolate_wall_pressure(
+                crate::boundary::wall_state::extrapolate_wall_pressure(
                     &mut self.particles,
                     &self.neighbors,
                     &self.kernel,
@@ -1489,7 +1491,7 @@ impl<const D: usize> Simulation<D> {
                     &self.eos,
                     &self.body_force,
                 );
-                fluid::pack_surface_walls(
+                wall::pack_surface_walls(
                     &self.particles,
                     walls,
                     self.case.background_pressure,
@@ -1749,7 +1751,7 @@ impl<const D: usize> Simulation<D> {
                             0.0
                         }
                     });
-                    let t = crate::vector::cross(&arm, &f);
+                    let t = crate::base::vector::cross(&arm, &f);
                     for k in 0..D {
                         force[k] += f[k];
                     }
@@ -1987,7 +1989,7 @@ impl<const D: usize> Simulation<D> {
     fn largest_acceleration(&self) -> f64 {
         let n = self.particles.n_material;
         max_of(&self.particles.acceleration[..n], |a| {
-            crate::vector::dot(a, a)
+            crate::base::vector::dot(a, a)
         })
         .sqrt()
     }
@@ -2125,8 +2127,8 @@ fn elastic_bodies<const D: usize>(
 /// particles deep at 2 % over rho0 g d at its bottom.)
 fn hydrostatic_start<const D: usize>(case: &Case, p: &mut Particles<D>, eos: &Eos) {
     let g: Vector<D> = from_slice(&case.gravity);
-    let g_norm = crate::vector::norm(&g);
-    let height = |x: &Vector<D>| -crate::vector::dot(&g, x) / g_norm;
+    let g_norm = crate::base::vector::norm(&g);
+    let height = |x: &Vector<D>| -crate::base::vector::dot(&g, x) / g_norm;
     let n = p.n_material;
     let mut surface = vec![f64::NEG_INFINITY; case.bodies.len()];
     for i in 0..n {
@@ -2163,40 +2165,6 @@ fn lists_around<const D: usize>(
         }
     }
     NeighborList::new(support, skin, lo, hi, periodic, rows)
-}
-
-/// Positions brought back into the domain across its periodic sides (those that moved past
-/// one by less than a period), hoisted out of the particle loops.
-#[derive(Debug, Clone, Copy)]
-pub struct PeriodicWrap<const D: usize> {
-    min: Vector<D>,
-    max: Vector<D>,
-    periodic: [bool; D],
-}
-
-impl<const D: usize> PeriodicWrap<D> {
-    pub fn of(case: &Case) -> Self {
-        PeriodicWrap {
-            min: std::array::from_fn(|k| case.domain.min[k]),
-            max: std::array::from_fn(|k| case.domain.max[k]),
-            periodic: std::array::from_fn(|k| case.is_periodic(k)),
-        }
-    }
-
-    #[inline(always)]
-    pub fn apply(&self, mut x: Vector<D>) -> Vector<D> {
-        for k in 0..D {
-            if self.periodic[k] {
-                let length = self.max[k] - self.min[k];
-                if x[k] >= self.max[k] {
-                    x[k] -= length;
-                } else if x[k] < self.min[k] {
-                    x[k] += length;
-                }
-            }
-        }
-        x
-    }
 }
 
 /// A fluid particle is healthy when its position and velocity are finite and its density

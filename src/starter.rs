@@ -4,8 +4,8 @@
 use std::io::Write as _;
 use std::path::Path;
 
+use crate::base::error::{Error, Result};
 use crate::case::{Case, Physics};
-use crate::error::{Error, Result};
 
 /// A key's line in the starter: set, or written commented out at its default (or an example
 /// value) because this physics does not read it or the default is what most cases want.

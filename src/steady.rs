@@ -23,10 +23,10 @@
 
 use rayon::prelude::*;
 
-use crate::boundary::GhostRules;
-use crate::error::{Error, Result};
+use crate::base::error::{Error, Result};
 use crate::linsolve::{CsrMatrix, Ilu0, NotConverged, bicgstab};
 use crate::physics::heat::ConductionOperator;
+use crate::setup::box_walls::GhostRules;
 use crate::simulation::{BoundaryModel, Simulation};
 
 /// A T = b over the material temperatures.

@@ -16,10 +16,10 @@ use std::f64::consts::PI;
 
 use serde::Serialize;
 
+use crate::base::vector::Vector;
 use crate::case::{BodyKind, Case, Observer, ObserverKind, Side};
 use crate::observe::Series;
 use crate::output::summary::ErrorReport;
-use crate::vector::Vector;
 
 /// The observer the comparison adds.
 pub const OBSERVER: &str = "taylor-green";

@@ -4,9 +4,9 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use crate::bundled::{Bundled, CASES};
+use crate::base::bundled::{Bundled, CASES};
+use crate::base::error::{Error, Result};
 use crate::case::{Case, Override, Solution};
-use crate::error::{Error, Result};
 use crate::run::{RunOptions, run};
 
 /// One row of the validation table.

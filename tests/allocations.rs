@@ -29,7 +29,7 @@ unsafe impl GlobalAlloc for Counting {
 static GLOBAL: Counting = Counting;
 
 fn case(name: &str, sets: &[&str]) -> Case {
-    let b = sph::bundled::Bundled::find(name).unwrap();
+    let b = sph::base::bundled::Bundled::find(name).unwrap();
     let o: Vec<Override> = sets.iter().map(|s| Override::parse(s).unwrap()).collect();
     Case::parse(b.text, name, &o).unwrap()
 }

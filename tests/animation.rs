@@ -97,7 +97,9 @@ fn runs_without_snapshots_plots_or_a_second_dimension_draw_no_animation() {
         run_in_dir(&fluid_case(sets), dir.path()).unwrap();
         assert!(!dir.path().join("animation.gif").exists(), "{sets:?}");
     }
-    let text = sph::bundled::Bundled::find("poiseuille-3d").unwrap().text;
+    let text = sph::base::bundled::Bundled::find("poiseuille-3d")
+        .unwrap()
+        .text;
     let sets = [
         "particles.dx=1e-4",
         "domain.max=[1e-3, 1e-3, 1e-3]",

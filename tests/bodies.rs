@@ -436,7 +436,7 @@ fn run_bundled_case_with(
     dir: &std::path::Path,
     sets: &[&str],
 ) -> sph::output::summary::Summary {
-    let text = sph::bundled::Bundled::find(name).unwrap().text;
+    let text = sph::base::bundled::Bundled::find(name).unwrap().text;
     let set: Vec<sph::Override> = ["output.vtk=false", "output.plots=false"]
         .iter()
         .chain(sets)

@@ -9,7 +9,7 @@ use sph::{Case, Override};
 /// The bundled cavity-100 at 25 across to t = 8, its time mean from t = 4, with the text
 /// changed by `edits` (from, to) and `sets` on top.
 fn cavity(edits: &[(&str, &str)], sets: &[&str]) -> sph::output::summary::Summary {
-    let bundled = sph::bundled::Bundled::find("cavity-100").unwrap();
+    let bundled = sph::base::bundled::Bundled::find("cavity-100").unwrap();
     let mut text = bundled.text.to_string();
     for (from, to) in edits {
         assert!(text.contains(from), "{from}");
@@ -74,7 +74,7 @@ fn the_cavity_in_other_units_is_the_same_flow() {
 
 #[test]
 fn ghia_refuses_a_cavity_it_has_no_table_for() {
-    let bundled = sph::bundled::Bundled::find("cavity-100").unwrap();
+    let bundled = sph::base::bundled::Bundled::find("cavity-100").unwrap();
     let at = |sets: &[&str]| {
         let o: Vec<Override> = sets.iter().map(|s| Override::parse(s).unwrap()).collect();
         Case::parse(bundled.text, "cavity-100", &o)

@@ -151,7 +151,7 @@ fn an_insulated_box_of_moving_fluid_and_a_solid_keeps_its_heat() {
     // turns over around the block, which conducts into it. The heat sum m c T, rho0 dx^2 c T
     // over the fluid and rho_s dx^2 c_s T over the block, stays to round-off (measured 4.4e-16
     // of it at t = 5, the fluid at 0.021 m/s).
-    let text = sph::bundled::Bundled::find("heated-cavity-1e3")
+    let text = sph::base::bundled::Bundled::find("heated-cavity-1e3")
         .unwrap()
         .text
         .replace("temperature = 1.0\n", "")
@@ -291,7 +291,7 @@ fn a_solid_plate_holds_the_fluid_as_a_wall_plate_does() {
 #[test]
 fn bad_conjugate_input_is_named() {
     // Without the exact solution, which would refuse the layers first.
-    let case = sph::bundled::Bundled::find("wall-between-fluids")
+    let case = sph::base::bundled::Bundled::find("wall-between-fluids")
         .unwrap()
         .text
         .split("[analytic]")

@@ -2,7 +2,7 @@
 //! are antisymmetric) and energy (insulated heat, pairwise fluxes are antisymmetric).
 
 use sph::Simulation as Sim;
-use sph::case::geometry::SplitMix64;
+use sph::base::rng::SplitMix64;
 use sph::case::{Case, Override};
 use sph::integrate::chosen_dt;
 

@@ -8,7 +8,9 @@ use crate::common;
 use sph::{Case, Override};
 
 fn bundled() -> &'static str {
-    sph::bundled::Bundled::find("cylinder-20").unwrap().text
+    sph::base::bundled::Bundled::find("cylinder-20")
+        .unwrap()
+        .text
 }
 
 #[test]

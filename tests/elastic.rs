@@ -170,7 +170,7 @@ solution = "oscillating-plate"
 fn a_clamp_whose_face_does_not_mirror_the_particles_is_held_and_warned_of() {
     // The bundled plate's clamp face lies halfway between two columns (x = 0): reflected, no
     // warning. Moved to x = 0.0005, a quarter spacing, it is held, and the run says so.
-    let text = sph::bundled::Bundled::find("oscillating-plate")
+    let text = sph::base::bundled::Bundled::find("oscillating-plate")
         .unwrap()
         .text
         .to_string();
@@ -195,7 +195,7 @@ fn a_clamp_whose_face_does_not_mirror_the_particles_is_held_and_warned_of() {
 #[test]
 fn bad_elastic_input_is_named() {
     // Without the exact solution, which would refuse a plate without its clamp first.
-    let case = sph::bundled::Bundled::find("oscillating-plate")
+    let case = sph::base::bundled::Bundled::find("oscillating-plate")
         .unwrap()
         .text
         .split("[analytic]")

@@ -116,7 +116,7 @@ fn hydrostatic_channel() -> (f64, f64, f64) {
     // wall layers (3 dx / c0) at the viscous step; g L / c0^2 = 1e-3 keeps the fluid
     // nearly incompressible.
     let (c0, length, g) = (1.25e-3, 1.0e-3, 1.5625e-6);
-    let bundled = sph::bundled::Bundled::find("poiseuille").unwrap();
+    let bundled = sph::base::bundled::Bundled::find("poiseuille").unwrap();
     let sets = [
         "particles.dx=5e-5".to_string(),
         format!("material.sound_speed={c0}"),

@@ -280,7 +280,7 @@ fn particles_that_leave_are_removed_counted_limited_and_restart_to_the_bit() {
         first.path(),
     )
     .unwrap();
-    let c = sph::checkpoint::Checkpoint::read(first.path()).unwrap();
+    let c = sph::run::checkpoint::Checkpoint::read(first.path()).unwrap();
     assert!(!c.state.lost.is_empty(), "lost by the checkpoint");
     let end = sph::case::Override::parse("time.end=0.4").unwrap();
     let options = RunOptions {
@@ -413,7 +413,7 @@ fn the_3d_dam_break_keeps_its_water_out_of_the_walls() {
 /// rest) and below 0, naming the key; 0 turns it off.
 #[test]
 fn the_wall_repulsion_range_is_checked() {
-    let bundled = sph::bundled::Bundled::find("dam-break").unwrap();
+    let bundled = sph::base::bundled::Bundled::find("dam-break").unwrap();
     let parse = |set: &str| {
         let set = sph::case::Override::parse(set).unwrap();
         Case::parse(bundled.text, "dam-break", &[set])

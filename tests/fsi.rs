@@ -125,7 +125,7 @@ fn the_fluid_pushes_on_the_plate_as_hard_as_the_plate_on_the_fluid() {
     let sim = sph::Simulation::<2>::new(&case).unwrap();
     let p = &sim.particles;
     let on_plate: f64 = (0..p.len())
-        .filter(|&i| p.kind[i] == sph::particles::Kind::Elastic)
+        .filter(|&i| p.kind[i] == sph::store::particles::Kind::Elastic)
         .map(|i| p.fluid_force[i][1])
         .sum();
     // And the water at rest: all its supports (the plate and the walls) hold its weight.
@@ -209,7 +209,7 @@ fn particle_shifting_leaves_the_fluids_force_on_the_plate_alone() {
         let p = &sim.particles;
         let shifted = p.shift.iter().any(|s| s.iter().any(|c| *c != 0.0));
         let on_plate: f64 = (0..p.len())
-            .filter(|&i| p.kind[i] == sph::particles::Kind::Elastic)
+            .filter(|&i| p.kind[i] == sph::store::particles::Kind::Elastic)
             .map(|i| p.fluid_force[i][1])
             .sum();
         (on_plate, shifted)

@@ -187,7 +187,7 @@ fn refused(text: &str) -> String {
 
 #[test]
 fn bad_materials_are_errors_naming_them() {
-    let two_slab = sph::bundled::Bundled::find("two-slab").unwrap().text;
+    let two_slab = sph::base::bundled::Bundled::find("two-slab").unwrap().text;
     let e = refused(&two_slab.replace("conductivity = 10.0", "conductivity = 0.0"));
     assert!(e.contains("materials.conductor.conductivity"), "{e}");
     let e = refused(&two_slab.replace("conductivity = 10.0", "conductivity = -3.0"));

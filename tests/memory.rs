@@ -1,7 +1,7 @@
 //! `memory::PeakTracker` counts the heap bytes in use and their peak (sph bench's peak memory
 //! per particle).
 
-use sph::memory::{PeakTracker, mark, peak_since};
+use sph::base::memory::{PeakTracker, mark, peak_since};
 
 #[global_allocator]
 static A: PeakTracker = PeakTracker;

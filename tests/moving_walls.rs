@@ -1,4 +1,4 @@
-//! Walls whose particles move (`moves = true`, src/body/motion.rs): a tank carried along at a
+//! Walls whose particles move (`moves = true`, src/boundary/motion.rs): a tank carried along at a
 //! constant velocity carries its water exactly along (Galilean invariance), a square tank
 //! turning about its centre turns its water as a solid body, and a run with moving walls
 //! restarts to the bit.

@@ -4,8 +4,8 @@
 //! values follow from it, and the observers are compared with the field at 0.25-1.5 dx from a
 //! wall; for a field with curvature, with what a fit from the material alone gives there.
 
-use sph::approx::mls;
 use sph::observe::measure::measure;
+use sph::physics::approx::mls;
 use sph::{Case, Simulation};
 
 /// `points` evenly spaced on the line from `from` to `to` observing `quantities`.
@@ -152,7 +152,7 @@ fn couette_flow_is_observed_exactly_up_to_walls_of_any_shape() {
 fn couette_flow_is_observed_exactly_up_to_the_v1_box_walls() {
     // The bundled v1 case, 10 x 20 particles (dx = 5e-5 in a 0.5 mm x 1 mm channel).
     let dx = 5e-5;
-    let mut text = sph::bundled::Bundled::find("couette")
+    let mut text = sph::base::bundled::Bundled::find("couette")
         .unwrap()
         .text
         .to_string();

@@ -248,7 +248,7 @@ fn an_open_channel_resumes_to_the_same_bits_and_ignores_the_thread_count() {
     let (straight, first) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
     run_in_dir(&channel(&[every, "time.end=0.06"]), straight.path()).unwrap();
     run_in_dir(&channel(&[every, "time.end=0.03"]), first.path()).unwrap();
-    let c = sph::checkpoint::Checkpoint::read(first.path()).unwrap();
+    let c = sph::run::checkpoint::Checkpoint::read(first.path()).unwrap();
     let open = c.state.open.as_ref().expect("the open boundaries' state");
     assert!(open.created > 0 && open.removed > 0, "{open:?}");
     let options = RunOptions {
@@ -284,7 +284,7 @@ fn an_open_channel_resumes_to_the_same_bits_and_ignores_the_thread_count() {
     let (straight, first) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
     run_in_dir(&parse(&text, &[every, "time.end=0.06"]), straight.path()).unwrap();
     run_in_dir(&parse(&text, &[every, "time.end=0.03"]), first.path()).unwrap();
-    let c = sph::checkpoint::Checkpoint::read(first.path()).unwrap();
+    let c = sph::run::checkpoint::Checkpoint::read(first.path()).unwrap();
     let open = c.state.open.as_ref().expect("the open boundaries' state");
     assert!(
         open.characteristic[1].is_some(),
@@ -465,7 +465,9 @@ pressure = 0.0
 /// The bundled cylinder-100 (Schaefer & Turek's 2D-2, Re = 100) with its channel cut to 0.8 m,
 /// 10 particles across the cylinder: the wake's pressure falls below the outlet's.
 fn wake(sets: &[&str]) -> Case {
-    let text = sph::bundled::Bundled::find("cylinder-100").unwrap().text;
+    let text = sph::base::bundled::Bundled::find("cylinder-100")
+        .unwrap()
+        .text;
     let text = text
         .split("[analytic]")
         .next()

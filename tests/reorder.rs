@@ -5,8 +5,8 @@
 use crate::common;
 
 use common::fluid_case;
+use sph::base::permutation::random_order;
 use sph::integrate::chosen_dt;
-use sph::reorder::random_order;
 use sph::simulation::EvolvingState;
 use sph::{Case, Simulation};
 

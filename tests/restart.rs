@@ -11,7 +11,7 @@ use std::time::{Duration, Instant};
 
 use common::{HEAT, fluid_case, heat_case, run_in_dir};
 use sph::case::Override;
-use sph::checkpoint::{Checkpoint, FILE_NAME};
+use sph::run::checkpoint::{Checkpoint, FILE_NAME};
 use sph::{Error, RunOptions};
 
 fn options(dir: &Path, interrupt: bool) -> RunOptions {
@@ -265,7 +265,7 @@ fn broken_checkpoints_exit_2_without_a_panic() {
     older[8..12].copy_from_slice(&2u32.to_le_bytes());
     let older_message = format!(
         "written by an older sph (format 2); this build reads format {}: rerun the case",
-        sph::checkpoint::FORMAT_VERSION
+        sph::run::checkpoint::FORMAT_VERSION
     );
     for (bytes, needle) in [
         (good[..good.len() - 3].to_vec(), "truncated"),
@@ -287,7 +287,7 @@ fn broken_checkpoints_exit_2_without_a_panic() {
 
 /// Bundled case `name` with the overrides `first`, then `sets`.
 fn bundled_case(name: &str, first: &[&str], sets: &[&str]) -> sph::Case {
-    let text = sph::bundled::Bundled::find(name).unwrap().text;
+    let text = sph::base::bundled::Bundled::find(name).unwrap().text;
     let o: Vec<Override> = first
         .iter()
         .chain(sets)

@@ -6,7 +6,9 @@ use crate::common;
 use sph::{Case, Override};
 
 fn bundled() -> &'static str {
-    sph::bundled::Bundled::find("taylor-green").unwrap().text
+    sph::base::bundled::Bundled::find("taylor-green")
+        .unwrap()
+        .text
 }
 
 fn parse_error(text: &str, sets: &[&str]) -> String {
@@ -94,13 +96,17 @@ fn edac_names_what_it_is_not_built_for() {
     assert!(e.contains("particles.edac_alpha"), "{e}");
     let e = parse_error(bundled(), &["particles.pressure=\"riemann\""]);
     assert!(e.contains("pressure"), "{e}");
-    let still_tank = sph::bundled::Bundled::find("still-tank").unwrap().text;
+    let still_tank = sph::base::bundled::Bundled::find("still-tank")
+        .unwrap()
+        .text;
     let e = parse_error(still_tank, &["particles.pressure=\"edac\""]);
     assert!(
         e.contains("particles.pressure = \"edac\"") && e.contains("free surface"),
         "{e}"
     );
-    let cylinder = sph::bundled::Bundled::find("cylinder-20").unwrap().text;
+    let cylinder = sph::base::bundled::Bundled::find("cylinder-20")
+        .unwrap()
+        .text;
     let e = parse_error(cylinder, &["particles.pressure=\"edac\""]);
     assert!(e.contains("open boundaries"), "{e}");
 }

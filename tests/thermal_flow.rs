@@ -32,7 +32,7 @@ fn the_heated_cavity_at_ra_1e4_meets_de_vahl_davis() {
 fn the_heated_cavity_in_other_units_meets_de_vahl_davis() {
     // Ra = 1e3 in water-like units: rho 1000, c 4, kappa = k / (rho c) = 0.02, nu 0.0142,
     // g 9.81, walls at 310 and 300 K, beta = Ra nu kappa / (g dT L^3).
-    let text = sph::bundled::Bundled::find("heated-cavity-1e3")
+    let text = sph::base::bundled::Bundled::find("heated-cavity-1e3")
         .unwrap()
         .text
         .replace("temperature = 1.0", "temperature = 310.0")
@@ -64,7 +64,7 @@ fn an_insulated_box_of_moving_fluid_keeps_its_heat() {
     // The cavity with every wall insulated, warm on the left and cool on the right: the fluid
     // turns over (0.026 m/s by t = 5), and sum m c T (m and c the same for every particle)
     // stays to round-off (measured 1.5e-15 of it).
-    let text = sph::bundled::Bundled::find("heated-cavity-1e3")
+    let text = sph::base::bundled::Bundled::find("heated-cavity-1e3")
         .unwrap()
         .text
         .replace("temperature = 1.0\n", "")
@@ -103,7 +103,7 @@ fn an_insulated_box_of_moving_fluid_keeps_its_heat() {
 
 #[test]
 fn bad_thermal_input_is_named() {
-    let cavity = sph::bundled::Bundled::find("heated-cavity-1e3")
+    let cavity = sph::base::bundled::Bundled::find("heated-cavity-1e3")
         .unwrap()
         .text;
     // Thermal expansion without gravity: a warning, the case still runs (without the

@@ -6,10 +6,10 @@ use std::path::Path;
 
 use serde::Deserialize;
 
-use crate::error::{Error, Result};
+use crate::base::error::{Error, Result};
+use crate::base::vector::cross;
 use crate::expr::{Expr, NumberOrExpr};
 use crate::geometry::{RawShape, Shape};
-use crate::vector::cross;
 
 use super::{Material, SIDE_NAMES};
 
@@ -36,9 +36,9 @@ pub enum BodyKind {
     /// Boundary particles of any shape: a no-slip or free-slip wall for the fluid, a
     /// Dirichlet, Neumann or insulated surface for heat.
     Wall,
-    /// An open boundary's buffer where the velocity is prescribed (src/body/open.rs).
+    /// An open boundary's buffer where the velocity is prescribed (src/boundary/open.rs).
     Inflow,
-    /// An open boundary's buffer where the pressure is prescribed (src/body/open.rs).
+    /// An open boundary's buffer where the pressure is prescribed (src/boundary/open.rs).
     Outflow,
     /// A hyperelastic solid in total Lagrangian SPH (src/structure/elastic.rs).
     Elastic,
@@ -183,7 +183,7 @@ pub struct Wall {
     /// rad/s about `center`; 2D: the z component only.
     pub angular_velocity: [f64; 3],
     pub center: Vec<f64>,
-    /// The wall's particles move with it (src/body/motion.rs); otherwise only its surface
+    /// The wall's particles move with it (src/boundary/motion.rs); otherwise only its surface
     /// velocity does.
     pub moves: bool,
     pub thermal: Thermal,
@@ -287,7 +287,7 @@ pub struct Body {
     /// (its side of the domain) is found once the domain is known (`Case::open`).
     pub open: Option<OpenFlow>,
     /// Outflow bodies only: the buffer lets sound waves out (a characteristic condition,
-    /// src/body/open.rs) instead of holding its pressure exactly.
+    /// src/boundary/open.rs) instead of holding its pressure exactly.
     pub non_reflecting: bool,
     /// Elastic bodies: the region whose particles are held in place.
     pub clamp: Option<Shape>,

@@ -2,7 +2,6 @@
 //! the solver core only ever sees a `Case`.
 
 pub mod bodies;
-pub mod geometry;
 pub mod overrides;
 pub mod schema;
 
@@ -18,7 +17,7 @@ pub use schema::{
     ViscousLaplacian, WallVelocity,
 };
 
-use crate::error::{Error, Result};
+use crate::base::error::{Error, Result};
 use crate::kernel::{Kernel, KernelKind};
 use schema::{RawBox, RawCase, RawMaterial, RawSide, SideType};
 
@@ -295,8 +294,8 @@ impl Case {
             })?
         };
         // STL files of a case are found beside it; a bundled case's are compiled in.
-        let base_dir = if crate::bundled::Bundled::find(origin).is_some() {
-            Path::new(crate::bundled::ASSET_DIR)
+        let base_dir = if crate::base::bundled::Bundled::find(origin).is_some() {
+            Path::new(crate::base::bundled::ASSET_DIR)
         } else {
             Path::new(origin).parent().unwrap_or(Path::new(""))
         };
@@ -950,7 +949,7 @@ impl Case {
         self.regions.is_empty()
             || self.regions.iter().any(|r| {
                 (0..self.dim).all(|k| {
-                    // The same centres as geometry::material_lattice, min + (i + 1/2) dx.
+                    // The same centres as setup::lattice::material_lattice, min + (i + 1/2) dx.
                     let centre = |i: f64| self.domain.min[k] + (i + 0.5) * self.dx;
                     // The first centre at or above r.min, give or take one for rounding.
                     let first = ((r.min[k] - self.domain.min[k]) / self.dx - 0.5).ceil() - 1.0;
@@ -981,39 +980,6 @@ impl Case {
             .collect()
     }
 
-    /// Material particles on the full lattice (an upper bound when regions are given).
-    pub fn material_particle_estimate(&self) -> usize {
-        if self.regions.is_empty() {
-            self.lattice_counts().iter().product()
-        } else if self.dim == 2 {
-            geometry::material_lattice::<2>(self).len()
-        } else {
-            geometry::material_lattice::<3>(self).len()
-        }
-    }
-
-    /// Particles the case will create, boundary layers included, computed without allocating.
-    pub fn estimated_particles(&self) -> usize {
-        let counts = self.lattice_counts();
-        let full: usize = counts.iter().product();
-        let padded: usize = (0..self.dim)
-            .map(|k| {
-                let pad = if self.is_periodic(k) {
-                    0
-                } else {
-                    2 * self.boundary_layers
-                };
-                counts[k] + pad
-            })
-            .product();
-        let material = if self.regions.is_empty() {
-            full
-        } else {
-            self.material_particle_estimate()
-        };
-        material + (padded - full)
-    }
-
     /// A position relative to the domain's lower corner, the frame of the exact solutions.
     pub fn local<const D: usize>(&self, x: &[f64; D]) -> [f64; D] {
         std::array::from_fn(|k| x[k] - self.domain.min[k])
@@ -1040,7 +1006,7 @@ impl Case {
                 "warning: initial.pressure has no effect: the density is summed from the particles' arrangement (particles.density = \"summation\", the transport velocity's default) and the equation of state's pressure follows it from the first step".to_string(),
             );
         }
-        warnings.extend(crate::body::fill::face_warnings(self));
+        warnings.extend(crate::setup::fill::face_warnings(self));
         warnings
     }
 
@@ -1893,7 +1859,7 @@ end = 1.0
         assert!(c.sides.iter().all(|s| *s == Side::Insulated));
         assert_eq!(c.lattice_counts(), vec![10, 5]);
         assert_eq!(c.output.dir, PathBuf::from("out/t"));
-        assert_eq!(c.estimated_particles(), 16 * 11);
+        assert_eq!(crate::setup::lattice::estimated_particles(&c), 16 * 11);
     }
 
     #[test]
@@ -1940,7 +1906,7 @@ end = 1.0
     /// pressure with EDAC are errors naming the key.
     #[test]
     fn the_disorder_remedy_follows_the_rule_and_refuses_what_cannot_be() {
-        let bundled = |name: &str| crate::bundled::Bundled::find(name).unwrap().text;
+        let bundled = |name: &str| crate::base::bundled::Bundled::find(name).unwrap().text;
         let parse = |name: &str, set: &[&str]| {
             let o: Vec<Override> = set.iter().map(|s| Override::parse(s).unwrap()).collect();
             Case::parse(bundled(name), name, &o)
@@ -2075,7 +2041,7 @@ end = 1.0
                 .unwrap()];
                 let c = Case::parse(MINIMAL, "t.toml", &o);
                 let built = match &c {
-                    Ok(c) => geometry::material_lattice::<2>(c).len(),
+                    Ok(c) => crate::setup::lattice::material_lattice::<2>(c).len(),
                     Err(_) => 0,
                 };
                 assert_eq!(c.is_ok(), built > 0, "region x in [{lo}, {hi}]");
@@ -2086,7 +2052,7 @@ end = 1.0
     #[test]
     fn the_particle_limit_counts_boundary_layers() {
         let c = Case::parse(MINIMAL, "t.toml", &[]).unwrap();
-        let padded = c.estimated_particles();
+        let padded = crate::setup::lattice::estimated_particles(&c);
         c.check_particle_limit(padded).unwrap();
         let e = c.check_particle_limit(padded - 1).unwrap_err().to_string();
         assert!(

@@ -1,6 +1,6 @@
 //! `--set KEY=VALUE` overrides: a dotted key and a TOML value, applied on top of the case file.
 
-use crate::error::{Error, Result};
+use crate::base::error::{Error, Result};
 
 /// One parsed `--set` argument.
 #[derive(Debug, Clone, PartialEq)]

@@ -383,7 +383,7 @@ pub enum ViscousLaplacian {
 }
 
 /// `particles.wall_velocity`: what the viscous term's velocity of a no-slip wall particle of
-/// any shape is built from (src/body/wall.rs).
+/// any shape is built from (src/boundary/wall.rs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum WallVelocity {

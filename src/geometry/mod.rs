@@ -44,7 +44,7 @@ pub(crate) mod v3 {
     }
     #[inline]
     pub fn cross(a: V, b: V) -> V {
-        crate::vector::cross(&a, &b)
+        crate::base::vector::cross(&a, &b)
     }
     #[inline]
     pub fn norm(a: V) -> f64 {

@@ -3,7 +3,7 @@
 use super::mesh::TriangleMesh;
 use super::polygon::Polygon;
 use super::shape::Shape;
-use crate::error::{Error, Result};
+use crate::base::error::{Error, Result};
 use serde::Deserialize;
 use std::path::Path;
 use std::sync::Arc;
@@ -189,8 +189,8 @@ impl RawShape {
             }
             RawShape::Mesh { file } => {
                 needs(3)?;
-                let mesh = if base_dir == Path::new(crate::bundled::ASSET_DIR) {
-                    match crate::bundled::asset(file) {
+                let mesh = if base_dir == Path::new(crate::base::bundled::ASSET_DIR) {
+                    match crate::base::bundled::asset(file) {
                         Some(bytes) => TriangleMesh::from_stl(bytes.to_vec(), file),
                         None => Err(format!("{file} is not a file of the bundled cases")),
                     }

@@ -1,7 +1,7 @@
 //! What each observer kind measures, from the simulation's current state.
 //!
 //! - point, line: the quantities interpolated at a point by linear moving least squares
-//!   (src/approx/mls.rs) from every particle around it, material and boundary, exact for
+//!   (src/physics/approx/mls.rs) from every particle around it, material and boundary, exact for
 //!   linear fields up to and onto the walls. Each boundary particle carries the value that
 //!   continues its field across the wall (`values_of`): the velocity 2 v_w - v(x_m) of the
 //!   no-slip mirror rule (Morris, Fox & Zhu 1997 in general form; x_m its mirror point in the
@@ -45,12 +45,12 @@
 //!   sum_j V_j W(|q - x_j|) along the vertical line through it falls to 1/2 (a full support
 //!   gives 1, the surface half of it), as DualSPHysics's gauges find it.
 
-use crate::approx::mls;
-use crate::body::wall::FluidAt;
+use crate::base::vector::{Vector, cross, dot, from_slice};
+use crate::boundary::wall::FluidAt;
 use crate::case::{ForceMeasure, Observer, ObserverKind};
-use crate::particles::Particles;
+use crate::physics::approx::mls;
 use crate::simulation::{BoundaryModel, Simulation};
-use crate::vector::{Vector, cross, dot, from_slice};
+use crate::store::particles::Particles;
 
 /// One row of values (several for a line), in the order of `super::columns`.
 pub fn measure<const D: usize>(sim: &Simulation<D>, o: &Observer) -> Vec<Vec<f64>> {
@@ -58,7 +58,7 @@ pub fn measure<const D: usize>(sim: &Simulation<D>, o: &Observer) -> Vec<Vec<f64
         ObserverKind::Point { at } => vec![at_point(sim, &from_slice(at), &o.quantities)],
         ObserverKind::Line { from, to, points } => {
             let (a, b): (Vector<D>, Vector<D>) = (from_slice(from), from_slice(to));
-            let length = crate::vector::norm(&crate::vector::sub(&b, &a));
+            let length = crate::base::vector::norm(&crate::base::vector::sub(&b, &a));
             (0..*points)
                 .map(|i| {
                     let f = i as f64 / (*points - 1) as f64;
@@ -156,7 +156,7 @@ fn at_point<const D: usize>(
             "vx" => v[0],
             "vy" => v[1],
             "vz" => v[D - 1],
-            "speed" => crate::vector::norm(&v),
+            "speed" => crate::base::vector::norm(&v),
             "T" => sum(&|s| s.t),
             other => unreachable!("quantity {other} is checked by the case"),
         })
@@ -227,7 +227,7 @@ fn values_of<const D: usize>(sim: &Simulation<D>, j: usize) -> Option<Values<D>>
             let u = at(surface.mirror_point(&p.x[j]))?;
             if walls.slip[w] {
                 let normal = &surface.normal;
-                let u_n = dot(&crate::vector::sub(&u, v_s), normal);
+                let u_n = dot(&crate::base::vector::sub(&u, v_s), normal);
                 std::array::from_fn(|k| u[k] - 2.0 * u_n * normal[k])
             } else {
                 no_slip(v_s, u)
@@ -567,7 +567,7 @@ fn displacement<const D: usize>(sim: &Simulation<D>, body: usize, at: &Vector<D>
         .iter()
         .find(|b| b.body as usize == body)
         .expect("a displacement observer's body is elastic");
-    let distance = |x: &Vector<D>| crate::vector::norm(&crate::vector::sub(x, at));
+    let distance = |x: &Vector<D>| crate::base::vector::norm(&crate::base::vector::sub(x, at));
     let nearest = (0..elastic.len())
         .min_by(|&a, &b| {
             distance(&elastic.reference[a]).total_cmp(&distance(&elastic.reference[b]))
@@ -608,7 +608,7 @@ fn fluid_kernel_sum<const D: usize>(sim: &Simulation<D>, q: &Vector<D>) -> f64 {
 /// above `at`. The march stops at the domain's edge.
 fn height<const D: usize>(sim: &Simulation<D>, at: &Vector<D>) -> f64 {
     let g: Vector<D> = from_slice(&sim.case.gravity);
-    let up: Vector<D> = std::array::from_fn(|k| -g[k] / crate::vector::norm(&g));
+    let up: Vector<D> = std::array::from_fn(|k| -g[k] / crate::base::vector::norm(&g));
     let ds = 0.25 * sim.case.dx;
     let domain = &sim.case.domain;
     let reach = (0..D).map(|k| domain.extent(k)).fold(0.0, f64::max);

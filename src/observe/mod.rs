@@ -14,8 +14,8 @@ use std::path::Path;
 
 use serde::Serialize;
 
+use crate::base::error::Result;
 use crate::case::{Case, FrontReference, Observer, ObserverKind};
-use crate::error::Result;
 use crate::output::{chart, create_dir, write_atomic};
 use crate::simulation::Simulation;
 

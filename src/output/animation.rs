@@ -4,8 +4,8 @@
 
 use std::path::Path;
 
+use crate::base::error::{Error, Result};
 use crate::case::{Case, Physics};
-use crate::error::{Error, Result};
 use crate::output::chart::{self, Field, Labels};
 use crate::output::gif_file::Gif;
 use crate::output::vtk;

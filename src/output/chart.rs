@@ -10,7 +10,7 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::colors::colormaps::ViridisRGB;
 
-use crate::error::{Error, Result};
+use crate::base::error::{Error, Result};
 
 /// The font family every text is set in (registered from embedded bytes).
 const FONT: &str = "sans-serif";

@@ -3,11 +3,11 @@
 
 use std::fmt::Write;
 
-use crate::fields::{Column, Role};
-use crate::particles::Particles;
+use crate::store::fields::{Column, Role};
+use crate::store::particles::Particles;
 
 /// The CSV text of a particle state, `body` naming each particle's body from `bodies`: `id`,
-/// `kind`, the `output` fields every particle carries (src/particles.rs: x, v, rho, p, T),
+/// `kind`, the `output` fields every particle carries (src/store/particles.rs: x, v, rho, p, T),
 /// `body`, then the optional ones the case has. f64 values print in Rust's shortest
 /// round-trip form.
 pub fn particles_csv<const D: usize>(p: &Particles<D>, bodies: &[String]) -> String {
@@ -62,7 +62,7 @@ pub fn profile_csv(points: &[ProfilePoint]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::particles::Kind;
+    use crate::store::particles::Kind;
 
     #[test]
     fn header_and_round_trip_precision() {

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use plotters::prelude::*;
 use plotters::style::colors::colormaps::ViridisRGB;
 
-use crate::error::{Error, Result};
+use crate::base::error::{Error, Result};
 use crate::output::chart::{self, Area, DrawResult};
 
 /// Palette entries: the greys first, then the viridis colours.

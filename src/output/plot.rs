@@ -4,11 +4,11 @@
 use std::path::Path;
 
 use crate::analytic::ExactSolution;
+use crate::base::error::Result;
 use crate::case::{Case, Physics};
-use crate::error::Result;
 use crate::output::chart::{self, DotsAndCurve, Field, Labels};
 use crate::output::csv::ProfilePoint;
-use crate::particles::Particles;
+use crate::store::particles::Particles;
 
 /// Pixel sizes of the pictures.
 pub const PROFILE_SIZE: (u32, u32) = (800, 600);

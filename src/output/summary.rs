@@ -26,7 +26,7 @@ pub struct ErrorReport {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_relative_away_from_corners: Option<f64>,
     /// `slabs`, `contact`: the largest error of the temperature where two materials meet,
-    /// relative to the temperature range (src/run.rs, `interface_error`).
+    /// relative to the temperature range (src/run/mod.rs, `interface_error`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub interface_relative: Option<f64>,
 }

@@ -10,8 +10,8 @@ use std::fmt::Write;
 
 pub use read::{PointArray, Snapshot, read_vtu};
 
-use crate::fields::Column;
-use crate::particles::{Kind, Particles};
+use crate::store::fields::Column;
+use crate::store::particles::{Kind, Particles};
 
 /// The element types of the arrays a snapshot holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -9,20 +9,18 @@
 use rayon::prelude::*;
 
 use super::eos::Eos;
+pub use super::records::{FluidRecord, WallPlane, WallRecord, pack, pack_fluid, pack_walls};
 use super::terms::{
     ArtificialViscosity, BodyForce, ConcentrationGradient, Continuity, DensitySummation, Diffusion,
     EdacPressure, Pair, PairTerm, Particle, PressureGradient, Rates, SignalSpeed,
     TransportVelocity, Viscosity, WallRepulsion,
 };
-use crate::body::fill::Surface;
-use crate::body::wall::SurfaceWalls;
-use crate::boundary::WallParticle;
+use crate::base::lanes::{F64x4, Real};
+use crate::base::vector::Vector;
 use crate::case::Scheme;
 use crate::kernel::{CubicSpline, Kernel, KernelKind, QuinticSpline, SmoothingKernel, WendlandC2};
-use crate::lanes::{F64x4, Real};
-use crate::neighbors::NeighborList;
-use crate::particles::Particles;
-use crate::vector::{Vector, dot};
+use crate::store::neighbors::NeighborList;
+use crate::store::particles::Particles;
 
 /// Pressure of every fluid particle from its density.
 pub fn update_pressure<const D: usize>(particles: &mut Particles<D>, eos: &Eos) {
@@ -33,258 +31,6 @@ pub fn update_pressure<const D: usize>(particles: &mut Particles<D>, eos: &Eos) 
         .for_each(|(p, &rho)| *p = eos.pressure(rho));
 }
 
-/// Adami, Hu & Adams 2012, Eq. 27, at wall particle b from its fluid neighbours f < n (Shepard
-/// sums): the pressure p_b = (sum_f p_f W_bf + g_rel . sum_f rho_f r_bf W_bf) / sum_f W_bf,
-/// g_rel = g - a_b, and the smoothed velocity u~_b = sum_f v_f W_bf / sum_f W_bf. None where no
-/// fluid particle is within the support.
-#[allow(clippy::too_many_arguments)]
-#[inline]
-pub fn adami_wall_state<const D: usize>(
-    b: usize,
-    n: usize,
-    x: &[Vector<D>],
-    v_fluid: &[Vector<D>],
-    (p_fluid, rho_fluid): (&[f64], &[f64]),
-    neighbors: &NeighborList<D>,
-    kernel: &SmoothingKernel,
-    g_rel: &Vector<D>,
-) -> Option<(f64, Vector<D>)> {
-    let (mut sum_w, mut sum_p, mut sum_hydro) = (0.0, 0.0, 0.0);
-    let mut sum_v = [0.0; D];
-    neighbors.for_each_neighbor(x, b, |f, r_bf, r2| {
-        if f >= n {
-            return;
-        }
-        let w_bf = kernel.w(r2.sqrt());
-        sum_w += w_bf;
-        sum_p += p_fluid[f] * w_bf;
-        sum_hydro += rho_fluid[f] * dot(g_rel, &r_bf) * w_bf;
-        for k in 0..D {
-            sum_v[k] += v_fluid[f][k] * w_bf;
-        }
-    });
-    (sum_w > 0.0).then(|| ((sum_p + sum_hydro) / sum_w, sum_v.map(|s| s / sum_w)))
-}
-
-/// `adami_wall_state`'s pressure at every wall particle of the box sides, and the wall density
-/// the equation of state gives for it. These walls do not accelerate (a_w = 0); g is the body
-/// force. A wall particle with no fluid neighbour takes p = 0.
-pub fn extrapolate_wall_pressure<const D: usize>(
-    particles: &mut Particles<D>,
-    neighbors: &NeighborList<D>,
-    kernel: &SmoothingKernel,
-    eos: &Eos,
-    body_force: &Vector<D>,
-) {
-    let n = particles.n_material;
-    let (x, v) = (&particles.x, &particles.v[..n]);
-    let (p_fluid, p_wall) = particles.p.split_at_mut(n);
-    let (rho_fluid, rho_wall) = particles.rho.split_at_mut(n);
-    let fluid = (&*p_fluid, &*rho_fluid);
-    p_wall
-        .par_iter_mut()
-        .zip(rho_wall.par_iter_mut())
-        .enumerate()
-        .for_each(|(w, (p_w, rho_w))| {
-            let state = adami_wall_state(n + w, n, x, v, fluid, neighbors, kernel, body_force);
-            *p_w = state.map_or(0.0, |(p, _)| p);
-            *rho_w = eos.density(*p_w);
-        });
-}
-
-/// What a pair reads of its neighbour j, packed in one record so that each neighbour costs
-/// one memory access.
-#[derive(Debug, Clone, Copy)]
-pub struct FluidRecord<const D: usize> {
-    pub x: Vector<D>,
-    pub v: Vector<D>,
-    pub mass: f64,
-    /// V_j = m_j / rho_j
-    pub volume: f64,
-    /// p_j / rho_j^2
-    pub p_over_rho2: f64,
-}
-
-/// What the viscous term reads of a wall neighbour besides its `FluidRecord`, in an array of
-/// its own (wall particle w is record n + w): the pairs of fluid neighbours, nearly all of
-/// them, read only the smaller fluid records.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct WallRecord<const D: usize> {
-    /// The plane of Morris's fictitious velocity (`WallPlane::NONE` for walls whose viscous
-    /// velocity is built otherwise).
-    pub plane: WallPlane<D>,
-    /// What the viscous term adds to v_i - v_b for a wall particle of any shape (Adami, Hu &
-    /// Adams 2012; src/body/wall.rs): 0 for the box walls of v1 cases.
-    pub viscous_shift: Vector<D>,
-}
-
-impl<const D: usize> WallRecord<D> {
-    /// What a fluid neighbour is to the viscous term: no plane, no shift.
-    pub const FLUID: Self = WallRecord {
-        plane: WallPlane::NONE,
-        viscous_shift: [0.0; D],
-    };
-}
-
-/// Morris, Fox & Zhu 1997's wall at wall particle b: the tangent plane of its wall at its
-/// surface point s_b = x_b - d_b n_b. Fluid particle i's distance to it is
-/// d_f = n_b . (s_b - x_i) = c_b - n_b . x_i (x_i's image nearest b on periodic axes).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct WallPlane<const D: usize> {
-    /// d_b, the wall particle's depth behind the plane (0: no plane, the ratio d_b / d_f is 0).
-    pub depth: f64,
-    /// n_b, the plane's unit normal into the wall.
-    pub normal: Vector<D>,
-    /// c_b = n_b . s_b
-    pub offset: f64,
-}
-
-impl<const D: usize> WallPlane<D> {
-    /// No plane: d_b / d_f = 0, the viscous term sees the particle at its own velocity.
-    pub const NONE: Self = WallPlane {
-        depth: 0.0,
-        normal: [0.0; D],
-        offset: 0.0,
-    };
-
-    /// d_b / d_f for a fluid particle at `x` (its image nearest b on periodic axes), capped at
-    /// 1.5 as `morris_ratio` does (src/physics/terms/viscosity.rs); 0 without a plane.
-    pub fn ratio(&self, x: &Vector<D>) -> f64 {
-        let d_f = self.offset - dot(&self.normal, x);
-        (self.depth / d_f.max(f64::MIN_POSITIVE)).min(1.5)
-    }
-
-    /// The plane of a box side: `axis` at coordinate `plane`, on the `high` side. The offset
-    /// is the plane's coordinate itself (not n_b . (x_b - d_b n_b), which rounds), so that d_f
-    /// is exactly |x_i[axis] - plane| for fluid inside the domain.
-    pub fn box_side(axis: usize, plane: f64, high: bool, depth: f64) -> Self {
-        let sign = if high { 1.0 } else { -1.0 };
-        let mut normal = [0.0; D];
-        normal[axis] = sign;
-        WallPlane {
-            depth,
-            normal,
-            offset: sign * plane,
-        }
-    }
-
-    /// The tangent plane of a wall of any shape at the surface point of the wall particle at
-    /// `x` (src/body/fill.rs).
-    pub fn surface(x: &Vector<D>, surface: &Surface<D>) -> Self {
-        WallPlane {
-            depth: surface.depth,
-            normal: surface.normal,
-            offset: dot(&surface.normal, &surface.surface_point(x)),
-        }
-    }
-}
-
-impl<const D: usize> FluidRecord<D> {
-    /// The record of a fluid particle.
-    #[inline(always)]
-    pub fn fluid(x: Vector<D>, v: Vector<D>, mass: f64, rho: f64, p: f64) -> Self {
-        FluidRecord {
-            x,
-            v,
-            mass,
-            volume: mass / rho,
-            p_over_rho2: p / (rho * rho),
-        }
-    }
-}
-
-/// Packs every particle's record (fluid and v1 walls) into `records` and the walls' into
-/// `wall_records`, reusing their storage.
-pub fn pack<const D: usize>(
-    particles: &Particles<D>,
-    walls: &[WallParticle<D>],
-    records: &mut Vec<FluidRecord<D>>,
-    wall_records: &mut Vec<WallRecord<D>>,
-) {
-    pack_fluid(particles, 0.0, records);
-    pack_walls(particles, walls, 0.0, records, wall_records);
-}
-
-/// Sizes `records` for every particle and packs the fluid particles' records, their
-/// pressures raised by the pressure gradient's `background` pressure (`Case::background_pressure`).
-pub fn pack_fluid<const D: usize>(
-    particles: &Particles<D>,
-    background: f64,
-    records: &mut Vec<FluidRecord<D>>,
-) {
-    let p = particles;
-    let n = p.n_material;
-    records.resize(
-        p.len(),
-        FluidRecord::fluid([0.0; D], [0.0; D], 0.0, 1.0, 0.0),
-    );
-    records[..n].par_iter_mut().enumerate().for_each(|(i, r)| {
-        *r = FluidRecord::fluid(p.x[i], p.v[i], p.mass[i], p.rho[i], p.p[i] + background);
-    });
-}
-
-/// Packs the records of the wall particles of any shape (`records[n_material..]`, with
-/// their extrapolated pressure, raised by `background`, and density) and their wall records
-/// (`wall_records`: their viscous shift and Morris's plane).
-pub fn pack_surface_walls<const D: usize>(
-    particles: &Particles<D>,
-    walls: &SurfaceWalls<D>,
-    background: f64,
-    records: &mut [FluidRecord<D>],
-    wall_records: &mut Vec<WallRecord<D>>,
-) {
-    let p = particles;
-    let n = p.n_material;
-    wall_records.resize(p.len() - n, WallRecord::FLUID);
-    records[n..]
-        .par_iter_mut()
-        .zip(wall_records.par_iter_mut())
-        .enumerate()
-        .for_each(|(w, (r, wall))| {
-            let j = n + w;
-            *r = FluidRecord::fluid(p.x[j], p.v[j], p.mass[j], p.rho[j], p.p[j] + background);
-            // Open boundaries' buffer particles come after the walls: the viscous term
-            // takes their own velocity (src/body/open.rs).
-            *wall = if w < walls.surface.len() {
-                WallRecord {
-                    plane: walls.wall_plane(w, &p.x[j]),
-                    viscous_shift: walls.viscous_shift(w, &p.v[j]),
-                }
-            } else {
-                WallRecord::FLUID
-            };
-        });
-}
-
-/// Packs the box walls' records (`records[n_material..]`, with their current pressure, raised
-/// by `background`, and density) and their wall records (`wall_records`: the plane of the
-/// side each lies behind).
-pub fn pack_walls<const D: usize>(
-    particles: &Particles<D>,
-    walls: &[WallParticle<D>],
-    background: f64,
-    records: &mut [FluidRecord<D>],
-    wall_records: &mut Vec<WallRecord<D>>,
-) {
-    let p = particles;
-    let n = p.n_material;
-    wall_records.resize(walls.len(), WallRecord::FLUID);
-    records[n..]
-        .par_iter_mut()
-        .zip(wall_records.par_iter_mut())
-        .zip(walls)
-        .enumerate()
-        .for_each(|(w, ((r, wall_record), wall))| {
-            let j = n + w;
-            let high = p.x[j][wall.axis] > wall.plane;
-            *r = FluidRecord::fluid(p.x[j], p.v[j], p.mass[j], p.rho[j], p.p[j] + background);
-            *wall_record = WallRecord {
-                plane: WallPlane::box_side(wall.axis, wall.plane, high, wall.depth),
-                viscous_shift: [0.0; D],
-            };
-        });
-}
-
 /// The pair loop of Eqs. 4-5: what it reads besides each particle's record.
 ///
 /// `scheme` selects the viscous Laplacian (src/approx): plain SPH is Morris's term; the
@@ -293,7 +39,7 @@ pub fn pack_walls<const D: usize>(
 /// Continuity and the pressure gradient keep the symmetric SPH forms of Eqs. 4-5 for every
 /// scheme: they conserve mass and momentum exactly, which the corrected gradients do not.
 ///
-/// Each particle sums its neighbours four at a time in `F64x4` lanes (src/lanes.rs), in list
+/// Each particle sums its neighbours four at a time in `F64x4` lanes (src/base/lanes.rs), in list
 /// order, and adds the lanes up in one fixed order: the result depends neither on the thread
 /// count nor on the machine's vector instructions.
 pub struct FluidPairs<'a, const D: usize> {
@@ -589,7 +335,7 @@ impl<const D: usize> FluidPairs<'_, D> {
                 if keep[l] {
                     first[l]
                 } else {
-                    crate::neighbors::FAR
+                    crate::store::neighbors::FAR
                 }
             });
             let pair = Pair::new(j, other, rij, &me, self.kernel, shape, eta2);
@@ -625,13 +371,17 @@ impl<const D: usize> FluidPairs<'_, D> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::approx::{Correction, Moments};
-    use crate::body::fill;
-    use crate::bundled::Bundled;
-    use crate::case::geometry::{self, SplitMix64};
+    use crate::base::bundled::Bundled;
+    use crate::base::rng::SplitMix64;
+    use crate::base::vector::dot;
+    use crate::boundary::wall::{SurfaceWalls, pack_surface_walls};
     use crate::case::{Case, Override, WallVelocity};
-    use crate::particles::Kind;
+    use crate::physics::approx::{Correction, Moments};
     use crate::physics::terms::{DensityDiffusion, HydrostaticDensityDiffusion, TransportVelocity};
+    use crate::setup::box_walls::WallParticle;
+    use crate::setup::fill;
+    use crate::setup::lattice;
+    use crate::store::particles::Kind;
 
     /// The wall particles of a fixture: the box walls of a v1 case or walls of any shape.
     #[allow(clippy::large_enum_variant)] // a test fixture, built once
@@ -737,7 +487,7 @@ mod tests {
                     // Fourtakas et al. 2019 over fluid pairs, rho_ji^H = rho_i |g| (z_i - z_j)
                     // / c_i^2, z = -g . x / |g|
                     if j < n {
-                        let g_norm = crate::vector::norm(&f.gravity);
+                        let g_norm = crate::base::vector::norm(&f.gravity);
                         let z = |x: &Vector<D>| -dot(&f.gravity, x) / g_norm;
                         let zi_minus_zj = z(&rij);
                         let hydrostatic =
@@ -830,10 +580,10 @@ mod tests {
         let pressure = |rho: &f64| 0.01 * (rho - 1.0);
         let (mut records, mut wall_records) = (Vec::new(), Vec::new());
         if case.bodies.is_empty() {
-            for x in geometry::material_lattice::<D>(case) {
+            for x in lattice::material_lattice::<D>(case) {
                 push_fluid(&mut p, x);
             }
-            let walls = crate::boundary::push_walls(case, &mut p, mass, 1.0);
+            let walls = crate::setup::box_walls::push_walls(case, &mut p, mass, 1.0);
             for rho in &mut p.rho[p.n_material..] {
                 *rho = 1.0 + 1e-3 * rng.symmetric();
             }

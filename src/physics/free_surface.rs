@@ -7,9 +7,9 @@
 //! lattice that is the outer layer (measured: the second layer's lambda is above 0.8 for the
 //! quintic, h = dx).
 
+use crate::base::vector::Vector;
 use crate::kernel::SmoothingKernel;
-use crate::neighbors::NeighborList;
-use crate::vector::Vector;
+use crate::store::neighbors::NeighborList;
 
 /// Marrone et al.'s bound for the surface's neighbourhood.
 pub const THRESHOLD: f64 = 0.75;

@@ -20,11 +20,11 @@ use std::collections::HashMap;
 
 use rayon::prelude::*;
 
-use crate::approx::{Correction, LaplacianCoefficients};
 use crate::case::Material;
 use crate::kernel::SmoothingKernel;
-use crate::neighbors::NeighborList;
-use crate::particles::Particles;
+use crate::physics::approx::{Correction, LaplacianCoefficients};
+use crate::store::neighbors::NeighborList;
+use crate::store::particles::Particles;
 
 /// lap_i T = sum_j a_ij (T_j - T_i) for every material particle i.
 ///
@@ -291,7 +291,7 @@ impl ConductionOperator {
 
 #[cfg(test)]
 mod tests {
-    use crate::bundled::Bundled;
+    use crate::base::bundled::Bundled;
     use crate::case::{Case, Override};
     use crate::simulation::Simulation;
 

@@ -1,9 +1,11 @@
 //! The governing equations, each as a rate computed from the current particle state.
 
+pub mod approx;
 pub mod eos;
 pub mod fluid;
 pub mod free_surface;
 pub mod heat;
+pub mod records;
 pub mod shifting;
 pub mod terms;
 pub mod thermal;

@@ -11,7 +11,7 @@
 
 use rayon::prelude::*;
 
-use crate::vector::{Vector, dot};
+use crate::base::vector::{Vector, dot};
 
 /// The largest shift, as a fraction of h.
 const MAX_SHIFT: f64 = 0.1;

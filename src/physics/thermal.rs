@@ -21,12 +21,12 @@
 
 use rayon::prelude::*;
 
-use crate::body::fill::Surface;
+use crate::base::vector::Vector;
 use crate::case::{BodyKind, Case, Material, Thermal};
 use crate::kernel::SmoothingKernel;
-use crate::neighbors::NeighborList;
-use crate::particles::Particles;
-use crate::vector::Vector;
+use crate::setup::fill::Surface;
+use crate::store::neighbors::NeighborList;
+use crate::store::particles::Particles;
 
 /// What a body's material gives a carrier of heat.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -103,7 +103,7 @@ impl<const D: usize> ThermalFlow<D> {
 }
 
 /// The wall particles' temperatures from the carriers', by the rules of heat walls
-/// (src/body/wall.rs `mirror_rules`: the linear MLS fit of the carriers at each wall
+/// (src/boundary/wall.rs `mirror_rules`: the linear MLS fit of the carriers at each wall
 /// particle's mirror point, then 2 T_w - T_mirror at a wall at T_w, T_mirror + 2 d_b q / k
 /// under a heat flux q, T_mirror at an insulated wall); a solid's particles keep theirs. The
 /// particles move: the rules are found anew each step.
@@ -114,7 +114,7 @@ pub fn set_wall_temperatures<const D: usize>(
     lists: &NeighborList<D>,
     kernel: &SmoothingKernel,
 ) {
-    let rules = crate::body::wall::mirror_rules(case, particles, surfaces, lists, kernel);
+    let rules = crate::boundary::wall::mirror_rules(case, particles, surfaces, lists, kernel);
     let n = particles.n_material;
     let t = &particles.temperature;
     let walls: Vec<Option<f64>> = surfaces

@@ -48,8 +48,8 @@ use rayon::prelude::*;
 
 use super::constitutive::ElasticMaterial;
 use super::tensor::{self, Matrix};
+use crate::base::vector::{Vector, dot, norm, sub};
 use crate::kernel::SmoothingKernel;
-use crate::vector::{Vector, dot, norm, sub};
 
 /// alpha of the hourglass control unless `particles.hourglass` says otherwise.
 pub const DEFAULT_HOURGLASS: f64 = 0.0;
@@ -567,7 +567,7 @@ fn quadratic_weights<const D: usize>(
             }
         }
     }
-    let inverse = crate::approx::invert(&a, size)?;
+    let inverse = crate::physics::approx::invert(&a, size)?;
     Some(GradientWeights::Quadratic {
         gradient: std::array::from_fn(|r| inverse[r]),
         hessian: std::array::from_fn(|r| {

@@ -17,7 +17,7 @@
 //! I0_zz. F and T are what the fluid's pair terms exchange with the body's particles, equal and
 //! opposite (src/simulation.rs `rigid_reactions`).
 
-use crate::vector::{Vector, cross};
+use crate::base::vector::{Vector, cross};
 
 /// 3 x 3, row-major: rotations and inertia tensors (2D: about z).
 pub type Matrix3 = [[f64; 3]; 3];

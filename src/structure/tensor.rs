@@ -1,7 +1,7 @@
 //! Small D x D matrices on `[[f64; D]; D]` (row-major, `m[row][col]`): the deformation
 //! gradient and the stresses of an elastic body.
 
-use crate::vector::Vector;
+use crate::base::vector::Vector;
 
 pub type Matrix<const D: usize> = [[f64; D]; D];
 

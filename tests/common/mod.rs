@@ -27,7 +27,7 @@ pub fn run_bundled(name: &str, sets: &[&str]) -> Summary {
 }
 
 pub fn run_bundled_in(name: &str, sets: &[&str], dir: &std::path::Path) -> Summary {
-    let bundled = sph::bundled::Bundled::find(name).expect("bundled case");
+    let bundled = sph::base::bundled::Bundled::find(name).expect("bundled case");
     let mut overrides: Vec<Override> = sets.iter().map(|s| Override::parse(s).unwrap()).collect();
     overrides.push(Override::parse("output.vtk=false").unwrap());
     let case = Case::parse(bundled.text, name, &overrides).unwrap();
@@ -112,7 +112,9 @@ pub fn heat_case(sets: &[&str]) -> Case {
 /// The bundled Poiseuille flow at 10 x 20 particles, to t = 0.03 (96 steps), VTK every 0.01
 /// and the exact profile at 0.01.
 pub fn fluid_case(sets: &[&str]) -> Case {
-    let text = sph::bundled::Bundled::find("poiseuille").unwrap().text;
+    let text = sph::base::bundled::Bundled::find("poiseuille")
+        .unwrap()
+        .text;
     let base = [
         "particles.dx=5e-5",
         "analytic.times=[0.01]",

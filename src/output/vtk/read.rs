@@ -4,7 +4,7 @@
 //! with the reason.
 
 use super::Type;
-use crate::error::{Error, Result};
+use crate::base::error::{Error, Result};
 
 /// One point-data array, in id order: particle k's values are
 /// `values[k * components..(k + 1) * components]`. Integer arrays (id, boundary) are converted

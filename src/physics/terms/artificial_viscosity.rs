@@ -10,7 +10,7 @@
 //! ahead.)
 
 use super::{Pair, PairTerm, Particle, Rates, dot, fluid_lanes, lanes};
-use crate::lanes::{F64x4, Real};
+use crate::base::lanes::{F64x4, Real};
 
 /// alpha c0 h (`particles.artificial_viscosity` is alpha), and n: the records before the
 /// walls' are the fluid's (walls take no part).

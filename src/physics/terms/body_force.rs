@@ -2,7 +2,7 @@
 //! over neighbours.
 
 use super::{Pair, PairTerm, Particle, Rates};
-use crate::vector::Vector;
+use crate::base::vector::Vector;
 
 pub struct BodyForce<const D: usize>(pub Vector<D>);
 

@@ -6,8 +6,8 @@
 //! step's shift.
 
 use super::{Pair, PairTerm, Particle, Rates};
+use crate::base::lanes::{F64x4, Real};
 use crate::kernel::{Kernel, SmoothingKernel};
-use crate::lanes::{F64x4, Real};
 
 /// The kernel, its shape and 1 / W(dx).
 pub struct ConcentrationGradient<'a, K> {

@@ -2,7 +2,7 @@
 //! at their own velocity.
 
 use super::{Pair, PairTerm, Particle, Rates, dot};
-use crate::lanes::{F64x4, Real};
+use crate::base::lanes::{F64x4, Real};
 
 pub struct Continuity;
 

@@ -7,9 +7,9 @@
 //!   gravity stays still (`HydrostaticDensityDiffusion`).
 
 use super::{Pair, PairTerm, Particle, Rates, dot, fluid_lanes, lanes};
-use crate::lanes::{F64x4, Real};
+use crate::base::lanes::{F64x4, Real};
+use crate::base::vector::Vector;
 use crate::physics::eos::Eos;
-use crate::vector::Vector;
 
 /// Molteni & Colagrossi's term: delta h c0 (`particles.density_diffusion` is delta).
 pub struct DensityDiffusion(pub f64);
@@ -149,7 +149,7 @@ pub fn renormalised_density_gradients<const D: usize>(
     x: &[Vector<D>],
     mass: &[f64],
     rho: &[f64],
-    neighbors: &crate::neighbors::NeighborList<D>,
+    neighbors: &crate::store::neighbors::NeighborList<D>,
     kernel: &crate::kernel::SmoothingKernel,
     out: &mut [Vector<D>],
 ) {

@@ -9,8 +9,8 @@
 //! transport velocity collapsed into pairs with it).
 
 use super::{Pair, PairTerm, Particle, Rates, lanes};
+use crate::base::lanes::{F64x4, Real};
 use crate::kernel::{Kernel, SmoothingKernel};
-use crate::lanes::{F64x4, Real};
 
 pub struct DensitySummation<'a, K> {
     pub kernel: &'a SmoothingKernel,

@@ -15,7 +15,7 @@
 //! ones, while the gradient takes the step's new ones: they differ by dt dp/dt.)
 
 use super::{Pair, PairTerm, Particle, Rates, dot, lanes};
-use crate::lanes::{F64x4, Real};
+use crate::base::lanes::{F64x4, Real};
 
 pub struct EdacPressure {
     /// c0^2

@@ -8,10 +8,10 @@
 //! paper's formula above `add`, and its place in a pass's term list (`FluidPairs`). What every
 //! pair needs (r_ij, grad W, V_j, v_ij) is computed once in `Pair` and shared.
 
+use crate::base::lanes::{F64x4, Real};
+use crate::base::vector::Vector;
 use crate::kernel::{Kernel, SmoothingKernel};
-use crate::lanes::{F64x4, Real};
 use crate::physics::fluid::FluidRecord;
-use crate::vector::Vector;
 
 mod artificial_viscosity;
 mod body_force;

@@ -2,7 +2,7 @@
 //! dv_i/dt = - sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2) grad_i W_ij.
 
 use super::{Pair, PairTerm, Particle, Rates, lanes};
-use crate::lanes::{F64x4, Real};
+use crate::base::lanes::{F64x4, Real};
 
 pub struct PressureGradient;
 

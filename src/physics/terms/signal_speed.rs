@@ -4,7 +4,7 @@
 //! skin). It adds nothing to the rates but `Rates::pair_speed`.
 
 use super::{Pair, PairTerm, Particle, Rates, dot};
-use crate::lanes::{F64x4, Real};
+use crate::base::lanes::{F64x4, Real};
 
 /// h.
 pub struct SignalSpeed(pub f64);

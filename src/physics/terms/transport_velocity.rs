@@ -9,8 +9,8 @@
 //! A_i . sum_j (V_i^2 + V_j^2) grad_i W_ij, the background pressure's own sum.
 
 use super::{Pair, PairTerm, Particle, Rates, dot, lanes};
-use crate::lanes::{F64x4, Real};
-use crate::vector::Vector;
+use crate::base::lanes::{F64x4, Real};
+use crate::base::vector::Vector;
 
 /// p_b, and v~ - v of each fluid particle over the step in progress (the records before the
 /// walls' are the fluid's).
@@ -66,7 +66,7 @@ impl<const D: usize> PairTerm<D> for TransportVelocity<'_, D> {
         let inverse_mass = 1.0 / i.record.mass;
         let transport_i = self.transport[i.index];
         // A_i . sum_j (V_i^2 + V_j^2) grad_i W_ij = rho_i v_i ((v~ - v)_i . background)
-        let own = i.rho * crate::vector::dot(&transport_i, &background);
+        let own = i.rho * crate::base::vector::dot(&transport_i, &background);
         for k in 0..D {
             rates.acceleration[k] +=
                 0.5 * inverse_mass * (own * i.record.v[k] + sums.stress[k].sum());

@@ -6,15 +6,15 @@
 //! its velocity gradient; the moments are summed in the same pass, since particles move.
 //! Walls enter through the fictitious velocity v_j of a wall particle, from its `WallRecord`:
 //! Morris's plane rule (the box walls of v1 cases, `particles.wall_velocity = "morris"`) or
-//! the `viscous_shift` of the other rules at walls of any shape (src/body/wall.rs).
+//! the `viscous_shift` of the other rules at walls of any shape (src/boundary/wall.rs).
 
 use super::{Pair, PairTerm, Particle, Rates, dot};
-use crate::approx::{Correction, LaplacianCoefficients, Moments};
+use crate::base::lanes::{F64x4, LANES, Real};
+use crate::base::vector::Vector;
 use crate::case::Scheme;
 use crate::kernel::{Kernel, SmoothingKernel};
-use crate::lanes::{F64x4, LANES, Real};
+use crate::physics::approx::{Correction, LaplacianCoefficients, Moments};
 use crate::physics::fluid::{FluidRecord, WallRecord};
-use crate::vector::Vector;
 
 /// mu, the kernel (the FPM moments need W) and the walls' records; `SCHEME` numbers the
 /// scheme.
@@ -170,9 +170,9 @@ fn morris_ratio<const D: usize>(
 pub fn add_second_order_viscosity<const D: usize>(
     scheme: Scheme,
     dynamic_viscosity: f64,
-    particles: &crate::particles::Particles<D>,
+    particles: &crate::store::particles::Particles<D>,
     (records, wall_records): (&[FluidRecord<D>], &[WallRecord<D>]),
-    neighbors: &crate::neighbors::NeighborList<D>,
+    neighbors: &crate::store::neighbors::NeighborList<D>,
     kernel: &SmoothingKernel,
     acceleration: &mut [Vector<D>],
     fell_back: &mut [bool],

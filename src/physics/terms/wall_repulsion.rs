@@ -15,7 +15,7 @@
 //! fluid at zero pressure or in tension with nothing; this does (the 3D dam break's post).
 
 use super::{Pair, PairTerm, Particle, Rates, dot};
-use crate::lanes::{F64x4, Real};
+use crate::base::lanes::{F64x4, Real};
 
 /// D, r0^2 and the records of the wall particles (open boundaries' buffer particles, after
 /// them, take no part).

@@ -45,7 +45,7 @@ impl Permutation {
 /// A random order of 0..n (Fisher-Yates, from `seed`): what a flow that has mixed its particles
 /// looks like in memory, for tests and benchmarks of the storage order.
 pub fn random_order(n: usize, seed: u64) -> Vec<u32> {
-    let mut rng = crate::case::geometry::SplitMix64::new(seed);
+    let mut rng = crate::base::rng::SplitMix64::new(seed);
     let mut order: Vec<u32> = (0..n as u32).collect();
     for k in (1..n).rev() {
         order.swap(k, (rng.next_u64() % (k as u64 + 1)) as usize);

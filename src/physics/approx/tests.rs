@@ -2,7 +2,7 @@
 //! edge of a truncated support (no ghosts), 2D and 3D.
 
 use super::*;
-use crate::case::geometry::SplitMix64;
+use crate::base::rng::SplitMix64;
 use crate::kernel::KernelKind;
 
 struct Cloud<const D: usize> {
@@ -43,8 +43,8 @@ fn cloud<const D: usize>(n: usize, jitter: f64, seed: u64) -> Cloud<D> {
 fn nearest<const D: usize>(c: &Cloud<D>, at: Vector<D>) -> usize {
     (0..c.x.len())
         .min_by(|&a, &b| {
-            let da = crate::vector::norm(&crate::vector::sub(&c.x[a], &at));
-            let db = crate::vector::norm(&crate::vector::sub(&c.x[b], &at));
+            let da = crate::base::vector::norm(&crate::base::vector::sub(&c.x[a], &at));
+            let db = crate::base::vector::norm(&crate::base::vector::sub(&c.x[b], &at));
             da.total_cmp(&db)
         })
         .unwrap()
@@ -92,7 +92,7 @@ fn apply<const D: usize>(
     Result {
         value: interpolate(scheme, &m, fi, plain, s0, &s1),
         gradient,
-        laplacian: weighted + crate::vector::dot(&weights.p, &gradient),
+        laplacian: weighted + crate::base::vector::dot(&weights.p, &gradient),
         scalar_laplacian: corr.laplacian(lap, &gradient),
     }
 }

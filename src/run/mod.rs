@@ -1,23 +1,27 @@
 //! The time loop of a whole run and the files it writes: Case -> Simulation -> outputs.
 
+pub mod checkpoint;
+pub mod record;
+
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use crate::analytic::{ErrorNorms, ExactSolution};
+use crate::base::error::{Error, Result};
+use crate::base::progress::{Progress, StepState};
 use crate::case::{Case, Override, Physics, Scheme, Solution, TimeMethod};
-use crate::checkpoint::Checkpoint;
-use crate::error::{Error, Result};
 use crate::integrate::{Schedule, chosen_dt};
 use crate::observe;
 use crate::output::csv::ProfilePoint;
 use crate::output::summary::{ErrorReport, ParticleCounts, ProfileError, Summary};
 use crate::output::{create_dir, csv, plot, vtk, write_atomic};
-use crate::particles::Particles;
-use crate::progress::{Progress, StepState};
 use crate::simulation::{Simulation, unstable_error};
 use crate::steady;
+use crate::store::particles::Particles;
+use checkpoint::Checkpoint;
+pub use record::RunRecord;
 
 /// How a run reports and where it writes.
 #[derive(Debug, Clone, Default)]
@@ -29,19 +33,6 @@ pub struct RunOptions {
     /// Checked once per step: once set (by a SIGINT handler), the run writes checkpoint.bin
     /// and stops with `Error::Interrupted`.
     pub interrupt: Option<Arc<AtomicBool>>,
-}
-
-/// What a run has produced so far besides the particle state: the VTK series and the
-/// analytic profiles. A checkpoint stores it.
-#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
-pub struct RunRecord {
-    /// (time, file name) of every .vtu written, in order.
-    pub snapshots: Vec<(f64, String)>,
-    /// The rows of profile.csv so far.
-    pub profile_points: Vec<ProfilePoint>,
-    pub profiles: Vec<ProfileError>,
-    /// The samples of each observer so far, in the case's order.
-    pub observers: Vec<observe::Series>,
 }
 
 /// Runs a case to its end (or steady state) and writes its outputs.
@@ -116,7 +107,7 @@ fn run_in<const D: usize>(
         .iter()
         .find_map(|o| observe::measure::unmeasurable(&sim, o))
     {
-        return Err(crate::error::Error::input(why));
+        return Err(crate::base::error::Error::input(why));
     }
     let (dt, warning) = chosen_dt(case);
     for w in warning
@@ -353,7 +344,7 @@ fn run_in<const D: usize>(
     let total = particles.len();
     // Material: fluid and solid bodies, solids in a flow among the wall section included.
     let material = (0..total)
-        .filter(|&i| particles.kind[i] != crate::particles::Kind::Boundary)
+        .filter(|&i| particles.kind[i] != crate::store::particles::Kind::Boundary)
         .count();
     let summary = Summary {
         name: case.name.clone(),
@@ -584,7 +575,7 @@ fn final_errors<const D: usize>(
 fn material_in_id_order<const D: usize>(p: &Particles<D>) -> impl Iterator<Item = usize> + '_ {
     p.index_of_id()
         .into_iter()
-        .filter(|&i| p.kind[i] != crate::particles::Kind::Boundary)
+        .filter(|&i| p.kind[i] != crate::store::particles::Kind::Boundary)
 }
 
 /// `slabs`, `contact`: the temperature where two materials meet, from the material particles

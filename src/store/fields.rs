@@ -1,5 +1,5 @@
 //! The field registry. Every per-particle field is declared once, in the `particle_fields!`
-//! table of src/particles.rs, with its name, its rank and its roles; what a field needs
+//! table of src/store/particles.rs, with its name, its rank and its roles; what a field needs
 //! besides its formulas follows from that line:
 //!
 //! - storage: one array in `Particles` over every particle (material first, then boundary),
@@ -18,7 +18,7 @@
 //! Per-step scratch that a state does not depend on (the fluid's packed records, the FPM
 //! fallback flags) is not a field: it is rebuilt from the fields.
 
-use crate::vector::{Vector, from_slice};
+use crate::base::vector::{Vector, from_slice};
 
 /// What a declared field does besides holding values (see the module header).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -129,7 +129,7 @@ macro_rules! particle_fields {
         /// (`0..n_material`), then boundary particles. `id` is the particle's stable number
         /// in the output files; the fluid solver stores its material particles in cell order
         /// (`Simulation`), so index and id differ. The arrays after `n_material` are the
-        /// registry's fields (src/fields.rs).
+        /// registry's fields (src/store/fields.rs).
         #[derive(Debug, Clone, Default)]
         pub struct Particles<const D: usize> {
             pub id: Vec<usize>,
@@ -144,25 +144,25 @@ macro_rules! particle_fields {
         }
 
         /// The registry, in declaration order.
-        pub const FIELDS: &[$crate::fields::FieldInfo] = &[$(
-            $crate::fields::FieldInfo {
+        pub const FIELDS: &[$crate::store::fields::FieldInfo] = &[$(
+            $crate::store::fields::FieldInfo {
                 name: $name,
                 columns: &[$($column),+],
-                roles: &[$($crate::fields::Role::$role),*],
+                roles: &[$($crate::store::fields::Role::$role),*],
             },
         )+];
 
         impl<const D: usize> Particles<D> {
             /// `visitor` on every field, in declaration order.
             #[allow(unused_assignments)]
-            pub fn visit_fields<'a>(&'a self, visitor: &mut impl $crate::fields::FieldVisitor<'a>) {
+            pub fn visit_fields<'a>(&'a self, visitor: &mut impl $crate::store::fields::FieldVisitor<'a>) {
                 let mut k = 0;
                 $( visitor.visit(&FIELDS[k], &self.$field); k += 1; )+
             }
 
             /// `visitor` on every field, in declaration order, with leave to change it.
             #[allow(unused_assignments)]
-            pub fn visit_fields_mut(&mut self, visitor: &mut impl $crate::fields::FieldVisitorMut) {
+            pub fn visit_fields_mut(&mut self, visitor: &mut impl $crate::store::fields::FieldVisitorMut) {
                 let mut k = 0;
                 $( visitor.visit(&FIELDS[k], &mut self.$field); k += 1; )+
             }
@@ -172,7 +172,7 @@ macro_rules! particle_fields {
             pub fn swap_rollback(&mut self, other: &mut Self) {
                 let mut k = 0;
                 $(
-                    if FIELDS[k].has($crate::fields::Role::Rollback) {
+                    if FIELDS[k].has($crate::store::fields::Role::Rollback) {
                         std::mem::swap(&mut self.$field, &mut other.$field);
                     }
                     k += 1;
@@ -184,7 +184,7 @@ macro_rules! particle_fields {
             pub fn copy_rollback_into(&self, other: &mut Self) {
                 let mut k = 0;
                 $(
-                    if FIELDS[k].has($crate::fields::Role::Rollback) {
+                    if FIELDS[k].has($crate::store::fields::Role::Rollback) {
                         other.$field.clone_from(&self.$field);
                     }
                     k += 1;
@@ -197,7 +197,7 @@ macro_rules! particle_fields {
                 let mut copy = Self::default();
                 let mut k = 0;
                 $(
-                    if FIELDS[k].has($crate::fields::Role::Rollback) {
+                    if FIELDS[k].has($crate::store::fields::Role::Rollback) {
                         copy.$field = self.$field.clone();
                     }
                     k += 1;
@@ -210,7 +210,7 @@ macro_rules! particle_fields {
 pub(crate) use particle_fields;
 
 /// Applies `order` to every field that is present.
-pub(crate) struct Reorder<'a>(pub &'a mut crate::reorder::Permutation);
+pub(crate) struct Reorder<'a>(pub &'a mut crate::base::permutation::Permutation);
 
 impl FieldVisitorMut for Reorder<'_> {
     fn visit<T: FieldValue>(&mut self, _: &'static FieldInfo, values: &mut Vec<T>) {

@@ -27,10 +27,10 @@
 
 use rayon::prelude::*;
 
+use crate::base::error::{Error, Result};
+use crate::base::vector::Vector;
 use crate::case::{Body, Case};
-use crate::error::{Error, Result};
 use crate::geometry::Shape;
-use crate::vector::Vector;
 
 /// A wall particle's place relative to its wall's surface.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -113,7 +113,7 @@ impl<'a, const D: usize> CaseShape<'a, D> {
                 n[k]
             }
         });
-        let length = crate::vector::norm(&n);
+        let length = crate::base::vector::norm(&n);
         if length > 0.0 {
             n.iter_mut().for_each(|c| *c /= length);
         }

@@ -11,7 +11,7 @@ static IN_USE: AtomicUsize = AtomicUsize::new(0);
 static PEAK: AtomicUsize = AtomicUsize::new(0);
 
 /// The system allocator, counting. Install with
-/// `#[global_allocator] static A: sph::memory::PeakTracker = sph::memory::PeakTracker;`.
+/// `#[global_allocator] static A: sph::base::memory::PeakTracker = sph::base::memory::PeakTracker;`.
 pub struct PeakTracker;
 
 fn grew(bytes: usize) {

@@ -13,10 +13,10 @@
 //! (src/structure/rigid.rs): its first half kick and drift when the walls are moved to the end
 //! of a step, its second half kick after the fluid's pass there (`kick_rigid`).
 
-use super::fill::Surface;
+use crate::base::vector::{Vector, cross};
 use crate::case::{BodyKind, Case};
+use crate::setup::fill::Surface;
 use crate::structure::RigidBody;
-use crate::vector::{Vector, cross};
 
 /// The motion of a case's moving walls.
 #[derive(Debug, Clone)]

@@ -38,17 +38,17 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use super::record::RunRecord;
+use crate::base::error::{Error, Result};
 use crate::case::CaseSource;
-use crate::error::{Error, Result};
 use crate::output::write_atomic;
-use crate::run::RunRecord;
 use crate::simulation::EvolvingState;
 
 pub const FILE_NAME: &str = "checkpoint.bin";
 pub const MAGIC: &[u8; 8] = b"SPHCKPT\0";
 /// Version 2 added the neighbour lists' build positions (`EvolvingState::list_positions`);
 /// version 3 encodes the payload with postcard (serde) instead of fixed-width fields; version
-/// 4 saves the particle fields by name, as the registry declares them (src/fields.rs); version
+/// 4 saves the particle fields by name, as the registry declares them (src/store/fields.rs); version
 /// 6 adds the open boundaries' particle set and counters (`EvolvingState::open`); version 7
 /// their non-reflecting buffers' states (`OpenState::characteristic`).
 pub const FORMAT_VERSION: u32 = 7;
@@ -171,7 +171,7 @@ mod tests {
                     ("temperature_rate", vec![0.0, 3.0]),
                 ]
                 .into_iter()
-                .map(|(name, values)| crate::fields::SavedField {
+                .map(|(name, values)| crate::store::fields::SavedField {
                     name: name.into(),
                     values,
                 })
@@ -185,7 +185,7 @@ mod tests {
                 scheme_fallbacks: 2,
                 pair_speed: 0.125,
                 lost: vec![3, 9],
-                open: Some(crate::body::open::OpenState {
+                open: Some(crate::boundary::open::OpenState {
                     next_id: 12,
                     created: 2,
                     removed: 1,
@@ -195,7 +195,7 @@ mod tests {
                     mass: vec![1e-4, 1e-4],
                     characteristic: vec![
                         None,
-                        Some(crate::body::open::Characteristic {
+                        Some(crate::boundary::open::Characteristic {
                             pressure: -0.0,
                             face_velocity: 0.25,
                             time: 0.3,

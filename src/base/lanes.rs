@@ -340,7 +340,7 @@ mod tests {
 
     #[test]
     fn every_operation_gives_the_bits_of_the_portable_lanes() {
-        let mut rng = crate::case::geometry::SplitMix64::new(17);
+        let mut rng = crate::base::rng::SplitMix64::new(17);
         let mut draw = || std::array::from_fn(|_| 1e3 * rng.symmetric());
         for _ in 0..1000 {
             let (a, b, c): ([f64; 4], [f64; 4], [f64; 4]) = (draw(), draw(), draw());

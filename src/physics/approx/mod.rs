@@ -19,11 +19,11 @@
 //!
 //! Notation: r_ji = x_j - x_i, V_j = m_j / rho_j, F_ij = r dW/dr / (r^2 + eta^2) <= 0.
 
+use crate::base::lanes::{F64x4, Real};
+use crate::base::vector::Vector;
 use crate::case::Scheme;
 use crate::kernel::SmoothingKernel;
-use crate::lanes::{F64x4, Real};
-use crate::neighbors::NeighborList;
-use crate::vector::Vector;
+use crate::store::neighbors::NeighborList;
 
 /// The kernel moments of one particle's neighbourhood: of scalars, or (`R = F64x4`) four
 /// partial sums per moment, one per lane of a pair loop, added up by `lane_sum`.
@@ -595,7 +595,7 @@ impl<const D: usize> Correction<D> {
     pub fn laplacian(&self, plain_sum: f64, gradient: &Vector<D>) -> f64 {
         let mut s = plain_sum;
         if self.laplacian.uses_gradient {
-            s += 2.0 * crate::vector::dot(gradient, &self.laplacian_first);
+            s += 2.0 * crate::base::vector::dot(gradient, &self.laplacian_first);
         }
         s * self.laplacian.scale
     }

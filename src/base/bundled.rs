@@ -10,7 +10,7 @@ pub struct Bundled {
 /// `bundled!["a", "b"]`: the cases cases/a.toml, cases/b.toml, named by their stems.
 macro_rules! bundled {
     ($($name:literal),* $(,)?) => {
-        &[$(Bundled { name: $name, text: include_str!(concat!("../cases/", $name, ".toml")) }),*]
+        &[$(Bundled { name: $name, text: include_str!(concat!("../../cases/", $name, ".toml")) }),*]
     };
 }
 
@@ -54,7 +54,7 @@ pub const CASES: &[Bundled] = bundled![
 pub const ASSET_DIR: &str = "<bundled cases>";
 
 /// The files bundled cases read, by their name in the case text.
-pub const ASSETS: &[(&str, &[u8])] = &[("torus.stl", include_bytes!("../cases/torus.stl"))];
+pub const ASSETS: &[(&str, &[u8])] = &[("torus.stl", include_bytes!("../../cases/torus.stl"))];
 
 /// The bytes of bundled file `name`.
 pub fn asset(name: &str) -> Option<&'static [u8]> {

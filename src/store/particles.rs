@@ -1,9 +1,9 @@
-//! The particle store and the registry of its fields (src/fields.rs): one line below per
+//! The particle store and the registry of its fields (src/store/fields.rs): one line below per
 //! field, and storage, reordering, rollback, checkpoints and outputs follow from it.
 
-use crate::fields::{Column, SavedField};
-use crate::reorder::Permutation;
-use crate::vector::Vector;
+use crate::base::permutation::Permutation;
+use crate::base::vector::Vector;
+use crate::store::fields::{Column, SavedField};
 
 /// What a particle is, as written in the `kind` column of final.csv.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -34,7 +34,7 @@ impl Kind {
     }
 }
 
-crate::fields::particle_fields! {
+crate::store::fields::particle_fields! {
     /// Position.
     x: Vector<D> => "x" ["x", "y", "z"] [Rollback, Output],
     /// Velocity.
@@ -81,7 +81,7 @@ impl<const D: usize> Particles<D> {
 
     /// Bytes held by the arrays (their capacities).
     pub fn memory_bytes(&self) -> usize {
-        let mut fields = crate::fields::Bytes::default();
+        let mut fields = crate::store::fields::Bytes::default();
         self.visit_fields(&mut fields);
         self.id.capacity() * std::mem::size_of::<usize>()
             + self.kind.capacity() * std::mem::size_of::<Kind>()
@@ -108,10 +108,10 @@ impl<const D: usize> Particles<D> {
         if removed == 0 {
             return;
         }
-        crate::fields::retain(&mut self.id, gone);
-        crate::fields::retain(&mut self.kind, gone);
-        crate::fields::retain(&mut self.mass, gone);
-        crate::fields::retain(&mut self.body, gone);
+        crate::store::fields::retain(&mut self.id, gone);
+        crate::store::fields::retain(&mut self.kind, gone);
+        crate::store::fields::retain(&mut self.mass, gone);
+        crate::store::fields::retain(&mut self.body, gone);
         self.remove_material_fields(gone);
         self.n_material -= removed;
     }
@@ -119,7 +119,7 @@ impl<const D: usize> Particles<D> {
     /// `remove_material` on the present fields only (the last good state has no structural
     /// arrays).
     pub fn remove_material_fields(&mut self, gone: &[bool]) {
-        self.visit_fields_mut(&mut crate::fields::Remove(gone));
+        self.visit_fields_mut(&mut crate::store::fields::Remove(gone));
     }
 
     /// Every array in `order` (`Permutation::apply`: the first `order.len()` particles, the
@@ -134,25 +134,25 @@ impl<const D: usize> Particles<D> {
 
     /// Every present field in `order` (the last good state has no structural arrays).
     pub fn reorder_fields(&mut self, order: &mut Permutation) {
-        self.visit_fields_mut(&mut crate::fields::Reorder(order));
+        self.visit_fields_mut(&mut crate::store::fields::Reorder(order));
     }
 
     /// Rearranges every array: new particle k is old particle `order[k]` (an index may repeat,
     /// to copy a particle, or be left out, to drop one); the first `n_material` are material.
-    /// Open boundaries (src/body/open.rs) change roles, create and remove particles with it.
+    /// Open boundaries (src/boundary/open.rs) change roles, create and remove particles with it.
     pub fn gather(&mut self, order: &[usize], n_material: usize) {
         self.id = order.iter().map(|&i| self.id[i]).collect();
         self.kind = order.iter().map(|&i| self.kind[i]).collect();
         self.mass = order.iter().map(|&i| self.mass[i]).collect();
         self.body = order.iter().map(|&i| self.body[i]).collect();
-        self.visit_fields_mut(&mut crate::fields::Gather(order));
+        self.visit_fields_mut(&mut crate::store::fields::Gather(order));
         self.n_material = n_material;
     }
 
     /// Every present field in id order, for a checkpoint.
     pub fn saved(&self) -> Vec<SavedField> {
         let index = self.index_of_id();
-        let mut save = crate::fields::Save {
+        let mut save = crate::store::fields::Save {
             index: &index,
             saved: Vec::new(),
         };
@@ -165,7 +165,7 @@ impl<const D: usize> Particles<D> {
     /// lacks a field every particle carries, holds one of the wrong length, or one this build
     /// does not know.
     pub fn restore_saved(&mut self, saved: Vec<SavedField>) -> Result<(), String> {
-        let mut restore = crate::fields::Restore {
+        let mut restore = crate::store::fields::Restore {
             n: self.len(),
             index: self.index_of_id(),
             saved,
@@ -186,7 +186,7 @@ impl<const D: usize> Particles<D> {
 
     /// The present `output` fields, in declaration order: the positions first.
     pub fn output_columns(&self) -> Vec<Column<'_>> {
-        let mut outputs = crate::fields::Outputs(Vec::new());
+        let mut outputs = crate::store::fields::Outputs(Vec::new());
         self.visit_fields(&mut outputs);
         outputs.0
     }
@@ -205,7 +205,7 @@ impl<const D: usize> Particles<D> {
         self.kind.push(kind);
         self.mass.push(mass);
         self.body.push((kind == Kind::Boundary) as u16);
-        self.visit_fields_mut(&mut crate::fields::PushZero);
+        self.visit_fields_mut(&mut crate::store::fields::PushZero);
         *self.x.last_mut().expect("pushed") = x;
         *self.rho.last_mut().expect("pushed") = rho;
         *self.temperature.last_mut().expect("pushed") = temperature;
@@ -218,7 +218,7 @@ impl<const D: usize> Particles<D> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fields::{FieldInfo, FieldValue, FieldVisitor, FieldVisitorMut, Role};
+    use crate::store::fields::{FieldInfo, FieldValue, FieldVisitor, FieldVisitorMut, Role};
 
     /// A value that names its field, particle and component.
     fn tag(field: usize, particle: usize, component: usize) -> f64 {

@@ -7,9 +7,9 @@
 //!   velocity of Morris, Fox & Zhu 1997 per fluid neighbour and the pressure extrapolated from
 //!   the fluid as in Adami, Hu & Adams 2012.
 
+use crate::base::vector::Vector;
 use crate::case::{Case, Side};
-use crate::particles::{Kind, Particles};
-use crate::vector::Vector;
+use crate::store::particles::{Kind, Particles};
 
 /// A mirrored ghost's temperature: T_g = offset + sign * T_source.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -22,7 +22,7 @@ pub struct Ghost {
 /// The temperature rules of every boundary particle (heat): boundary particle g takes
 ///   T_g = offset_g + sum_s w_gs T_s
 /// over material particles s. A mirrored ghost has one term (w = +-1); a wall particle of any
-/// shape has the interpolation weights of its mirror point (src/body/wall.rs).
+/// shape has the interpolation weights of its mirror point (src/boundary/wall.rs).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct GhostRules {
     offset: Vec<f64>,
@@ -201,7 +201,7 @@ pub fn push_walls<const D: usize>(
     mass: f64,
     rho0: f64,
 ) -> Vec<WallParticle<D>> {
-    let points = crate::case::geometry::boundary_lattice::<D>(case);
+    let points = crate::setup::lattice::boundary_lattice::<D>(case);
     let walls = wall_particles(case, &points);
     for (x, w) in points.iter().zip(&walls) {
         particles.push(Kind::Boundary, *x, mass, rho0, 0.0);
@@ -252,7 +252,7 @@ pub fn wall_particles<const D: usize>(case: &Case, points: &[Vector<D>]) -> Vec<
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::case::geometry::material_lattice;
+    use crate::setup::lattice::material_lattice;
 
     fn heat_case(extra: &str) -> Case {
         let text = format!(

@@ -9,7 +9,7 @@
 //! - inflow: velocity prescribed (the body's expressions at the particle's position and t),
 //!   pressure from the fluid with zero gradient along the normal: the fluid's pressure at the
 //!   particle's mirror point across the inner face, interpolated exactly for linear fields
-//!   (src/approx/mls.rs; the Shepard average where too few fluid particles are near);
+//!   (src/physics/approx/mls.rs; the Shepard average where too few fluid particles are near);
 //! - outflow: velocity from the fluid with zero normal gradient (the same interpolation at the
 //!   mirror point), pressure prescribed;
 //!
@@ -47,13 +47,13 @@
 
 use rayon::prelude::*;
 
-use crate::body::wall::FluidAt;
+use crate::base::vector::Vector;
+use crate::boundary::wall::FluidAt;
 use crate::case::{Buffer, Case, OpenFlow};
 use crate::kernel::SmoothingKernel;
-use crate::neighbors::NeighborList;
-use crate::particles::{Kind, Particles};
 use crate::physics::eos::Eos;
-use crate::vector::Vector;
+use crate::store::neighbors::NeighborList;
+use crate::store::particles::{Kind, Particles};
 
 /// What a checkpoint keeps of the open boundaries: the counters, and the particle set as it
 /// stands (ids come and go), every particle in id order.
@@ -249,7 +249,7 @@ impl<const D: usize> OpenBoundaries<D> {
         neighbors: &NeighborList<D>,
     ) -> bool {
         let first = self.first_buffer(p);
-        let wrap = crate::simulation::PeriodicWrap::<D>::of(case);
+        let wrap = crate::store::domain::PeriodicWrap::<D>::of(case);
         p.x[first..]
             .par_iter_mut()
             .zip(p.v[first..].par_iter_mut())

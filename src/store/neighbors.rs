@@ -12,9 +12,9 @@
 //! id. A sum over neighbours therefore depends only on the particle state, not on when the
 //! lists were built nor on the thread count.
 
+use crate::base::lanes::{F64x4, LANES, Real};
+use crate::base::vector::Vector;
 use crate::case::Case;
-use crate::lanes::{F64x4, LANES, Real};
-use crate::vector::Vector;
 
 #[derive(Debug, Clone)]
 pub struct CellGrid<const D: usize> {
@@ -176,7 +176,7 @@ impl<const D: usize> CellGrid<D> {
             for &j in &self.sorted[self.cell_start[cell]..self.cell_start[cell + 1]] {
                 let xj = &x[j];
                 let rij: Vector<D> = std::array::from_fn(|k| xi[k] - xj[k] + shift[k]);
-                let r2 = crate::vector::dot(&rij, &rij);
+                let r2 = crate::base::vector::dot(&rij, &rij);
                 if r2 < self.radius2 {
                     f(j, rij, r2);
                 }
@@ -309,8 +309,8 @@ impl<const D: usize> NeighborList<D> {
     ) {
         let radius2 = radius * radius;
         self.grid.for_each_near(x, point, |j, _, _| {
-            let r = self.nearest_image(crate::vector::sub(point, &x[j]));
-            let r2 = crate::vector::dot(&r, &r);
+            let r = self.nearest_image(crate::base::vector::sub(point, &x[j]));
+            let r2 = crate::base::vector::dot(&r, &r);
             if r2 < radius2 {
                 f(j, r, r2);
             }
@@ -383,7 +383,7 @@ impl<const D: usize> NeighborList<D> {
     pub fn has_moved_too_far(&self, i: usize, now: &Vector<D>) -> bool {
         let then = &self.reference[i];
         let d = self.nearest_image(std::array::from_fn(|k| now[k] - then[k]));
-        crate::vector::dot(&d, &d) > 0.25 * self.skin * self.skin
+        crate::base::vector::dot(&d, &d) > 0.25 * self.skin * self.skin
     }
 
     /// Calls `f(j, r_ij, r^2)` for every j != i with |r_ij| < support, in increasing id, where
@@ -413,7 +413,7 @@ impl<const D: usize> NeighborList<D> {
             let dj = &data[j as usize];
             let xj = position(dj);
             let rij = self.nearest_image(std::array::from_fn(|k| xi[k] - xj[k]));
-            let r2 = crate::vector::dot(&rij, &rij);
+            let r2 = crate::base::vector::dot(&rij, &rij);
             if r2 < self.support2 {
                 f(j as usize, dj, rij, r2);
             }
@@ -523,7 +523,7 @@ impl<'a, T, P: Fn(&T) -> &Vector<D>, const D: usize> Iterator for NeighborLanes<
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::case::geometry::SplitMix64;
+    use crate::base::rng::SplitMix64;
 
     fn brute_force<const D: usize>(
         x: &[Vector<D>],
@@ -541,7 +541,7 @@ mod tests {
                 }
                 rij[k] = d;
             }
-            if crate::vector::dot(&rij, &rij) < radius * radius {
+            if crate::base::vector::dot(&rij, &rij) < radius * radius {
                 out.push((j, rij));
             }
         }
@@ -573,7 +573,7 @@ mod tests {
         for i in 0..n {
             let mut found = Vec::new();
             grid.for_each_neighbor(&x, i, |j, rij, r2| {
-                assert!((crate::vector::dot(&rij, &rij) - r2).abs() < 1e-15);
+                assert!((crate::base::vector::dot(&rij, &rij) - r2).abs() < 1e-15);
                 found.push((j, rij));
             });
             let mut expected = brute_force(&x, i, radius, period);
@@ -673,7 +673,7 @@ mod tests {
                 let r = rij.map(F64x4::to_array);
                 for l in 0..LANES {
                     let rl = [r[0][l], r[1][l]];
-                    if crate::vector::dot(&rl, &rl) < support * support {
+                    if crate::base::vector::dot(&rl, &rl) < support * support {
                         from_lanes.push((j[l], rl));
                     } else if rl[0] == FAR {
                         // past the end of the list: i itself, far away

@@ -10,7 +10,7 @@
 //! Where M is singular (fewer than D + 1 neighbours spanning D dimensions) the Shepard sum
 //! c_j = w_j / sum w (exact for constants) is used instead; with no neighbour, no weights.
 
-use crate::vector::Vector;
+use crate::base::vector::Vector;
 
 /// How an interpolation was made.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

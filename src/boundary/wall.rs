@@ -2,7 +2,7 @@
 //! its surface and the normal n into the wall.
 //!
 //! - Heat: wall particle b takes the temperature of its mirror point x_m = x_b - 2 d_b n,
-//!   interpolated from the material exactly for linear fields (src/approx/mls.rs):
+//!   interpolated from the material exactly for linear fields (src/physics/approx/mls.rs):
 //!   Dirichlet T_b = 2 T_w - T(x_m), Neumann T_b = T(x_m) + 2 d_b q / k, insulated T_b = T(x_m).
 //!   The rule is linear in the material temperatures, so it is a `GhostRules` entry: the
 //!   explicit march refreshes it after every step and the steady solve eliminates it.
@@ -22,17 +22,18 @@
 
 use rayon::prelude::*;
 
-use super::fill::Surface;
-use super::motion::WallMotion;
-use crate::approx::mls::{self, Fit};
-use crate::boundary::GhostRules;
+use crate::base::vector::Vector;
+use crate::boundary::motion::WallMotion;
+use crate::boundary::wall_state::adami_wall_state;
 use crate::case::{Case, Thermal, WallVelocity};
 use crate::kernel::SmoothingKernel;
-use crate::neighbors::NeighborList;
-use crate::particles::{Kind, Particles};
+use crate::physics::approx::mls::{self, Fit};
 use crate::physics::eos::Eos;
-use crate::physics::fluid::{WallPlane, adami_wall_state};
-use crate::vector::Vector;
+use crate::physics::records::{FluidRecord, WallPlane, WallRecord};
+use crate::setup::box_walls::GhostRules;
+use crate::setup::fill::Surface;
+use crate::store::neighbors::NeighborList;
+use crate::store::particles::{Kind, Particles};
 
 /// Heat: the rule of every wall particle (`particles[n_material..]`), from the particles that
 /// carry a temperature (material particles, and in a flow the solids' particles) found through
@@ -83,7 +84,8 @@ pub fn mirror_rules<const D: usize>(
                     let nearest = samples
                         .iter()
                         .min_by(|a, b| {
-                            crate::vector::norm(&a.1).total_cmp(&crate::vector::norm(&b.1))
+                            crate::base::vector::norm(&a.1)
+                                .total_cmp(&crate::base::vector::norm(&b.1))
                         })
                         .map_or(s.body, |&(j, _, _)| particles.body[j]);
                     let k = case.bodies[nearest as usize].material.conductivity;
@@ -345,4 +347,36 @@ impl<const D: usize> FluidAt<'_, D> {
         );
         mls::linear_weights(&samples, weights) != Fit::Empty
     }
+}
+/// Packs the records of the wall particles of any shape (`records[n_material..]`, with
+/// their extrapolated pressure, raised by `background`, and density) and their wall records
+/// (`wall_records`: their viscous shift and Morris's plane).
+pub fn pack_surface_walls<const D: usize>(
+    particles: &Particles<D>,
+    walls: &SurfaceWalls<D>,
+    background: f64,
+    records: &mut [FluidRecord<D>],
+    wall_records: &mut Vec<WallRecord<D>>,
+) {
+    let p = particles;
+    let n = p.n_material;
+    wall_records.resize(p.len() - n, WallRecord::FLUID);
+    records[n..]
+        .par_iter_mut()
+        .zip(wall_records.par_iter_mut())
+        .enumerate()
+        .for_each(|(w, (r, wall))| {
+            let j = n + w;
+            *r = FluidRecord::fluid(p.x[j], p.v[j], p.mass[j], p.rho[j], p.p[j] + background);
+            // Open boundaries' buffer particles come after the walls: the viscous term
+            // takes their own velocity (src/boundary/open.rs).
+            *wall = if w < walls.surface.len() {
+                WallRecord {
+                    plane: walls.wall_plane(w, &p.x[j]),
+                    viscous_shift: walls.viscous_shift(w, &p.v[j]),
+                }
+            } else {
+                WallRecord::FLUID
+            };
+        });
 }

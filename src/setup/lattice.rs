@@ -1,33 +1,9 @@
 //! Lattice builders: material particle centres at min + (i + 1/2) dx, optional `[[region]]`
 //! fills and jitter; the padded lattice of boundary layers outside the non-periodic sides.
 
-use super::Case;
-use crate::vector::Vector;
-
-/// splitmix64 (Steele, Lea & Flood 2014): a small, fast, seedable generator, so that the same
-/// `particles.seed` gives the same particles on every platform.
-#[derive(Debug, Clone)]
-pub struct SplitMix64(u64);
-
-impl SplitMix64 {
-    pub fn new(seed: u64) -> Self {
-        SplitMix64(seed)
-    }
-
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [-1, 1).
-    pub fn symmetric(&mut self) -> f64 {
-        let unit = (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
-        2.0 * unit - 1.0
-    }
-}
+use crate::base::rng::SplitMix64;
+use crate::base::vector::Vector;
+use crate::case::Case;
 
 /// Calls `f` with every point min + (i + 1/2) dx of a lattice with `counts[k]` points along
 /// axis k starting at `start[k]` (in units of dx, may be negative), in row-major order
@@ -90,6 +66,39 @@ pub fn boundary_lattice<const D: usize>(case: &Case) -> Vec<Vector<D>> {
     points
 }
 
+/// Material particles on the full lattice (an upper bound when regions are given).
+pub fn material_particle_estimate(case: &Case) -> usize {
+    if case.regions.is_empty() {
+        case.lattice_counts().iter().product()
+    } else if case.dim == 2 {
+        material_lattice::<2>(case).len()
+    } else {
+        material_lattice::<3>(case).len()
+    }
+}
+
+/// Particles the case will create, boundary layers included, computed without allocating.
+pub fn estimated_particles(case: &Case) -> usize {
+    let counts = case.lattice_counts();
+    let full: usize = counts.iter().product();
+    let padded: usize = (0..case.dim)
+        .map(|k| {
+            let pad = if case.is_periodic(k) {
+                0
+            } else {
+                2 * case.boundary_layers
+            };
+            counts[k] + pad
+        })
+        .product();
+    let material = if case.regions.is_empty() {
+        full
+    } else {
+        material_particle_estimate(case)
+    };
+    material + (padded - full)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -149,6 +158,6 @@ mod tests {
         let c =
             case("[boundary.left]\ntype = \"periodic\"\n[boundary.right]\ntype = \"periodic\"\n");
         assert_eq!(boundary_lattice::<2>(&c).len(), 2 * 3 * 10);
-        assert_eq!(c.estimated_particles(), 50 + 60);
+        assert_eq!(estimated_particles(&c), 50 + 60);
     }
 }
