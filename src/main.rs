@@ -176,7 +176,11 @@ fn execute(command: Command) -> sph::Result<ExitCode> {
             let case = Case::load(&case, &overrides(&set)?)?;
             case.check_particle_limit(max_particles)?;
             let (dt, warning) = sph::integrate::chosen_dt(&case);
-            for w in warning.into_iter().chain(case.warnings()) {
+            for w in warning
+                .into_iter()
+                .chain(case.warnings())
+                .chain(sph::setup::fill::face_warnings(&case))
+            {
                 eprintln!("{w}");
             }
             let steps = (case.time.end / dt).ceil();

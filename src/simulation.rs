@@ -692,7 +692,7 @@ impl<const D: usize> Simulation<D> {
             .structure
             .iter()
             .filter(|e| {
-                self.case.elastic_clamp == crate::structure::elastic::Clamp::Reflected
+                self.case.elastic_clamp == crate::case::elastic::Clamp::Reflected
                     && self.case.bodies[e.body as usize].clamp.is_some()
                     && !e.reflected()
             })
@@ -1535,7 +1535,7 @@ impl<const D: usize> Simulation<D> {
             );
         }
         if let (Some(heat), BoundaryModel::Surfaces(walls)) = (&self.thermal, &self.boundary) {
-            thermal::set_wall_temperatures(
+            wall::set_wall_temperatures(
                 &self.case,
                 &mut self.particles,
                 &walls.surface,
@@ -2096,7 +2096,7 @@ fn elastic_bodies<const D: usize>(
             let mirror = body
                 .clamp
                 .as_ref()
-                .filter(|_| case.elastic_clamp == crate::structure::elastic::Clamp::Reflected)
+                .filter(|_| case.elastic_clamp == crate::case::elastic::Clamp::Reflected)
                 .and_then(|c| {
                     crate::structure::elastic::clamp_mirrors(
                         &reference,

@@ -2,6 +2,7 @@
 //! the solver core only ever sees a `Case`.
 
 pub mod bodies;
+pub mod elastic;
 pub mod overrides;
 pub mod schema;
 
@@ -231,11 +232,11 @@ pub struct Case {
     /// Elastic: alpha of the hourglass control (src/structure/elastic.rs).
     pub hourglass: f64,
     /// Elastic: the fields the corrected gradient differentiates exactly.
-    pub elastic_gradient: crate::structure::elastic::GradientOrder,
+    pub elastic_gradient: elastic::GradientOrder,
     /// Elastic: how a particle's strain energy is integrated over its cell.
-    pub elastic_quadrature: crate::structure::elastic::Quadrature,
+    pub elastic_quadrature: elastic::Quadrature,
     /// Elastic: how a `clamp` holds its body.
-    pub elastic_clamp: crate::structure::elastic::Clamp,
+    pub elastic_clamp: elastic::Clamp,
     /// Fluid: what keeps the particles ordered in shear.
     pub disorder: Disorder,
     /// Fluid without the transport velocity: the background pressure p_b that the pressure
@@ -642,9 +643,7 @@ impl Case {
                 "material.kinematic_viscosity = 0 (inviscid) needs particles.artificial_viscosity > 0: nothing else would damp the flow",
             ));
         }
-        let hourglass = p
-            .hourglass
-            .unwrap_or(crate::structure::elastic::DEFAULT_HOURGLASS);
+        let hourglass = p.hourglass.unwrap_or(elastic::DEFAULT_HOURGLASS);
         non_negative("particles.hourglass", hourglass)?;
         if max_lost >= 1.0 {
             return Err(Error::input(format!(
@@ -866,20 +865,16 @@ impl Case {
             max_lost,
             hourglass,
             elastic_gradient: match p.elastic_gradient {
-                schema::RawGradientOrder::Linear => {
-                    crate::structure::elastic::GradientOrder::Linear
-                }
-                schema::RawGradientOrder::Quadratic => {
-                    crate::structure::elastic::GradientOrder::Quadratic
-                }
+                schema::RawGradientOrder::Linear => elastic::GradientOrder::Linear,
+                schema::RawGradientOrder::Quadratic => elastic::GradientOrder::Quadratic,
             },
             elastic_quadrature: match p.elastic_quadrature {
-                schema::RawQuadrature::Nodal => crate::structure::elastic::Quadrature::Nodal,
-                schema::RawQuadrature::Cell => crate::structure::elastic::Quadrature::Cell,
+                schema::RawQuadrature::Nodal => elastic::Quadrature::Nodal,
+                schema::RawQuadrature::Cell => elastic::Quadrature::Cell,
             },
             elastic_clamp: match p.elastic_clamp {
-                schema::RawClamp::Held => crate::structure::elastic::Clamp::Held,
-                schema::RawClamp::Reflected => crate::structure::elastic::Clamp::Reflected,
+                schema::RawClamp::Held => elastic::Clamp::Held,
+                schema::RawClamp::Reflected => elastic::Clamp::Reflected,
             },
             disorder,
             background_pressure,
@@ -1006,7 +1001,6 @@ impl Case {
                 "warning: initial.pressure has no effect: the density is summed from the particles' arrangement (particles.density = \"summation\", the transport velocity's default) and the equation of state's pressure follows it from the first step".to_string(),
             );
         }
-        warnings.extend(crate::setup::fill::face_warnings(self));
         warnings
     }
 

@@ -24,7 +24,6 @@ use rayon::prelude::*;
 use crate::base::vector::Vector;
 use crate::case::{BodyKind, Case, Material, Thermal};
 use crate::kernel::SmoothingKernel;
-use crate::setup::fill::Surface;
 use crate::store::neighbors::NeighborList;
 use crate::store::particles::Particles;
 
@@ -99,35 +98,6 @@ impl<const D: usize> ThermalFlow<D> {
                 }
             }),
         })
-    }
-}
-
-/// The wall particles' temperatures from the carriers', by the rules of heat walls
-/// (src/boundary/wall.rs `mirror_rules`: the linear MLS fit of the carriers at each wall
-/// particle's mirror point, then 2 T_w - T_mirror at a wall at T_w, T_mirror + 2 d_b q / k
-/// under a heat flux q, T_mirror at an insulated wall); a solid's particles keep theirs. The
-/// particles move: the rules are found anew each step.
-pub fn set_wall_temperatures<const D: usize>(
-    case: &Case,
-    particles: &mut Particles<D>,
-    surfaces: &[Surface<D>],
-    lists: &NeighborList<D>,
-    kernel: &SmoothingKernel,
-) {
-    let rules = crate::boundary::wall::mirror_rules(case, particles, surfaces, lists, kernel);
-    let n = particles.n_material;
-    let t = &particles.temperature;
-    let walls: Vec<Option<f64>> = surfaces
-        .par_iter()
-        .enumerate()
-        .map(|(w, s)| {
-            (!case.bodies[s.body as usize].is_solid_in_flow()).then(|| rules.temperature(w, t))
-        })
-        .collect();
-    for (t, new) in particles.temperature[n..].iter_mut().zip(walls) {
-        if let Some(new) = new {
-            *t = new;
-        }
     }
 }
 

@@ -113,6 +113,7 @@ fn run_in<const D: usize>(
     for w in warning
         .into_iter()
         .chain(case.warnings())
+        .chain(crate::setup::fill::face_warnings(case))
         .chain(sim.warnings())
     {
         eprintln!("{w}");

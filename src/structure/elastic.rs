@@ -35,7 +35,7 @@
 //! which vanishes for any deformation whose gradient is linear in X (its second-order part
 //! cancels between the two maps) and damps the zero-energy modes of the particle pairs.
 //!
-//! A clamp (`Clamp`) is held, its particles at X and elastic like the rest, or reflected:
+//! A clamp (`case::elastic::Clamp`) is held, its particles at X and elastic like the rest, or reflected:
 //! rigid, with no energy, each of its particles near the free ones at x_g = X_g - u_m, minus
 //! the displacement of its mirror image m across the clamp's face, so that the free
 //! particles' fits see the odd continuation of their field, zero on the face, and the energy
@@ -49,10 +49,8 @@ use rayon::prelude::*;
 use super::constitutive::ElasticMaterial;
 use super::tensor::{self, Matrix};
 use crate::base::vector::{Vector, dot, norm, sub};
+use crate::case::elastic::{GradientOrder, Quadrature};
 use crate::kernel::SmoothingKernel;
-
-/// alpha of the hourglass control unless `particles.hourglass` says otherwise.
-pub const DEFAULT_HOURGLASS: f64 = 0.0;
 
 /// The reference configuration's neighbour pairs of one body, as compressed rows.
 #[derive(Debug, Clone, Default)]
@@ -142,26 +140,6 @@ pub struct ElasticModel {
     pub hourglass: f64,
     pub gradient: GradientOrder,
     pub quadrature: Quadrature,
-}
-
-/// How a particle's strain energy is integrated over its cell (`particles.elastic_quadrature`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Quadrature {
-    /// V0_i Psi(F_i): the strain at the particle held over its cell.
-    Nodal,
-    /// With the cell's strain gradient too (module doc), exact for a strain linear across the
-    /// cell, as in a bending plate.
-    Cell,
-}
-
-/// How a `clamp` holds an elastic body (`particles.elastic_clamp`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Clamp {
-    /// Its particles at u = 0, elastic like the rest.
-    Held,
-    /// Rigid, the free particles' fits seeing the odd continuation of their field across its
-    /// face (`ReferenceParticles::mirror`), where its face mirrors the lattice; held otherwise.
-    Reflected,
 }
 
 /// The particles of an elastic body in its reference configuration.
@@ -469,16 +447,6 @@ fn kernel_gradient<const D: usize>(kernel: &SmoothingKernel, x_ij: &Vector<D>) -
     let r = norm(x_ij);
     let dw = kernel.dw_dr(r);
     std::array::from_fn(|k| -dw * x_ij[k] / r)
-}
-
-/// Which fields the corrected gradient g_ij differentiates exactly (`particles.elastic_gradient`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum GradientOrder {
-    /// Linear ones: g_ij = B_i^T grad0_i W_ij (Zhang, Hu & Adams 2017).
-    Linear,
-    /// Quadratic ones too (module doc): the gradient of the weighted least-squares quadratic
-    /// fit of the neighbours.
-    Quadratic,
 }
 
 /// The monomials of a quadratic fit of X_ij, the quadratic ones over h (for conditioning):

@@ -11,7 +11,7 @@
 use crate::base::lanes::{F64x4, Real};
 use crate::base::vector::Vector;
 use crate::kernel::{Kernel, SmoothingKernel};
-use crate::physics::fluid::FluidRecord;
+use crate::physics::records::FluidRecord;
 
 mod artificial_viscosity;
 mod body_force;

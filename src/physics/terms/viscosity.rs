@@ -14,7 +14,7 @@ use crate::base::vector::Vector;
 use crate::case::Scheme;
 use crate::kernel::{Kernel, SmoothingKernel};
 use crate::physics::approx::{Correction, LaplacianCoefficients, Moments};
-use crate::physics::fluid::{FluidRecord, WallRecord};
+use crate::physics::records::{FluidRecord, WallRecord};
 
 /// mu, the kernel (the FPM moments need W) and the walls' records; `SCHEME` numbers the
 /// scheme.
