@@ -14,28 +14,19 @@
 // Index loops over 0..D read like the component formulas they implement.
 #![allow(clippy::needless_range_loop)]
 
-pub mod analytic;
-pub mod archimedes;
 pub mod base;
 pub mod bench;
 pub mod boundary;
 pub mod budget;
 pub mod case;
-pub mod clamped_plate;
-pub mod convergence;
-pub mod cylinder;
-pub mod de_vahl_davis;
 pub mod expr;
 pub mod geometry;
-pub mod ghia;
 pub mod integrate;
 pub mod kernel;
 pub mod linsolve;
 pub mod observe;
-pub mod oscillating_plate;
 pub mod output;
 pub mod physics;
-pub mod reference;
 pub mod run;
 pub mod setup;
 pub mod simulation;
@@ -43,11 +34,10 @@ pub mod starter;
 pub mod steady;
 pub mod store;
 pub mod structure;
-pub mod taylor_green;
-pub mod turek_hron;
-pub mod validate;
+pub mod validation;
 
 pub use base::error::{Error, Result};
 pub use case::{Case, Override};
-pub use run::{RunOptions, resume, run};
+pub use run::RunOptions;
 pub use simulation::Simulation;
+pub use validation::{resume, run};

@@ -142,6 +142,8 @@ fn execute(command: Command) -> sph::Result<ExitCode> {
             max_particles,
         } => {
             let case = Case::load(&case, &overrides(&set)?)?;
+            // The benchmark is checked with the case, before anything else.
+            sph::validation::attach(&case)?;
             case.check_particle_limit(max_particles)?;
             use_threads(threads)?;
             let options = RunOptions {
@@ -174,6 +176,7 @@ fn execute(command: Command) -> sph::Result<ExitCode> {
             max_particles,
         } => {
             let case = Case::load(&case, &overrides(&set)?)?;
+            let (case, _benchmark) = sph::validation::attach(&case)?;
             case.check_particle_limit(max_particles)?;
             let (dt, warning) = sph::integrate::chosen_dt(&case);
             for w in warning
@@ -230,16 +233,16 @@ fn execute(command: Command) -> sph::Result<ExitCode> {
             names,
             ..
         } => {
-            let study = sph::convergence::study(&names, &out)?;
-            print!("{}", sph::convergence::table(&study));
+            let study = sph::validation::convergence::study(&names, &out)?;
+            print!("{}", sph::validation::convergence::table(&study));
             println!("wrote {}", out.join("convergence.png").display());
             Ok(ExitCode::SUCCESS)
         }
         Command::Validate {
             quick, out, names, ..
         } => {
-            let rows = sph::validate::validate(&names, quick, &out, true)?;
-            print!("{}", sph::validate::table(&rows));
+            let rows = sph::validation::validate::validate(&names, quick, &out, true)?;
+            print!("{}", sph::validation::validate::table(&rows));
             Ok(if rows.iter().all(|r| r.passed()) {
                 ExitCode::SUCCESS
             } else {
@@ -379,7 +382,7 @@ fn print_summary(s: &Summary) {
             line += &format!(" (away from the corners: L2 {l2:.4e}, max {max:.4e})");
         }
     }
-    if let Some(c) = &s.coefficients {
+    if let Some(c) = s.figure::<sph::validation::cylinder::Coefficients>("coefficients") {
         line += &format!("\n  Cd {:.4}", c.drag);
         if let Some(sem) = c.drag_sem {
             line += &format!(" (standard error {sem:.3})");

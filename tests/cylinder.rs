@@ -4,6 +4,7 @@
 //! (docs/validation.md); here 10 across, for 1 s.
 
 use crate::common;
+use sph::validation::cylinder::Coefficients;
 
 use sph::{Case, Override};
 
@@ -25,7 +26,9 @@ fn a_coarse_cylinder_reports_its_drag_and_lift() {
         "output.vtk=false",
     ];
     let (s, _dir) = common::run_text(bundled(), "cylinder-20", &sets);
-    let c = s.coefficients.expect("schaefer-turek reports coefficients");
+    let c = s
+        .figure::<Coefficients>("coefficients")
+        .expect("schaefer-turek reports coefficients");
     // Cd over t = 0.5-1 at 10 across (measured 5.2 over t = 2-6, docs/validation.md): the
     // drag of the right size and direction, the lift small beside it.
     assert!(c.drag > 4.0 && c.drag < 7.0, "{c:?}");

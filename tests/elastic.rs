@@ -3,6 +3,7 @@
 //! five periods, bad input. (The patch tests are src/structure/elastic.rs's unit tests.)
 
 use crate::common;
+use sph::validation::oscillating_plate::Oscillation;
 
 use common::{run_text, sph_check};
 
@@ -10,7 +11,7 @@ use common::{run_text, sph_check};
 /// 0.3 `length` at x < 0, set ringing in its first mode with Gray's velocity, V_f = 0.01; run
 /// for `periods` of thin-plate theory.
 fn plate(length: f64, thickness: f64, youngs: f64, density: f64, nu: f64, periods: f64) -> String {
-    let kl = sph::oscillating_plate::FIRST_MODE;
+    let kl = sph::validation::oscillating_plate::FIRST_MODE;
     let k = kl / length;
     let (m, n) = (kl.sin() + kl.sinh(), kl.cos() + kl.cosh());
     let q = 2.0 * (kl.cos() * kl.sinh() - kl.sin() * kl.cosh());
@@ -78,9 +79,9 @@ fn the_bundled_plate_rings_at_its_period_and_keeps_its_energy() {
     assert!(error <= 0.03, "period off by {error}");
     // The first upward crossing of the mean comes a period in.
     assert!(
-        s.oscillation.as_ref().unwrap().periods >= 4,
+        s.figure::<Oscillation>("oscillation").unwrap().periods >= 4,
         "{:?}",
-        s.oscillation
+        s.figure::<Oscillation>("oscillation")
     );
     let energy: Vec<f64> = common::observer_rows(dir.path(), "energy")
         .iter()
@@ -107,10 +108,10 @@ fn plates_of_other_sizes_and_materials_ring_at_their_periods() {
         let error = period_error(&s);
         println!("L {length}, H {thickness}: period off by {error:+.4}");
         assert_eq!(
-            s.oscillation.as_ref().unwrap().periods,
+            s.figure::<Oscillation>("oscillation").unwrap().periods,
             1,
             "{:?}",
-            s.oscillation
+            s.figure::<Oscillation>("oscillation")
         );
         assert!(
             error <= 0.03,
@@ -124,7 +125,7 @@ fn a_3d_beam_rings_at_beam_theorys_period() {
     // Gray's plate as a 3D beam of square section, 4 particles through and across (dx = 5
     // mm), its sides free: beam theory's omega^2 = E H^2 k^4 / (12 rho), a period of 0.2768 s.
     // One period. Measured: +0.16 % (5 through, two periods: +0.17 %).
-    let kl = sph::oscillating_plate::FIRST_MODE;
+    let kl = sph::validation::oscillating_plate::FIRST_MODE;
     let k = kl / 0.2;
     let (m, n) = (kl.sin() + kl.sinh(), kl.cos() + kl.cosh());
     let q = 2.0 * (kl.cos() * kl.sinh() - kl.sin() * kl.cosh());
@@ -158,7 +159,9 @@ solution = "oscillating-plate"
         v = 0.01 * c_s,
     );
     let (s, _dir) = run_text(&text, "beam", &[]);
-    let o = s.oscillation.expect("the beam's period");
+    let o = s
+        .figure::<Oscillation>("oscillation")
+        .expect("the beam's period");
     println!("3D beam: period {} against {}", o.period, o.theory);
     assert!((o.theory - 0.2768).abs() < 1e-4, "{o:?}");
     assert_eq!(o.periods, 1, "{o:?}");

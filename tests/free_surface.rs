@@ -184,7 +184,7 @@ fn the_dam_break_runs_like_martin_and_moyce_converged_and_without_gaining_energy
     );
     let fronts = read_csv(&fine_dir.path().join("observers/front.csv"));
     let coarse_fronts = read_csv(&coarse_dir.path().join("observers/front.csv"));
-    for (t_scaled, z) in sph::reference::MARTIN_MOYCE
+    for (t_scaled, z) in sph::observe::martin_moyce::MARTIN_MOYCE
         .iter()
         .filter(|(t, _)| (1.0..=3.5).contains(t))
     {

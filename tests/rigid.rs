@@ -4,6 +4,7 @@
 //! tests; its restart is tests/restart.rs.)
 
 use crate::common;
+use sph::validation::archimedes::Floating;
 
 use common::{run_bundled, run_text, sph_check};
 
@@ -54,7 +55,9 @@ solution = "archimedes"
 }
 
 fn settles(s: &sph::output::summary::Summary, width: f64, within: f64) {
-    let f = s.float.expect("the float is measured");
+    let f = s
+        .figure::<Floating>("float")
+        .expect("the float is measured");
     let e = s.error.as_ref().unwrap().l2_relative;
     assert!(
         e <= within,
@@ -71,7 +74,7 @@ fn settles(s: &sph::output::summary::Summary, width: f64, within: f64) {
 fn the_bundled_float_settles_at_archimedes_draft() {
     // 4 particles through the box (the case's own resolution is 10: docs/validation.md).
     let s = run_bundled("floating-box", &["particles.dx=0.05", "output.vtk=false"]);
-    let f = s.float.unwrap();
+    let f = s.figure::<Floating>("float").unwrap();
     assert!((f.archimedes - 0.12).abs() < 1e-12, "{f:?}");
     settles(&s, 0.6, 0.02);
 }
@@ -81,7 +84,7 @@ fn other_floats_settle_at_their_drafts() {
     // Heavier, wider and higher, released below its draft (0.7 x 0.3 = 0.21 m): it rises.
     let (s, _dir) = run_text(&float(1.0, 0.3, 700.0, 0.25, 0.05, 8.0), "float", &[]);
     settles(&s, 1.0, 0.02);
-    let f = s.float.unwrap();
+    let f = s.figure::<Floating>("float").unwrap();
     assert!((f.archimedes - 0.21).abs() < 1e-12, "{f:?}");
 }
 

@@ -4,7 +4,7 @@
 use crate::common;
 
 use common::{assert_profiles_within, run_bundled, run_bundled_in};
-use sph::analytic::ExactSolution;
+use sph::validation::exact::ExactSolution;
 
 fn heat_source_l2(scheme: &str, jitter: f64) -> f64 {
     let s = run_bundled(

@@ -2,6 +2,7 @@
 //! case at the 50 x 50 and Re = 100 to t = 2, what EDAC and the solution refuse.
 
 use crate::common;
+use sph::validation::taylor_green::Measures;
 
 use sph::{Case, Override};
 
@@ -21,7 +22,9 @@ fn parse_error(text: &str, sets: &[&str]) -> String {
 #[test]
 fn the_vortex_decays_as_the_exact_solution_without_clumping() {
     let (s, _dir) = common::run_text(bundled(), "taylor-green", &["output.vtk=false"]);
-    let m = s.taylor_green.expect("taylor-green reports its measures");
+    let m = s
+        .figure::<Measures>("taylor_green")
+        .expect("taylor-green reports its measures");
     // The limits, the worst over 200 samples (measured: 1.08 %, 1.89 %, 0.519 dx;
     // docs/validation.md §8).
     assert!(m.max_speed_error <= 0.02, "{m:?}");

@@ -490,8 +490,8 @@ pub enum ObserverKind {
         rigid: bool,
         at: Vec<f64>,
     },
-    /// The Taylor-Green vortex's measures (src/taylor_green.rs): added by its solution only.
-    TaylorGreen(crate::taylor_green::Vortex),
+    /// The Taylor-Green vortex's measures (src/validation/taylor_green.rs): added by its solution only.
+    TaylorGreen(crate::case::vortex::Vortex),
 }
 
 /// How a force observer finds the fluid's force on its body (`observer.measure`;
@@ -508,7 +508,7 @@ pub enum ForceMeasure {
 /// An experiment a front observer is drawn with (`observer.reference`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum FrontReference {
-    /// Martin & Moyce 1952 (src/reference.rs), for a column of this width with its back wall
+    /// Martin & Moyce 1952 (src/validation/reference.rs), for a column of this width with its back wall
     /// at coordinate 0 (`observer.length`).
     MartinMoyce { width: f64 },
 }

@@ -5,6 +5,7 @@ pub mod bodies;
 pub mod elastic;
 pub mod overrides;
 pub mod schema;
+pub mod vortex;
 
 use std::path::{Path, PathBuf};
 
@@ -146,37 +147,6 @@ pub struct OutputControl {
     pub checkpoint_interval: Option<f64>,
 }
 
-#[derive(Debug, Clone, PartialEq)]
-pub struct Analytic {
-    pub solution: Solution,
-    pub terms: usize,
-    pub times: Vec<f64>,
-    pub l2_tolerance: Option<f64>,
-    pub max_tolerance: Option<f64>,
-    /// `slabs`, `contact`: the limit of `interface_relative`.
-    pub interface_tolerance: Option<f64>,
-    pub corner_radius: f64,
-    /// `ghia`, `schaefer-turek`: the centreline profiles or the force coefficients are
-    /// averaged from this time to the end.
-    pub average_from: f64,
-    /// `ghia`: the cavity, read once from the bodies.
-    pub cavity: Option<crate::ghia::Cavity>,
-    /// `schaefer-turek`: the cylinder and its channel, read once from the bodies.
-    pub cylinder: Option<crate::cylinder::Cylinder>,
-    /// `taylor-green`: the vortex, read once from the domain and `initial.velocity`.
-    pub vortex: Option<crate::taylor_green::Vortex>,
-    /// `de-vahl-davis`: the heated cavity, read once from the bodies.
-    pub heated_cavity: Option<crate::de_vahl_davis::HeatedCavity>,
-    /// `oscillating-plate`: the plate, read once from its body.
-    pub plate: Option<crate::oscillating_plate::Plate>,
-    /// `turek-hron-csm3`: the beam, read once from its body.
-    pub beam: Option<crate::turek_hron::Beam>,
-    /// `archimedes`: the floating box, read once from the bodies.
-    pub float: Option<crate::archimedes::Float>,
-    /// `clamped-plate`: the plate under water, read once from the bodies.
-    pub clamped: Option<crate::clamped_plate::Plate>,
-}
-
 /// The largest case a run builds unless told otherwise: the default of `--max-particles`.
 pub const DEFAULT_MAX_PARTICLES: usize = 20_000_000;
 
@@ -261,7 +231,9 @@ pub struct Case {
     pub observers: Vec<Observer>,
     pub time: TimeControl,
     pub output: OutputControl,
-    pub analytic: Option<Analytic>,
+    /// `[analytic]` as given: the benchmark the run is compared with and its keys, checked
+    /// against the case when src/validation/ attaches the benchmark, before any work.
+    pub analytic: Option<schema::RawAnalytic>,
     /// The text and overrides it was parsed from (empty when built by `from_raw` directly).
     pub source: CaseSource,
 }
@@ -890,15 +862,9 @@ impl Case {
             observers,
             time,
             output,
-            analytic: None,
+            analytic: raw.analytic.clone(),
             source: CaseSource::default(),
         };
-        let analytic = match &raw.analytic {
-            Some(a) => Some(check_analytic(a, &case)?),
-            None => None,
-        };
-        let mut case = Case { analytic, ..case };
-        add_solution_observers(raw.analytic.as_ref(), &mut case)?;
         if !case.regions_hold_a_centre() {
             return Err(Error::input(
                 "the regions hold no particle centre: nothing to simulate",
@@ -1233,7 +1199,7 @@ fn finite(key: &str, v: f64) -> Result<()> {
     }
 }
 
-fn positive(key: &str, v: f64) -> Result<()> {
+pub(crate) fn positive(key: &str, v: f64) -> Result<()> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
@@ -1376,327 +1342,6 @@ fn check_side(rs: &RawSide, name: &str, axis: usize, dim: usize, physics: Physic
             Side::Wall { velocity: v }
         }
     })
-}
-
-fn check_analytic(a: &schema::RawAnalytic, case: &Case) -> Result<Analytic> {
-    let fail = |why: &str| {
-        Err(Error::input(format!(
-            "analytic.solution = \"{}\": {why}",
-            a.solution.name()
-        )))
-    };
-    let dirichlet = |s: usize| match case.sides[s] {
-        Side::Dirichlet { temperature } => Some(temperature),
-        _ => None,
-    };
-    let resting_wall = |s: usize| matches!(&case.sides[s], Side::Wall { velocity } if velocity.iter().all(|v| *v == 0.0));
-    let (mut cavity, mut cylinder, mut vortex, mut heated_cavity) = (None, None, None, None);
-    let (mut plate, mut beam, mut float, mut clamped) = (None, None, None, None);
-    if a.solution.of_bodies() {
-        if case.bodies.is_empty() {
-            return fail("is a solution of bodies: describe the geometry with [[body]] tables");
-        }
-        if let Err(why) = crate::analytic::ExactSolution::from_bodies(case, a.solution) {
-            return fail(&why);
-        }
-    } else if a.solution == Solution::Ghia {
-        match crate::ghia::Cavity::of(case) {
-            Ok(c) => cavity = Some(c),
-            Err(why) => return fail(&why),
-        }
-    } else if a.solution == Solution::SchaeferTurek {
-        match crate::cylinder::Cylinder::of(case) {
-            Ok(c) => cylinder = Some(c),
-            Err(why) => return fail(&why),
-        }
-    } else if a.solution == Solution::TaylorGreen {
-        match crate::taylor_green::Vortex::of(case) {
-            Ok(v) => vortex = Some(v),
-            Err(why) => return fail(&why),
-        }
-    } else if a.solution == Solution::DeVahlDavis {
-        match crate::de_vahl_davis::HeatedCavity::of(case) {
-            Ok(c) => heated_cavity = Some(c),
-            Err(why) => return fail(&why),
-        }
-    } else if a.solution == Solution::OscillatingPlate {
-        match crate::oscillating_plate::Plate::of(case) {
-            Ok(p) => plate = Some(p),
-            Err(why) => return fail(&why),
-        }
-    } else if a.solution == Solution::TurekHronCsm3 {
-        match crate::turek_hron::Beam::of(case) {
-            Ok(b) => beam = Some(b),
-            Err(why) => return fail(&why),
-        }
-    } else if a.solution == Solution::Archimedes {
-        match crate::archimedes::Float::of(case) {
-            Ok(f) => float = Some(f),
-            Err(why) => return fail(&why),
-        }
-    } else if a.solution == Solution::ClampedPlate {
-        match crate::clamped_plate::Plate::of(case) {
-            Ok(p) => clamped = Some(p),
-            Err(why) => return fail(&why),
-        }
-    } else if a.solution == Solution::Volume {
-        let first = case.bodies.iter().find(|b| b.kind.is_material());
-        if first.is_none_or(|b| b.shape.volume().is_none()) {
-            return fail(
-                "needs a first material body whose shape has an exact volume (not a union, intersection or difference)",
-            );
-        }
-    } else if !case.bodies.is_empty() && a.solution != Solution::None {
-        return fail("is a solution of the box sides (contract v1), not of [[body]] tables");
-    }
-    let needs = match a.solution {
-        Solution::Disc
-        | Solution::Annulus
-        | Solution::Slabs
-        | Solution::Contact
-        | Solution::TaylorCouette
-        | Solution::Pipe
-        | Solution::Volume => None,
-        Solution::None => None,
-        Solution::Ghia
-        | Solution::SchaeferTurek
-        | Solution::TaylorGreen
-        | Solution::DeVahlDavis
-        | Solution::Archimedes
-        | Solution::ClampedPlate => Some(Physics::Fluid),
-        Solution::OscillatingPlate | Solution::TurekHronCsm3 => Some(Physics::Elastic),
-        Solution::Plate | Solution::HeatSource => Some(Physics::Heat),
-        Solution::Poiseuille | Solution::Couette => Some(Physics::Fluid),
-    };
-    if let Some(p) = needs
-        && p != case.physics
-    {
-        return fail(&format!("needs physics = \"{}\"", p.name()));
-    }
-    if a.solution != Solution::None && !case.regions.is_empty() {
-        return fail("the exact solution is for the whole box; remove the [[region]] tables");
-    }
-    match a.solution {
-        Solution::None
-        | Solution::Disc
-        | Solution::Annulus
-        | Solution::Slabs
-        | Solution::Contact
-        | Solution::TaylorCouette
-        | Solution::Pipe
-        | Solution::Volume
-        | Solution::Ghia
-        | Solution::SchaeferTurek
-        | Solution::TaylorGreen
-        | Solution::DeVahlDavis
-        | Solution::OscillatingPlate
-        | Solution::TurekHronCsm3
-        | Solution::Archimedes
-        | Solution::ClampedPlate => {}
-        Solution::Plate => {
-            if case.dim != 2 {
-                return fail("is a 2D solution");
-            }
-            if dirichlet(2).is_none() || [0, 1, 3].iter().any(|&s| dirichlet(s) != Some(0.0)) {
-                return fail(
-                    "needs type = \"dirichlet\" on all four sides, temperature 0 except on bottom",
-                );
-            }
-            if case.material.heat_source != 0.0 {
-                return fail("has no heat source; set material.heat_source = 0");
-            }
-        }
-        Solution::HeatSource => {
-            if case.dim != 2 {
-                return fail("is a 2D solution");
-            }
-            if (0..4).any(|s| dirichlet(s) != Some(0.0)) {
-                return fail("needs type = \"dirichlet\" with temperature 0 on all four sides");
-            }
-        }
-        Solution::Poiseuille | Solution::Couette => {
-            if (0..case.dim).any(|k| k != 1 && !case.is_periodic(k)) {
-                return fail("needs periodic sides on every axis but y");
-            }
-            if !resting_wall(2) {
-                return fail("needs a resting wall on bottom");
-            }
-            if case.body_force.iter().skip(1).any(|f| *f != 0.0) {
-                return fail("takes a body force along x only");
-            }
-            if a.solution == Solution::Poiseuille {
-                if !resting_wall(3) {
-                    return fail("needs a resting wall on top");
-                }
-            } else {
-                let Side::Wall { velocity } = &case.sides[3] else {
-                    return fail("needs a moving wall on top");
-                };
-                if velocity.iter().skip(1).any(|v| *v != 0.0) {
-                    return fail("needs the top wall to move along x only");
-                }
-                if case.body_force[0] != 0.0 {
-                    return fail("has no body force; set forces.body to zero");
-                }
-            }
-        }
-    }
-    if a.terms == 0 {
-        return Err(Error::input(
-            "analytic.terms = 0: expected at least 1 series term",
-        ));
-    }
-    for (i, &t) in a.times.iter().enumerate() {
-        if !(t > 0.0 && t <= case.time.end) {
-            return Err(Error::input(format!(
-                "analytic.times[{i}] = {t}: expected 0 < t <= time.end = {}",
-                case.time.end
-            )));
-        }
-        if i > 0 && t <= a.times[i - 1] {
-            return Err(Error::input(format!(
-                "analytic.times[{i}] = {t}: the times must increase"
-            )));
-        }
-    }
-    for (key, v) in [
-        ("analytic.l2_tolerance", a.l2_tolerance),
-        ("analytic.max_tolerance", a.max_tolerance),
-        ("analytic.interface_tolerance", a.interface_tolerance),
-    ] {
-        if let Some(v) = v {
-            positive(key, v)?;
-        }
-    }
-    if a.interface_tolerance.is_some() && !matches!(a.solution, Solution::Slabs | Solution::Contact)
-    {
-        return Err(Error::input(
-            "analytic.interface_tolerance: is a key of analytic.solution = \"slabs\" and \"contact\" only",
-        ));
-    }
-    if !(0.0..0.5).contains(&a.corner_radius) {
-        return Err(Error::input(format!(
-            "analytic.corner_radius = {}: expected 0 <= r < 0.5 (a fraction of the width)",
-            a.corner_radius
-        )));
-    }
-    // (`none` compares with nothing: the keys of the others lie idle, as `sph bench` leaves them)
-    let averaged = matches!(
-        a.solution,
-        Solution::Ghia
-            | Solution::SchaeferTurek
-            | Solution::DeVahlDavis
-            | Solution::Archimedes
-            | Solution::ClampedPlate
-            | Solution::None
-    );
-    if !averaged && a.average_from.is_some() {
-        return Err(Error::input(
-            "analytic.average_from: is a key of analytic.solution = \"ghia\", \"schaefer-turek\", \"de-vahl-davis\", \"archimedes\" and \"clamped-plate\" only",
-        ));
-    }
-    if !(averaged
-        || matches!(
-            a.solution,
-            Solution::TaylorGreen | Solution::OscillatingPlate | Solution::TurekHronCsm3
-        ))
-        && a.interval.is_some()
-    {
-        return Err(Error::input(
-            "analytic.interval: is a key of analytic.solution = \"ghia\", \"schaefer-turek\", \"taylor-green\", \"de-vahl-davis\", \"archimedes\", \"clamped-plate\", \"oscillating-plate\" and \"turek-hron-csm3\" only",
-        ));
-    }
-    let average_from = a.average_from.unwrap_or(0.5 * case.time.end);
-    if !(0.0..case.time.end).contains(&average_from) {
-        return Err(Error::input(format!(
-            "analytic.average_from = {average_from}: expected 0 <= t < time.end = {}",
-            case.time.end
-        )));
-    }
-    if let Some(interval) = a.interval {
-        positive("analytic.interval", interval)?;
-    }
-    Ok(Analytic {
-        solution: a.solution,
-        terms: a.terms,
-        times: a.times.clone(),
-        l2_tolerance: a.l2_tolerance,
-        max_tolerance: a.max_tolerance,
-        interface_tolerance: a.interface_tolerance,
-        corner_radius: a.corner_radius,
-        average_from,
-        cavity,
-        cylinder,
-        vortex,
-        heated_cavity,
-        plate,
-        beam,
-        float,
-        clamped,
-    })
-}
-
-/// The observers a solution compares, sampling every `analytic.interval`: `ghia`'s
-/// centreline lines (src/ghia.rs; default interval L / (100 U)), `schaefer-turek`'s force on
-/// the cylinder (src/cylinder.rs; default D / (100 U)), `taylor-green`'s measures
-/// (src/taylor_green.rs; default L / (100 U)). Their names must be free.
-fn add_solution_observers(raw: Option<&schema::RawAnalytic>, case: &mut Case) -> Result<()> {
-    let (Some(raw), Some(analytic)) = (raw, case.analytic.as_ref()) else {
-        return Ok(());
-    };
-    let added = if let Some(cavity) = analytic.cavity {
-        let interval = raw
-            .interval
-            .unwrap_or(0.01 * cavity.length / cavity.lid_speed);
-        cavity.observers(interval).to_vec()
-    } else if let Some(cylinder) = analytic.cylinder {
-        let interval = raw
-            .interval
-            .unwrap_or(0.01 * cylinder.diameter / cylinder.mean_speed);
-        vec![cylinder.observer(interval)]
-    } else if let Some(vortex) = analytic.vortex {
-        let interval = raw
-            .interval
-            .unwrap_or(0.01 * vortex.length / vortex.amplitude.abs());
-        vec![vortex.observer(interval)]
-    } else if let Some(cavity) = analytic.heated_cavity {
-        // 100 samples over the diffusive time L^2 / kappa.
-        let interval = raw
-            .interval
-            .unwrap_or(0.01 * cavity.length / cavity.velocity_unit);
-        cavity.observers(interval).to_vec()
-    } else if let Some(plate) = &analytic.plate {
-        // 200 samples a period.
-        let interval = raw.interval.unwrap_or(plate.period / 200.0);
-        vec![plate.observer(interval)]
-    } else if let Some(beam) = analytic.beam {
-        // 200 samples over CSM3's period.
-        let interval = raw
-            .interval
-            .unwrap_or(1.0 / (200.0 * crate::turek_hron::CSM3.frequency));
-        vec![beam.observer(interval)]
-    } else if let Some(float) = &analytic.float {
-        // 1000 samples over the run.
-        let interval = raw.interval.unwrap_or(case.time.end / 1000.0);
-        float.observers(interval).to_vec()
-    } else if let Some(plate) = &analytic.clamped {
-        // 1000 samples over the run.
-        let interval = raw.interval.unwrap_or(case.time.end / 1000.0);
-        vec![plate.observer(interval)]
-    } else {
-        return Ok(());
-    };
-    let solution = analytic.solution.name();
-    for o in added {
-        if case.observers.iter().any(|p| p.name == o.name) {
-            return Err(Error::input(format!(
-                "observer `{}`: analytic.solution = \"{solution}\" adds an observer of this name; rename yours",
-                o.name
-            )));
-        }
-        case.observers.push(o);
-    }
-    Ok(())
 }
 
 /// `particles.shifting`, `particles.transport_velocity` and `particles.background_pressure`:
@@ -2011,16 +1656,6 @@ end = 1.0
             assert!(matches!(e, Error::Input(_)));
             assert!(e.to_string().contains(key), "{name} {set:?}: {e}");
         }
-    }
-
-    #[test]
-    fn analytic_solutions_check_the_case_matches() {
-        let o = [Override::parse("analytic.solution=plate").unwrap()];
-        let e = Case::parse(MINIMAL, "t.toml", &o).unwrap_err().to_string();
-        assert!(e.contains("dirichlet"), "{e}");
-        let o = [Override::parse("analytic.solution=poiseuille").unwrap()];
-        let e = Case::parse(MINIMAL, "t.toml", &o).unwrap_err().to_string();
-        assert!(e.contains("physics = \"fluid\""), "{e}");
     }
 
     #[test]

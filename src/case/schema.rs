@@ -151,25 +151,25 @@ pub enum Solution {
     /// Contract v2: the first material body's filled volume against its shape's exact volume
     /// (a mesh's by the divergence theorem): the geometry, not a field.
     Volume,
-    /// Contract v2: the lid-driven cavity against Ghia, Ghia & Shin 1982's tables (src/ghia.rs).
+    /// Contract v2: the lid-driven cavity against Ghia, Ghia & Shin 1982's tables (src/validation/ghia.rs).
     Ghia,
     /// Contract v2: flow past a cylinder in a channel against Schaefer & Turek 1996
-    /// (src/cylinder.rs).
+    /// (src/validation/cylinder.rs).
     SchaeferTurek,
-    /// Contract v2: the Taylor-Green vortex against its exact decay (src/taylor_green.rs).
+    /// Contract v2: the Taylor-Green vortex against its exact decay (src/validation/taylor_green.rs).
     TaylorGreen,
     /// Contract v2: the differentially heated cavity against de Vahl Davis 1983
-    /// (src/de_vahl_davis.rs).
+    /// (src/validation/de_vahl_davis.rs).
     DeVahlDavis,
     /// Contract v2: Gray, Monaghan & Swift 2001's cantilever plate against thin-plate theory
-    /// (src/oscillating_plate.rs).
+    /// (src/validation/oscillating_plate.rs).
     OscillatingPlate,
-    /// Contract v2: Turek & Hron 2006's CSM3 beam under gravity (src/turek_hron.rs).
+    /// Contract v2: Turek & Hron 2006's CSM3 beam under gravity (src/validation/turek_hron.rs).
     TurekHronCsm3,
-    /// Contract v2: a floating box against Archimedes' draft (src/archimedes.rs).
+    /// Contract v2: a floating box against Archimedes' draft (src/validation/archimedes.rs).
     Archimedes,
     /// Contract v2: water on a plate clamped at both ends against thin-plate theory
-    /// (src/clamped_plate.rs).
+    /// (src/validation/clamped_plate.rs).
     ClampedPlate,
     None,
 }

@@ -6,6 +6,7 @@
 //! actual t. Sampling reads the state only: observers never change the steps taken.
 //! What each kind measures is in `measure.rs`.
 
+pub mod martin_moyce;
 pub mod measure;
 
 use std::collections::BTreeMap;
@@ -179,7 +180,7 @@ pub fn draw(dir: &Path, case: &Case, series: &[Series]) -> Result<()> {
                 let g = case.gravity.iter().map(|g| g * g).sum::<f64>().sqrt();
                 lines.push(chart::Line {
                     label: "Martin & Moyce 1952".to_string(),
-                    points: crate::reference::martin_moyce_front(*width, g),
+                    points: crate::observe::martin_moyce::martin_moyce_front(*width, g),
                     markers: true,
                 });
             }

@@ -1,9 +1,9 @@
-//! The pictures of a finished run (`output.plots`): profile.png for flows with an exact
-//! solution, field.png for 2D heat cases and, when the case has an exact solution, error.png.
+//! The pictures of a finished run (`output.plots`): field.png for 2D heat cases, and the
+//! pictures benchmarks draw with these functions (profile.png of a flow's exact solution,
+//! error.png of a heat case's).
 
 use std::path::Path;
 
-use crate::analytic::ExactSolution;
 use crate::base::error::Result;
 use crate::case::{Case, Physics};
 use crate::output::chart::{self, DotsAndCurve, Field, Labels};
@@ -14,58 +14,34 @@ use crate::store::particles::Particles;
 pub const PROFILE_SIZE: (u32, u32) = (800, 600);
 pub const FIELD_SIZE: (u32, u32) = (820, 640);
 
-/// Writes the pictures that fit the case into `dir`.
-pub fn run_plots<const D: usize>(
-    dir: &Path,
-    case: &Case,
-    particles: &Particles<D>,
-    exact: Option<&ExactSolution>,
-    time: f64,
-    profile: &[ProfilePoint],
-) -> Result<()> {
-    match case.physics {
-        Physics::Fluid if !profile.is_empty() => {
-            profile_png(&dir.join("profile.png"), case, profile)
-        }
-        Physics::Heat if D == 2 => {
-            let n = particles.n_material;
-            let centres: Vec<[f64; 2]> = particles.x[..n].iter().map(|x| [x[0], x[1]]).collect();
-            let temperature = &particles.temperature[..n];
-            let title = format!("{}: temperature, {n} particles", case.name);
-            heat_png(
-                &dir.join("field.png"),
-                case,
-                &centres,
-                temperature,
-                &title,
-                "T (K)",
-                false,
-            )?;
-            if let Some(exact) = exact {
-                let error: Vec<f64> = (0..n)
-                    .map(|i| {
-                        (temperature[i] - exact.value(&case.local(&particles.x[i]), time)).abs()
-                    })
-                    .collect();
-                let title = format!("{}: error against the exact solution", case.name);
-                heat_png(
-                    &dir.join("error.png"),
-                    case,
-                    &centres,
-                    &error,
-                    &title,
-                    "|T - T_exact| (K), log scale",
-                    true,
-                )?;
-            }
-            Ok(())
-        }
-        _ => Ok(()),
+/// Writes the pictures of the state that fit the case into `dir`: field.png for 2D heat.
+/// A benchmark draws its own (src/validation/exact.rs: error.png and profile.png).
+pub fn run_plots<const D: usize>(dir: &Path, case: &Case, particles: &Particles<D>) -> Result<()> {
+    if case.physics == Physics::Heat && D == 2 {
+        let n = particles.n_material;
+        let centres = centres_2d(particles);
+        let title = format!("{}: temperature, {n} particles", case.name);
+        heat_png(
+            &dir.join("field.png"),
+            case,
+            &centres,
+            &particles.temperature[..n],
+            &title,
+            "T (K)",
+            false,
+        )?;
     }
+    Ok(())
+}
+
+/// The material particles' centres in the plane.
+pub fn centres_2d<const D: usize>(particles: &Particles<D>) -> Vec<[f64; 2]> {
+    let n = particles.n_material;
+    particles.x[..n].iter().map(|x| [x[0], x[1]]).collect()
 }
 
 /// u(y) at every comparison time: SPH dots, exact lines.
-fn profile_png(path: &Path, case: &Case, points: &[ProfilePoint]) -> Result<()> {
+pub fn profile_png(path: &Path, case: &Case, points: &[ProfilePoint]) -> Result<()> {
     let mut series: Vec<(f64, DotsAndCurve)> = Vec::new();
     for p in points {
         if series.last().is_none_or(|s| s.0 != p.time) {
@@ -100,7 +76,8 @@ fn profile_png(path: &Path, case: &Case, points: &[ProfilePoint]) -> Result<()> 
     chart::dots_and_curves(path, PROFILE_SIZE, &labels, &series)
 }
 
-fn heat_png(
+/// A 2D field of values at `centres`, on a log scale when `log`.
+pub fn heat_png(
     path: &Path,
     case: &Case,
     centres: &[[f64; 2]],

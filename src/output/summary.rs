@@ -97,29 +97,22 @@ pub struct Summary {
     pub profiles: Vec<ProfileError>,
     /// Each observer's number of samples and last values (contract v2).
     pub observers: std::collections::BTreeMap<String, crate::observe::ObserverSummary>,
-    /// `de-vahl-davis`: the time-mean Nusselt number and centreline velocity peaks.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub convection: Option<crate::de_vahl_davis::Convection>,
-    /// `oscillating-plate`: the plate's measured and theoretical periods.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub oscillation: Option<crate::oscillating_plate::Oscillation>,
-    /// `turek-hron-csm3`: the beam tip's displacement (mean, amplitude) and frequency.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub beam: Option<crate::turek_hron::TipMotion>,
     /// Elastic bodies in a flow: their sub-steps and the share of the run's wall time they
     /// took (fluid-structure interaction).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub structure: Option<StructureCost>,
-    /// `archimedes`: the float's settled draft, Archimedes', its drift and turn.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub float: Option<crate::archimedes::Floating>,
-    /// `clamped-plate`: the plate's mean mid-span deflection and thin-plate theory's.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub deflection: Option<crate::clamped_plate::Deflection>,
-    /// `schaefer-turek`: the cylinder's drag and lift coefficients and Strouhal number.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub coefficients: Option<crate::cylinder::Coefficients>,
-    /// `taylor-green`: the vortex's worst decay and L1 errors and its closest pair.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub taylor_green: Option<crate::taylor_green::Measures>,
+    /// The benchmark's own figures, each under its key (src/validation/): `coefficients`
+    /// (schaefer-turek), `convection` (de-vahl-davis), `oscillation` (oscillating-plate),
+    /// `beam` (turek-hron-csm3), `float` (archimedes), `deflection` (clamped-plate),
+    /// `taylor_green` (taylor-green).
+    #[serde(flatten)]
+    pub figures: std::collections::BTreeMap<String, serde_json::Value>,
+}
+
+impl Summary {
+    /// The benchmark's figures under `key` (`figures`), as their type.
+    pub fn figure<T: serde::de::DeserializeOwned>(&self, key: &str) -> Option<T> {
+        let value = self.figures.get(key)?.clone();
+        Some(serde_json::from_value(value).expect("a figure reads back as its type"))
+    }
 }

@@ -1,6 +1,7 @@
 //! The time loop of a whole run and the files it writes: Case -> Simulation -> outputs.
 
 pub mod checkpoint;
+pub mod evaluation;
 pub mod record;
 
 use std::path::{Path, PathBuf};
@@ -8,19 +9,18 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use crate::analytic::{ErrorNorms, ExactSolution};
 use crate::base::error::{Error, Result};
 use crate::base::progress::{Progress, StepState};
-use crate::case::{Case, Override, Physics, Scheme, Solution, TimeMethod};
+use crate::case::{Case, Override, Physics, Scheme, TimeMethod};
 use crate::integrate::{Schedule, chosen_dt};
 use crate::observe;
-use crate::output::csv::ProfilePoint;
-use crate::output::summary::{ErrorReport, ParticleCounts, ProfileError, Summary};
+use crate::output::summary::{ParticleCounts, Summary};
 use crate::output::{create_dir, csv, plot, vtk, write_atomic};
 use crate::simulation::{Simulation, unstable_error};
 use crate::steady;
 use crate::store::particles::Particles;
 use checkpoint::Checkpoint;
+pub use evaluation::{Evaluation, Evaluations, Finish, Report};
 pub use record::RunRecord;
 
 /// How a run reports and where it writes.
@@ -35,17 +35,45 @@ pub struct RunOptions {
     pub interrupt: Option<Arc<AtomicBool>>,
 }
 
-/// Runs a case to its end (or steady state) and writes its outputs.
-pub fn run(case: &Case, options: &RunOptions) -> Result<Summary> {
-    run_from(case, options, None)
+/// Runs a case to its end (or steady state) and writes its outputs; `evaluation` is the
+/// case's benchmark, if any (`sph::run` attaches it from src/validation/).
+pub fn run_with(
+    case: &Case,
+    options: &RunOptions,
+    resumed: Option<Checkpoint>,
+    evaluation: Option<&dyn Evaluations>,
+) -> Result<Summary> {
+    // The whole run executes on a worker of rayon's pool: each step's parallel loops then
+    // start in place instead of being handed from the main thread to the pool and back, which
+    // costs tens of microseconds per loop (measured below in docs/performance.md).
+    rayon::scope(|_| match case.dim {
+        2 => run_in::<2>(
+            case,
+            options,
+            resumed,
+            evaluation.map(|e| e as &dyn Evaluation<2>),
+        ),
+        3 => run_in::<3>(
+            case,
+            options,
+            resumed,
+            evaluation.map(|e| e as &dyn Evaluation<3>),
+        ),
+        d => unreachable!("Case admits 2D and 3D only, got {d}"),
+    })
 }
 
-/// Continues the run checkpointed in `dir` (dir/checkpoint.bin) and writes the usual outputs
-/// there. The case is re-validated from the text and overrides the checkpoint holds, with
-/// `overrides` on top; they may change `time.end`, `output.*` and `particles.max_lost` only
-/// (the last moves only the threshold at which escaped particles fail the run: the steps
-/// taken before it are the same under any limit).
-pub fn resume(dir: &Path, overrides: &[Override], options: &RunOptions) -> Result<Summary> {
+/// The run checkpointed in `dir` (dir/checkpoint.bin), to continue with `run_with`: its
+/// case, re-validated from the text and overrides the checkpoint holds with `overrides` on
+/// top, the checkpoint, and `options` writing into `dir`. The overrides may change
+/// `time.end`, `output.*` and `particles.max_lost` only (the last moves only the threshold at
+/// which escaped particles fail the run: the steps taken before it are the same under any
+/// limit).
+pub fn resumed(
+    dir: &Path,
+    overrides: &[Override],
+    options: &RunOptions,
+) -> Result<(Case, Checkpoint, RunOptions)> {
     let checkpoint = Checkpoint::read(dir)?;
     if let Some(o) = overrides.iter().find(|o| {
         o.path != ["time", "end"] && o.path != ["particles", "max_lost"] && o.path[0] != "output"
@@ -70,18 +98,7 @@ pub fn resume(dir: &Path, overrides: &[Override], options: &RunOptions) -> Resul
         out_dir: Some(dir.to_path_buf()),
         ..options.clone()
     };
-    run_from(&case, &options, Some(checkpoint))
-}
-
-fn run_from(case: &Case, options: &RunOptions, resumed: Option<Checkpoint>) -> Result<Summary> {
-    // The whole run executes on a worker of rayon's pool: each step's parallel loops then
-    // start in place instead of being handed from the main thread to the pool and back, which
-    // costs tens of microseconds per loop (measured below in docs/performance.md).
-    rayon::scope(|_| match case.dim {
-        2 => run_in::<2>(case, options, resumed),
-        3 => run_in::<3>(case, options, resumed),
-        d => unreachable!("Case admits 2D and 3D only, got {d}"),
-    })
+    Ok((case, checkpoint, options))
 }
 
 /// The first multiple of `interval` after `t`.
@@ -94,6 +111,7 @@ fn run_in<const D: usize>(
     case: &Case,
     options: &RunOptions,
     resumed: Option<Checkpoint>,
+    evaluation: Option<&dyn Evaluation<D>>,
 ) -> Result<Summary> {
     let dir = options
         .out_dir
@@ -118,13 +136,8 @@ fn run_in<const D: usize>(
     {
         eprintln!("{w}");
     }
-    let analytic_times = case
-        .analytic
-        .as_ref()
-        .map(|a| a.times.clone())
-        .unwrap_or_default();
-    let mut schedule = Schedule::new(case.time.end, case.output.interval, &analytic_times);
-    let exact = ExactSolution::for_case(case);
+    let sample_times = evaluation.map(|e| e.times()).unwrap_or_default();
+    let mut schedule = Schedule::new(case.time.end, case.output.interval, &sample_times);
     let mut record = match resumed {
         Some(c) => {
             sim.restore(c.state)?;
@@ -187,18 +200,12 @@ fn run_in<const D: usize>(
                         sim.mark_free_surface();
                         write_snapshot(&dir, case, &sim.particles, target, &mut record.snapshots)?;
                     }
-                    if let Some(exact) = &exact
-                        && analytic_times
+                    if let Some(evaluation) = evaluation
+                        && sample_times
                             .iter()
                             .any(|&t| (t - target).abs() <= 1e-12 * case.time.end)
                     {
-                        record.profiles.push(profile(
-                            &sim.particles,
-                            case,
-                            exact,
-                            target,
-                            &mut record.profile_points,
-                        ));
+                        evaluation.sample(case, &sim.particles, target, &mut record);
                     }
                 }
                 observe::sample(&sim, &mut record.observers, false);
@@ -236,78 +243,18 @@ fn run_in<const D: usize>(
     observe::sample(&sim, &mut record.observers, true);
     observe::write_csv(&dir, case, &record.observers)?;
 
-    let volume_check = case
-        .analytic
-        .as_ref()
-        .is_some_and(|a| a.solution == Solution::Volume);
-    let coefficients = cylinder_coefficients(case, &record.observers);
-    let vortex = vortex_measures(case, &record.observers);
-    let convection = convection_measures(case, &record.observers);
-    let oscillation = case
-        .analytic
-        .as_ref()
-        .and_then(|a| a.plate.as_ref())
-        .map(|plate| {
-            let tip = added_series(case, &record.observers, crate::oscillating_plate::OBSERVER);
-            (plate, plate.oscillation(tip))
-        });
-    let beam = case.analytic.as_ref().and_then(|a| a.beam).map(|beam| {
-        let tip = added_series(case, &record.observers, crate::turek_hron::OBSERVER);
-        (beam, beam.motion(tip))
-    });
-    let float = case
-        .analytic
-        .as_ref()
-        .and_then(|a| a.float.as_ref())
-        .map(|float| {
-            let motion = added_series(case, &record.observers, crate::archimedes::OBSERVER);
-            let level = added_series(case, &record.observers, crate::archimedes::LEVEL_OBSERVER);
-            let from = case.analytic.as_ref().expect("matched").average_from;
-            (float, float.floating(motion, level, from))
-        });
-    let deflection = case
-        .analytic
-        .as_ref()
-        .and_then(|a| a.clamped.as_ref())
-        .map(|plate| {
-            let mid = added_series(case, &record.observers, crate::clamped_plate::OBSERVER);
-            let from = case.analytic.as_ref().expect("matched").average_from;
-            (plate, plate.deflection(mid, from))
-        });
-    let error = if volume_check {
-        Some(volume_error(&sim.particles, case))
-    } else if let Some((cylinder, c)) = &coefficients {
-        Some(cylinder.error(c))
-    } else if let Some(m) = &vortex {
-        Some(crate::taylor_green::Vortex::error(m))
-    } else if let Some((cavity, c)) = &convection {
-        Some(cavity.error(c))
-    } else if let Some((plate, o)) = &oscillation {
-        Some(plate.error(o.as_ref()))
-    } else if let Some((beam, m)) = &beam {
-        Some(beam.error(m.as_ref()))
-    } else if let Some((float, f)) = &float {
-        Some(float.error(f.as_ref()))
-    } else if let Some((plate, d)) = &deflection {
-        Some(plate.error(d.as_ref()))
-    } else {
-        ghia_error(case, &record.observers)
+    let report = match evaluation {
+        Some(evaluation) => {
+            let end = Finish {
+                case,
+                particles: &sim.particles,
+                time: sim.time,
+                dir: &dir,
+            };
+            evaluation.finish(&end, &mut record)?
+        }
+        None => Report::default(),
     };
-    let error = error.or_else(|| {
-        exact.as_ref().map(|exact| {
-            if case.physics == Physics::Fluid && !record.profiles.iter().any(|p| p.time == sim.time)
-            {
-                profile(
-                    &sim.particles,
-                    case,
-                    exact,
-                    sim.time,
-                    &mut record.profile_points,
-                );
-            }
-            final_errors(&sim.particles, case, exact, sim.time)
-        })
-    });
     sim.mark_free_surface();
     write_atomic(
         &dir.join("final.csv"),
@@ -323,21 +270,8 @@ fn run_in<const D: usize>(
             vtk::collection_pvd(snapshots).as_bytes(),
         )?;
     }
-    if case.physics == Physics::Fluid && exact.is_some() {
-        write_atomic(
-            &dir.join("profile.csv"),
-            csv::profile_csv(&record.profile_points).as_bytes(),
-        )?;
-    }
     if case.output.plots {
-        plot::run_plots(
-            &dir,
-            case,
-            &sim.particles,
-            exact.as_ref(),
-            sim.time,
-            &record.profile_points,
-        )?;
+        plot::run_plots(&dir, case, &sim.particles)?;
         crate::output::animation::draw_animation(&dir, case, &record.snapshots)?;
         observe::draw(&dir, case, &record.observers)?;
     }
@@ -365,7 +299,7 @@ fn run_in<const D: usize>(
         // A steady solve that returns has converged (it fails otherwise).
         steady: case.time.method == TimeMethod::Steady || sim.is_steady(),
         residual: sim.residual.is_finite().then_some(sim.residual),
-        error,
+        error: report.error,
         kernel: case.kernel.name().to_string(),
         scheme: case.scheme.name().to_string(),
         h: case.h,
@@ -376,12 +310,7 @@ fn run_in<const D: usize>(
         max_density_deviation: (case.physics == Physics::Fluid)
             .then_some(sim.max_density_deviation),
         observers: observe::summaries(case, &record.observers),
-        coefficients: coefficients.map(|(_, c)| c),
-        convection: convection.map(|(_, c)| c),
-        oscillation: oscillation.and_then(|(_, o)| o),
-        beam: beam.and_then(|(_, m)| m),
-        float: float.and_then(|(_, f)| f),
-        deflection: deflection.and_then(|(_, d)| d),
+        figures: report.figures,
         structure: (sim.structure_substeps > 0).then(|| crate::output::summary::StructureCost {
             substeps: sim.structure_substeps,
             substeps_per_step: (sim.structure_substeps as f64
@@ -389,7 +318,6 @@ fn run_in<const D: usize>(
                 .round() as u64,
             time_share: sim.structure_seconds / wall_seconds,
         }),
-        taylor_green: vortex,
         profiles: record.profiles,
     };
     let json = serde_json::to_string_pretty(&summary).expect("summaries serialise");
@@ -412,207 +340,6 @@ fn write_snapshot<const D: usize>(
     write_atomic(&dir.join(&file), &vtk::particles_vtu(particles))?;
     snapshots.push((time, file));
     Ok(())
-}
-
-/// The compared field of material particle i (`ExactSolution::compared`), and the exact
-/// value, both from the solution's baseline.
-fn compared_pair<const D: usize>(
-    p: &Particles<D>,
-    case: &Case,
-    exact: &ExactSolution,
-    i: usize,
-    t: f64,
-) -> (f64, f64) {
-    let xl = case.local(&p.x[i]);
-    let base = exact.baseline();
-    (
-        exact.compared(&xl, &p.v[i], p.temperature[i]) - base,
-        exact.value(&xl, t) - base,
-    )
-}
-
-/// Appends the (y, u, u_exact) points of every fluid particle at time t; returns the norms.
-fn profile<const D: usize>(
-    p: &Particles<D>,
-    case: &Case,
-    exact: &ExactSolution,
-    t: f64,
-    out: &mut Vec<ProfilePoint>,
-) -> ProfileError {
-    let mut pairs = Vec::with_capacity(p.n_material);
-    for &i in &p.index_of_id()[..p.n_material] {
-        let (u, ue) = compared_pair(p, case, exact, i, t);
-        out.push(ProfilePoint {
-            time: t,
-            y: p.x[i][1],
-            u_sph: u,
-            u_exact: ue,
-        });
-        pairs.push((u, ue));
-    }
-    let e = ErrorNorms::from_pairs(pairs);
-    ProfileError {
-        time: t,
-        l2_relative: e.l2_relative,
-        max_relative: e.max_relative,
-    }
-}
-
-/// `volume`: |V_filled / V - 1| of the first material body, V_filled = its particles x dx^D,
-/// as both norms.
-fn volume_error<const D: usize>(p: &Particles<D>, case: &Case) -> ErrorReport {
-    let (b, body) = case
-        .bodies
-        .iter()
-        .enumerate()
-        .find(|(_, b)| b.kind.is_material())
-        .expect("checked by Case: volume needs a material body");
-    let exact = body
-        .shape
-        .volume()
-        .expect("checked by Case: a shape with a volume");
-    let count = p.body[..p.n_material]
-        .iter()
-        .filter(|&&k| k as usize == b)
-        .count();
-    let relative = (count as f64 * case.dx.powi(D as i32) / exact - 1.0).abs();
-    ErrorReport::norms("volume", relative, relative)
-}
-
-/// `ghia`: the time-mean centreline profiles against Ghia's table (src/ghia.rs).
-fn ghia_error(case: &Case, series: &[observe::Series]) -> Option<ErrorReport> {
-    let a = case.analytic.as_ref()?;
-    let cavity = a.cavity?;
-    let [u, v] = crate::ghia::OBSERVERS;
-    let of = |name| added_series(case, series, name);
-    Some(cavity.error([of(u), of(v)], a.average_from))
-}
-
-/// `schaefer-turek`: the cylinder's force coefficients from its observer (src/cylinder.rs).
-fn cylinder_coefficients(
-    case: &Case,
-    series: &[observe::Series],
-) -> Option<(crate::cylinder::Cylinder, crate::cylinder::Coefficients)> {
-    let a = case.analytic.as_ref()?;
-    let cylinder = a.cylinder?;
-    let force = added_series(case, series, crate::cylinder::OBSERVER);
-    Some((cylinder, cylinder.coefficients(force, a.average_from)))
-}
-
-/// `de-vahl-davis`: the heated cavity's time means from its observers (src/de_vahl_davis.rs).
-fn convection_measures(
-    case: &Case,
-    series: &[observe::Series],
-) -> Option<(
-    crate::de_vahl_davis::HeatedCavity,
-    crate::de_vahl_davis::Convection,
-)> {
-    let a = case.analytic.as_ref()?;
-    let cavity = a.heated_cavity?;
-    let [nu, u, v] = crate::de_vahl_davis::OBSERVERS.map(|name| added_series(case, series, name));
-    Some((cavity, cavity.convection([nu, u, v], a.average_from)))
-}
-
-/// The series of observer `name`, one that the case's solution added (`Case` checks that).
-/// `taylor-green`: the vortex's measures from its observer (src/taylor_green.rs).
-fn vortex_measures(
-    case: &Case,
-    series: &[observe::Series],
-) -> Option<crate::taylor_green::Measures> {
-    let vortex = case.analytic.as_ref()?.vortex?;
-    let rows = added_series(case, series, crate::taylor_green::OBSERVER);
-    Some(vortex.measures(rows))
-}
-
-fn added_series<'a>(case: &Case, series: &'a [observe::Series], name: &str) -> &'a observe::Series {
-    let i = case.observers.iter().position(|o| o.name == name);
-    &series[i.expect("a solution's observers are added by Case")]
-}
-
-fn final_errors<const D: usize>(
-    p: &Particles<D>,
-    case: &Case,
-    exact: &ExactSolution,
-    t: f64,
-) -> ErrorReport {
-    let analytic = case
-        .analytic
-        .as_ref()
-        .expect("an exact solution comes from [analytic]");
-    let values: Vec<([f64; D], f64, f64)> = material_in_id_order(p)
-        .map(|i| {
-            let (u, ue) = compared_pair(p, case, exact, i, t);
-            (case.local(&p.x[i]), u, ue)
-        })
-        .collect();
-    let all = ErrorNorms::from_pairs(values.iter().map(|v| (v.1, v.2)));
-    let away = (analytic.solution == Solution::Plate).then(|| {
-        let a = case.domain.extent(0);
-        let radius = analytic.corner_radius * a;
-        ErrorNorms::from_pairs(
-            values
-                .iter()
-                .filter(|(x, _, _)| {
-                    let to_left = (x[0] * x[0] + x[1] * x[1]).sqrt();
-                    let to_right = ((a - x[0]).powi(2) + x[1] * x[1]).sqrt();
-                    to_left.min(to_right) > radius
-                })
-                .map(|v| (v.1, v.2)),
-        )
-    });
-    let interface = interface_error(p, case, exact, t);
-    ErrorReport {
-        solution: analytic.solution.name().to_string(),
-        l2_relative: all.l2_relative,
-        max_relative: all.max_relative,
-        l2_relative_away_from_corners: away.map(|e| e.l2_relative),
-        max_relative_away_from_corners: away.map(|e| e.max_relative),
-        interface_relative: interface,
-    }
-}
-
-/// The material particles (fluid and solid: in a flow the solids' lie among the walls), in id
-/// order.
-fn material_in_id_order<const D: usize>(p: &Particles<D>) -> impl Iterator<Item = usize> + '_ {
-    p.index_of_id()
-        .into_iter()
-        .filter(|&i| p.kind[i] != crate::store::particles::Kind::Boundary)
-}
-
-/// `slabs`, `contact`: the temperature where two materials meet, from the material particles
-/// within dx of the plane on each side (the first layer, dx/2 from it on the lattice): their
-/// means T_l and T_r balanced as the series flux through the two half-layers balances them,
-/// (k_l T_l + k_r T_r) / (k_l + k_r); the largest error over the interfaces, relative to the
-/// temperature range (T - T_min at its largest). None without interfaces.
-fn interface_error<const D: usize>(
-    p: &Particles<D>,
-    case: &Case,
-    exact: &ExactSolution,
-    t: f64,
-) -> Option<f64> {
-    let interfaces = exact.interfaces(t);
-    if interfaces.is_empty() {
-        return None;
-    }
-    let base = exact.baseline();
-    let range = material_in_id_order(p)
-        .map(|i| (exact.value(&case.local(&p.x[i]), t) - base).abs())
-        .fold(0.0, f64::max);
-    let error = |at: &crate::analytic::Interface| {
-        let (mut left, mut right) = ((0.0, 0usize), (0.0, 0usize));
-        for i in material_in_id_order(p) {
-            let s = case.local(&p.x[i])[0] - at.at;
-            if s.abs() < case.dx {
-                let side = if s < 0.0 { &mut left } else { &mut right };
-                side.0 += p.temperature[i];
-                side.1 += 1;
-            }
-        }
-        let (t_l, t_r) = (left.0 / left.1 as f64, right.0 / right.1 as f64);
-        let measured = (at.k_left * t_l + at.k_right * t_r) / (at.k_left + at.k_right);
-        (measured - at.temperature).abs() / range
-    };
-    Some(interfaces.iter().map(error).fold(0.0, f64::max))
 }
 
 #[cfg(test)]

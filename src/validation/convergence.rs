@@ -7,8 +7,9 @@ use std::path::Path;
 use crate::base::error::{Error, Result};
 use crate::case::{Case, Override, Physics};
 use crate::output::chart::{self, Labels, LogLogSeries};
-use crate::run::{RunOptions, run};
-use crate::validate::select;
+use crate::run::RunOptions;
+use crate::validation::run;
+use crate::validation::validate::select;
 
 /// Pixel size of convergence.png.
 pub const CONVERGENCE_SIZE: (u32, u32) = (760, 560);

@@ -15,7 +15,9 @@
 //! refined by the parabola through it and its two neighbours. `l2_relative` is Nu's relative
 //! error and `max_relative` the larger of u_max's and v_max's.
 
-use serde::Serialize;
+use crate::run::{Evaluation, Finish, Report, RunRecord};
+use crate::validation::{figure, series};
+use serde::{Deserialize, Serialize};
 
 use crate::case::{Case, Observer, ObserverKind, Thermal};
 use crate::observe::Series;
@@ -74,7 +76,7 @@ pub struct HeatedCavity {
 }
 
 /// What the summary reports (`summary.json` `convection`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Convection {
     pub rayleigh: f64,
     pub nusselt: f64,
@@ -93,7 +95,7 @@ impl HeatedCavity {
                     .into(),
             );
         }
-        let (fluid, min, max) = crate::ghia::square_fluid(case)?;
+        let (fluid, min, max) = crate::validation::ghia::square_fluid(case)?;
         let length = max[0] - min[0];
         let g = &case.gravity;
         if g[0] != 0.0 || g[1] >= 0.0 {
@@ -152,7 +154,7 @@ impl HeatedCavity {
 
     /// The observers `dvd-nu`, `dvd-u` and `dvd-v`, sampling every `interval`.
     pub fn observers(&self, interval: f64) -> [Observer; 3] {
-        let [u, v] = crate::ghia::centrelines(
+        let [u, v] = crate::validation::ghia::centrelines(
             [OBSERVERS[1], OBSERVERS[2]],
             self.origin,
             self.length,
@@ -228,5 +230,36 @@ impl HeatedCavity {
             relative(c.nusselt, b.nusselt),
             relative(c.u_max, b.u_max.0).max(relative(c.v_max, b.v_max.0)),
         )
+    }
+}
+
+/// `de-vahl-davis` bound to a case: its cavity and the time the means start.
+#[derive(Debug, Clone, Copy)]
+pub struct DeVahlDavis {
+    pub cavity: HeatedCavity,
+    pub average_from: f64,
+}
+
+impl crate::validation::Benchmark for DeVahlDavis {
+    /// Nu and the centrelines, by default 100 samples over the diffusive time L^2 / kappa.
+    fn observers(&self, _case: &Case, interval: Option<f64>) -> Vec<Observer> {
+        let c = &self.cavity;
+        let interval = interval.unwrap_or(0.01 * c.length / c.velocity_unit);
+        c.observers(interval).to_vec()
+    }
+}
+
+impl<const D: usize> Evaluation<D> for DeVahlDavis {
+    fn finish(
+        &self,
+        end: &Finish<'_, D>,
+        record: &mut RunRecord,
+    ) -> crate::base::error::Result<Report> {
+        let [nu, u, v] = OBSERVERS.map(|name| series(end.case, record, name));
+        let convection = self.cavity.convection([nu, u, v], self.average_from);
+        Ok(Report {
+            error: Some(self.cavity.error(&convection)),
+            figures: figure("convection", &convection),
+        })
     }
 }

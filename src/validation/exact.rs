@@ -3,8 +3,14 @@
 
 use std::f64::consts::PI;
 
-use crate::case::{BodyKind, Case, Side, Solution, Thermal, Wall};
+use super::Benchmark;
+use crate::case::{BodyKind, Case, Physics, Side, Solution, Thermal, Wall};
 use crate::geometry::Shape;
+use crate::output::csv::{self, ProfilePoint};
+use crate::output::summary::{ErrorReport, ProfileError};
+use crate::output::{plot, write_atomic};
+use crate::run::{Evaluation, Finish, Report, RunRecord};
+use crate::store::particles::{Kind, Particles};
 
 /// An exact solution u(x, t) bound to a case's geometry and material.
 #[derive(Debug, Clone)]
@@ -699,6 +705,261 @@ impl ErrorNorms {
             max_relative: max_err / max_exact,
         }
     }
+}
+
+/// An exact solution bound to a case (`analytic.solution` of the seed's problems and of the
+/// contract-v2 bodies): the profiles at `analytic.times` and the errors at the end.
+#[derive(Debug, Clone)]
+pub struct Exact {
+    pub solution: ExactSolution,
+    /// `analytic.times`: where the profiles are taken.
+    pub times: Vec<f64>,
+}
+
+impl Benchmark for Exact {}
+
+impl<const D: usize> Evaluation<D> for Exact {
+    fn times(&self) -> Vec<f64> {
+        self.times.clone()
+    }
+
+    fn sample(&self, case: &Case, particles: &Particles<D>, t: f64, record: &mut RunRecord) {
+        let error = profile(
+            particles,
+            case,
+            &self.solution,
+            t,
+            &mut record.profile_points,
+        );
+        record.profiles.push(error);
+    }
+
+    fn finish(
+        &self,
+        end: &Finish<'_, D>,
+        record: &mut RunRecord,
+    ) -> crate::base::error::Result<Report> {
+        let (case, particles, exact) = (end.case, end.particles, &self.solution);
+        let fluid = case.physics == Physics::Fluid;
+        if fluid && !record.profiles.iter().any(|p| p.time == end.time) {
+            profile(particles, case, exact, end.time, &mut record.profile_points);
+        }
+        let error = final_errors(particles, case, exact, end.time);
+        if fluid {
+            write_atomic(
+                &end.dir.join("profile.csv"),
+                csv::profile_csv(&record.profile_points).as_bytes(),
+            )?;
+        }
+        if case.output.plots {
+            if fluid && !record.profile_points.is_empty() {
+                plot::profile_png(&end.dir.join("profile.png"), case, &record.profile_points)?;
+            } else if case.physics == Physics::Heat && D == 2 {
+                error_png(end, exact)?;
+            }
+        }
+        Ok(Report {
+            error: Some(error),
+            ..Report::default()
+        })
+    }
+}
+
+/// error.png: |T - T_exact| over a 2D heat case's material particles.
+fn error_png<const D: usize>(
+    end: &Finish<'_, D>,
+    exact: &ExactSolution,
+) -> crate::base::error::Result<()> {
+    let (case, particles) = (end.case, end.particles);
+    let n = particles.n_material;
+    let error: Vec<f64> = (0..n)
+        .map(|i| {
+            (particles.temperature[i] - exact.value(&case.local(&particles.x[i]), end.time)).abs()
+        })
+        .collect();
+    let title = format!("{}: error against the exact solution", case.name);
+    plot::heat_png(
+        &end.dir.join("error.png"),
+        case,
+        &plot::centres_2d(particles),
+        &error,
+        &title,
+        "|T - T_exact| (K), log scale",
+        true,
+    )
+}
+
+/// `volume`: the first material body's filled volume against its shape's.
+#[derive(Debug, Clone, Copy)]
+pub struct Volume;
+
+impl Benchmark for Volume {}
+
+impl<const D: usize> Evaluation<D> for Volume {
+    fn finish(
+        &self,
+        end: &Finish<'_, D>,
+        _record: &mut RunRecord,
+    ) -> crate::base::error::Result<Report> {
+        Ok(Report {
+            error: Some(volume_error(end.particles, end.case)),
+            ..Report::default()
+        })
+    }
+}
+
+/// The compared field of material particle i (`ExactSolution::compared`), and the exact
+/// value, both from the solution's baseline.
+fn compared_pair<const D: usize>(
+    p: &Particles<D>,
+    case: &Case,
+    exact: &ExactSolution,
+    i: usize,
+    t: f64,
+) -> (f64, f64) {
+    let xl = case.local(&p.x[i]);
+    let base = exact.baseline();
+    (
+        exact.compared(&xl, &p.v[i], p.temperature[i]) - base,
+        exact.value(&xl, t) - base,
+    )
+}
+
+/// Appends the (y, u, u_exact) points of every fluid particle at time t; returns the norms.
+fn profile<const D: usize>(
+    p: &Particles<D>,
+    case: &Case,
+    exact: &ExactSolution,
+    t: f64,
+    out: &mut Vec<ProfilePoint>,
+) -> ProfileError {
+    let mut pairs = Vec::with_capacity(p.n_material);
+    for &i in &p.index_of_id()[..p.n_material] {
+        let (u, ue) = compared_pair(p, case, exact, i, t);
+        out.push(ProfilePoint {
+            time: t,
+            y: p.x[i][1],
+            u_sph: u,
+            u_exact: ue,
+        });
+        pairs.push((u, ue));
+    }
+    let e = ErrorNorms::from_pairs(pairs);
+    ProfileError {
+        time: t,
+        l2_relative: e.l2_relative,
+        max_relative: e.max_relative,
+    }
+}
+
+/// `volume`: |V_filled / V - 1| of the first material body, V_filled = its particles x dx^D,
+/// as both norms.
+fn volume_error<const D: usize>(p: &Particles<D>, case: &Case) -> ErrorReport {
+    let (b, body) = case
+        .bodies
+        .iter()
+        .enumerate()
+        .find(|(_, b)| b.kind.is_material())
+        .expect("checked by Case: volume needs a material body");
+    let exact = body
+        .shape
+        .volume()
+        .expect("checked by Case: a shape with a volume");
+    let count = p.body[..p.n_material]
+        .iter()
+        .filter(|&&k| k as usize == b)
+        .count();
+    let relative = (count as f64 * case.dx.powi(D as i32) / exact - 1.0).abs();
+    ErrorReport::norms("volume", relative, relative)
+}
+
+/// The norms of the compared field against the solution at time t over the material
+/// particles; for `plate` also away from the bottom corners, for `slabs` and `contact` at the
+/// interfaces.
+fn final_errors<const D: usize>(
+    p: &Particles<D>,
+    case: &Case,
+    exact: &ExactSolution,
+    t: f64,
+) -> ErrorReport {
+    let analytic = case
+        .analytic
+        .as_ref()
+        .expect("an exact solution comes from [analytic]");
+    let values: Vec<([f64; D], f64, f64)> = material_in_id_order(p)
+        .map(|i| {
+            let (u, ue) = compared_pair(p, case, exact, i, t);
+            (case.local(&p.x[i]), u, ue)
+        })
+        .collect();
+    let all = ErrorNorms::from_pairs(values.iter().map(|v| (v.1, v.2)));
+    let away = (analytic.solution == Solution::Plate).then(|| {
+        let a = case.domain.extent(0);
+        let radius = analytic.corner_radius * a;
+        ErrorNorms::from_pairs(
+            values
+                .iter()
+                .filter(|(x, _, _)| {
+                    let to_left = (x[0] * x[0] + x[1] * x[1]).sqrt();
+                    let to_right = ((a - x[0]).powi(2) + x[1] * x[1]).sqrt();
+                    to_left.min(to_right) > radius
+                })
+                .map(|v| (v.1, v.2)),
+        )
+    });
+    let interface = interface_error(p, case, exact, t);
+    ErrorReport {
+        solution: analytic.solution.name().to_string(),
+        l2_relative: all.l2_relative,
+        max_relative: all.max_relative,
+        l2_relative_away_from_corners: away.map(|e| e.l2_relative),
+        max_relative_away_from_corners: away.map(|e| e.max_relative),
+        interface_relative: interface,
+    }
+}
+
+/// The material particles (fluid and solid: in a flow the solids' lie among the walls), in id
+/// order.
+fn material_in_id_order<const D: usize>(p: &Particles<D>) -> impl Iterator<Item = usize> + '_ {
+    p.index_of_id()
+        .into_iter()
+        .filter(|&i| p.kind[i] != Kind::Boundary)
+}
+
+/// `slabs`, `contact`: the temperature where two materials meet, from the material particles
+/// within dx of the plane on each side (the first layer, dx/2 from it on the lattice): their
+/// means T_l and T_r balanced as the series flux through the two half-layers balances them,
+/// (k_l T_l + k_r T_r) / (k_l + k_r); the largest error over the interfaces, relative to the
+/// temperature range (T - T_min at its largest). None without interfaces.
+fn interface_error<const D: usize>(
+    p: &Particles<D>,
+    case: &Case,
+    exact: &ExactSolution,
+    t: f64,
+) -> Option<f64> {
+    let interfaces = exact.interfaces(t);
+    if interfaces.is_empty() {
+        return None;
+    }
+    let base = exact.baseline();
+    let range = material_in_id_order(p)
+        .map(|i| (exact.value(&case.local(&p.x[i]), t) - base).abs())
+        .fold(0.0, f64::max);
+    let error = |at: &crate::validation::exact::Interface| {
+        let (mut left, mut right) = ((0.0, 0usize), (0.0, 0usize));
+        for i in material_in_id_order(p) {
+            let s = case.local(&p.x[i])[0] - at.at;
+            if s.abs() < case.dx {
+                let side = if s < 0.0 { &mut left } else { &mut right };
+                side.0 += p.temperature[i];
+                side.1 += 1;
+            }
+        }
+        let (t_l, t_r) = (left.0 / left.1 as f64, right.0 / right.1 as f64);
+        let measured = (at.k_left * t_l + at.k_right * t_r) / (at.k_left + at.k_right);
+        (measured - at.temperature).abs() / range
+    };
+    Some(interfaces.iter().map(error).fold(0.0, f64::max))
 }
 
 #[cfg(test)]

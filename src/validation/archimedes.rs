@@ -10,7 +10,9 @@
 //! and over that window the box's largest sideways displacement (drift) and largest turn;
 //! `l2_relative` and `max_relative` are the draft's relative error.
 
-use serde::Serialize;
+use crate::run::{Evaluation, Finish, Report, RunRecord};
+use crate::validation::{Benchmark, figure, series};
+use serde::{Deserialize, Serialize};
 
 use crate::case::{BodyKind, Case, Observer, ObserverKind};
 use crate::geometry::Shape;
@@ -38,7 +40,7 @@ pub struct Float {
 }
 
 /// What the summary reports (`summary.json` `float`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Floating {
     /// The mean draft over the window, m.
     pub draft: f64,
@@ -147,6 +149,37 @@ impl Float {
     pub fn error(&self, f: Option<&Floating>) -> ErrorReport {
         let e = f.map_or(1.0, |f| (f.draft / self.draft - 1.0).abs());
         ErrorReport::norms("archimedes", e, e)
+    }
+}
+
+/// `archimedes` bound to a case: its float and the time the settled means start.
+#[derive(Debug, Clone)]
+pub struct Archimedes {
+    pub float: Float,
+    pub average_from: f64,
+}
+
+impl Benchmark for Archimedes {
+    /// The float's motion and the water level, by default 1000 samples over the run.
+    fn observers(&self, case: &Case, interval: Option<f64>) -> Vec<Observer> {
+        let interval = interval.unwrap_or(case.time.end / 1000.0);
+        self.float.observers(interval).to_vec()
+    }
+}
+
+impl<const D: usize> Evaluation<D> for Archimedes {
+    fn finish(
+        &self,
+        end: &Finish<'_, D>,
+        record: &mut RunRecord,
+    ) -> crate::base::error::Result<Report> {
+        let motion = series(end.case, record, OBSERVER);
+        let level = series(end.case, record, LEVEL_OBSERVER);
+        let floating = self.float.floating(motion, level, self.average_from);
+        Ok(Report {
+            error: Some(self.float.error(floating.as_ref())),
+            figures: floating.map_or_else(Default::default, |f| figure("float", &f)),
+        })
     }
 }
 

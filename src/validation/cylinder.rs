@@ -12,7 +12,9 @@
 //! Strouhal number St = f D / U of the lift's oscillation and the largest Cd and Cl over its
 //! period (`Cylinder::periodic`). The error is relative to the benchmark's values (`error`).
 
-use serde::Serialize;
+use crate::run::{Evaluation, Finish, Report, RunRecord};
+use crate::validation::{figure, series};
+use serde::{Deserialize, Serialize};
 
 use crate::case::{BodyKind, Case, ForceMeasure, Observer, ObserverKind, OpenFlow};
 use crate::geometry::Shape;
@@ -61,7 +63,7 @@ pub struct Cylinder {
 }
 
 /// What the summary reports (summary.json `coefficients`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Coefficients {
     /// Time means over t >= `analytic.average_from`.
     pub drag: f64,
@@ -350,6 +352,36 @@ fn standard_error(samples: &[(f64, f64, f64)], block: f64) -> Option<f64> {
     let mean = means.iter().sum::<f64>() / k as f64;
     let variance = means.iter().map(|m| (m - mean).powi(2)).sum::<f64>() / (k - 1) as f64;
     Some((variance / k as f64).sqrt())
+}
+
+/// `schaefer-turek` bound to a case: its cylinder and the time the coefficients' means start.
+#[derive(Debug, Clone, Copy)]
+pub struct SchaeferTurek {
+    pub cylinder: Cylinder,
+    pub average_from: f64,
+}
+
+impl crate::validation::Benchmark for SchaeferTurek {
+    /// The force on the cylinder, by default every D / (100 U).
+    fn observers(&self, _case: &Case, interval: Option<f64>) -> Vec<Observer> {
+        let c = &self.cylinder;
+        vec![c.observer(interval.unwrap_or(0.01 * c.diameter / c.mean_speed))]
+    }
+}
+
+impl<const D: usize> Evaluation<D> for SchaeferTurek {
+    fn finish(
+        &self,
+        end: &Finish<'_, D>,
+        record: &mut RunRecord,
+    ) -> crate::base::error::Result<Report> {
+        let force = series(end.case, record, OBSERVER);
+        let coefficients = self.cylinder.coefficients(force, self.average_from);
+        Ok(Report {
+            error: Some(self.cylinder.error(&coefficients)),
+            figures: figure("coefficients", &coefficients),
+        })
+    }
 }
 
 #[cfg(test)]

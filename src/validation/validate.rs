@@ -7,7 +7,8 @@ use std::path::Path;
 use crate::base::bundled::{Bundled, CASES};
 use crate::base::error::{Error, Result};
 use crate::case::{Case, Override, Solution};
-use crate::run::{RunOptions, run};
+use crate::run::RunOptions;
+use crate::validation::run;
 
 /// One row of the validation table.
 #[derive(Debug, Clone)]

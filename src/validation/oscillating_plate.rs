@@ -17,7 +17,9 @@
 //! first and last crossings over the whole periods between them. `l2_relative` and
 //! `max_relative` are the period's relative error against the theory.
 
-use serde::Serialize;
+use crate::run::{Evaluation, Finish, Report, RunRecord};
+use crate::validation::{Benchmark, figure, series};
+use serde::{Deserialize, Serialize};
 
 use crate::case::{Body, BodyKind, Case, Observer, ObserverKind};
 use crate::geometry::Shape;
@@ -44,7 +46,7 @@ pub struct Plate {
 }
 
 /// What the summary reports (`summary.json` `oscillation`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Oscillation {
     pub period: f64,
     pub theory: f64,
@@ -174,6 +176,27 @@ pub(crate) fn tip_observer(name: &str, body: usize, tip: &[f64], interval: f64) 
         },
         quantities: Vec::new(),
         interval,
+    }
+}
+
+impl Benchmark for Plate {
+    /// The tip, by default 200 samples a period.
+    fn observers(&self, _case: &Case, interval: Option<f64>) -> Vec<Observer> {
+        vec![self.observer(interval.unwrap_or(self.period / 200.0))]
+    }
+}
+
+impl<const D: usize> Evaluation<D> for Plate {
+    fn finish(
+        &self,
+        end: &Finish<'_, D>,
+        record: &mut RunRecord,
+    ) -> crate::base::error::Result<Report> {
+        let oscillation = self.oscillation(series(end.case, record, OBSERVER));
+        Ok(Report {
+            error: Some(self.error(oscillation.as_ref())),
+            figures: oscillation.map_or_else(Default::default, |o| figure("oscillation", &o)),
+        })
     }
 }
 

@@ -13,14 +13,16 @@
 //! `beam`. `l2_relative` is the larger error of u_y's mean and amplitude, `max_relative` the
 //! frequency's.
 
-use serde::Serialize;
+use crate::run::{Evaluation, Finish, Report, RunRecord};
+use crate::validation::{Benchmark, figure, series};
+use serde::{Deserialize, Serialize};
 
 use crate::case::{Case, Observer};
 use crate::geometry::Shape;
 use crate::observe::Series;
-use crate::oscillating_plate::{only_elastic_body, tip_observer};
 use crate::output::summary::ErrorReport;
 use crate::structure::Constitutive;
+use crate::validation::oscillating_plate::{only_elastic_body, tip_observer};
 
 /// The observer the comparison adds.
 pub const OBSERVER: &str = "beam-tip";
@@ -35,7 +37,7 @@ pub const CSM3: TipMotion = TipMotion {
 };
 
 /// What the tip does (`summary.json` `beam`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct TipMotion {
     pub ux_mean: f64,
     pub ux_amplitude: f64,
@@ -129,6 +131,27 @@ impl Beam {
             )
         });
         ErrorReport::norms("turek-hron-csm3", l2, max)
+    }
+}
+
+impl Benchmark for Beam {
+    /// The tip, by default 200 samples over CSM3's period.
+    fn observers(&self, _case: &Case, interval: Option<f64>) -> Vec<Observer> {
+        vec![self.observer(interval.unwrap_or(1.0 / (200.0 * CSM3.frequency)))]
+    }
+}
+
+impl<const D: usize> Evaluation<D> for Beam {
+    fn finish(
+        &self,
+        end: &Finish<'_, D>,
+        record: &mut RunRecord,
+    ) -> crate::base::error::Result<Report> {
+        let motion = self.motion(series(end.case, record, OBSERVER));
+        Ok(Report {
+            error: Some(self.error(motion.as_ref())),
+            figures: motion.map_or_else(Default::default, |m| figure("beam", &m)),
+        })
     }
 }
 

@@ -17,7 +17,9 @@
 //! Shear (Timoshenko's beam) adds 4 E' / (kappa G) (h / L)^2 to thin-plate theory, 3.4 % on
 //! the bundled plate: the 2D solid's own answer lies that much above w.
 
-use serde::Serialize;
+use crate::run::{Evaluation, Finish, Report, RunRecord};
+use crate::validation::{Benchmark, figure, series};
+use serde::{Deserialize, Serialize};
 
 use crate::case::{BodyKind, Case, Observer, ObserverKind};
 use crate::geometry::Shape;
@@ -40,7 +42,7 @@ pub struct Plate {
 }
 
 /// What the summary reports (`summary.json` `deflection`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Deflection {
     /// The mean mid-span deflection over the window, m, positive along gravity.
     pub mean: f64,
@@ -51,14 +53,15 @@ pub struct Deflection {
 impl Plate {
     /// The plate of a case (module doc); `Err` says what the case lacks.
     pub fn of(case: &Case) -> Result<Plate, String> {
-        let (body, plate) = crate::oscillating_plate::only_elastic_body(case, "the plate")?;
+        let (body, plate) =
+            crate::validation::oscillating_plate::only_elastic_body(case, "the plate")?;
         let Shape::Box { min, max } = &plate.shape else {
             return Err("needs a box plate".into());
         };
         let Some(clamp) = &plate.clamp else {
             return Err("needs the plate's clamp".into());
         };
-        let axis = crate::archimedes::downward_axis(case)?;
+        let axis = crate::validation::archimedes::downward_axis(case)?;
         let Some(water) = case.bodies.iter().find(|b| b.kind == BodyKind::Fluid) else {
             return Err("needs a fluid body, the water".into());
         };
@@ -144,6 +147,38 @@ impl Plate {
     pub fn error(&self, d: Option<&Deflection>) -> ErrorReport {
         let e = d.map_or(1.0, |d| (d.mean / d.theory - 1.0).abs());
         ErrorReport::norms("clamped-plate", e, e)
+    }
+}
+
+/// `clamped-plate` bound to a case: its plate and the time the mean deflection starts.
+#[derive(Debug, Clone)]
+pub struct ClampedPlate {
+    pub plate: Plate,
+    pub average_from: f64,
+}
+
+impl Benchmark for ClampedPlate {
+    /// The mid-span, by default 1000 samples over the run.
+    fn observers(&self, case: &Case, interval: Option<f64>) -> Vec<Observer> {
+        vec![
+            self.plate
+                .observer(interval.unwrap_or(case.time.end / 1000.0)),
+        ]
+    }
+}
+
+impl<const D: usize> Evaluation<D> for ClampedPlate {
+    fn finish(
+        &self,
+        end: &Finish<'_, D>,
+        record: &mut RunRecord,
+    ) -> crate::base::error::Result<Report> {
+        let mid = series(end.case, record, OBSERVER);
+        let deflection = self.plate.deflection(mid, self.average_from);
+        Ok(Report {
+            error: Some(self.plate.error(deflection.as_ref())),
+            figures: deflection.map_or_else(Default::default, |d| figure("deflection", &d)),
+        })
     }
 }
 

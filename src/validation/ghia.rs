@@ -17,7 +17,9 @@ use crate::case::{Body, BodyKind, Case, Observer, ObserverKind};
 use crate::geometry::Shape;
 use crate::observe::Series;
 use crate::output::summary::ErrorReport;
-use crate::reference::{GHIA, GhiaTable};
+use crate::run::{Evaluation, Finish, Report, RunRecord};
+use crate::validation::reference::{GHIA, GhiaTable};
+use crate::validation::{Benchmark, series};
 
 /// The points along each centreline: Ghia's grid, k L / 128 for k = 0..=128.
 pub const POINTS: usize = 129;
@@ -172,6 +174,36 @@ fn time_mean(series: &Series, from: f64) -> Vec<f64> {
         count += 1;
     }
     sum.into_iter().map(|s| s / count as f64).collect()
+}
+
+/// `ghia` bound to a case: its cavity and the time its means start.
+#[derive(Debug, Clone, Copy)]
+pub struct Ghia {
+    pub cavity: Cavity,
+    pub average_from: f64,
+}
+
+impl Benchmark for Ghia {
+    /// The centreline lines, by default every L / (100 U).
+    fn observers(&self, _case: &Case, interval: Option<f64>) -> Vec<Observer> {
+        let c = &self.cavity;
+        let interval = interval.unwrap_or(0.01 * c.length / c.lid_speed);
+        c.observers(interval).to_vec()
+    }
+}
+
+impl<const D: usize> Evaluation<D> for Ghia {
+    fn finish(
+        &self,
+        end: &Finish<'_, D>,
+        record: &mut RunRecord,
+    ) -> crate::base::error::Result<Report> {
+        let [u, v] = OBSERVERS.map(|name| series(end.case, record, name));
+        Ok(Report {
+            error: Some(self.cavity.error([u, v], self.average_from)),
+            ..Report::default()
+        })
+    }
 }
 
 #[cfg(test)]
