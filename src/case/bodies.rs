@@ -614,7 +614,7 @@ pub fn check_bodies(
                     )));
                 }
                 let p = b.pressure.unwrap_or(0.0);
-                super::finite(&format!("{label}: pressure"), p)?;
+                super::values::finite(&format!("{label}: pressure"), p)?;
                 Some(OpenFlow::Pressure(p))
             }
             _ => {
@@ -738,7 +738,7 @@ fn check_wall(b: &RawBody, dim: usize, shape: &Shape, label: &str) -> Result<Wal
         )));
     }
     let center = match &b.center {
-        Some(c) => super::check_vector(c, dim, &format!("{label}: center"))?,
+        Some(c) => super::values::check_vector(c, dim, &format!("{label}: center"))?,
         None => {
             let (lo, hi) = shape.bounds();
             (0..dim).map(|k| 0.5 * (lo[k] + hi[k])).collect()
@@ -751,11 +751,11 @@ fn check_wall(b: &RawBody, dim: usize, shape: &Shape, label: &str) -> Result<Wal
             )));
         }
         (Some(t), None) => {
-            super::finite(&format!("{label}: temperature"), t)?;
+            super::values::finite(&format!("{label}: temperature"), t)?;
             Thermal::Temperature(t)
         }
         (None, Some(q)) => {
-            super::finite(&format!("{label}: heat_flux"), q)?;
+            super::values::finite(&format!("{label}: heat_flux"), q)?;
             Thermal::HeatFlux(q)
         }
         (None, None) => Thermal::Insulated,
@@ -873,12 +873,12 @@ pub fn check_observers(
             )));
         }
         let label = format!("observer `{name}`");
-        super::non_negative(&format!("{label}: interval"), o.interval)?;
+        super::values::non_negative(&format!("{label}: interval"), o.interval)?;
         let inside = |key: &str, x: &Option<Vec<f64>>| -> Result<Vec<f64>> {
             let Some(x) = x else {
                 return Err(Error::input(format!("{label}: `{key}` is required")));
             };
-            let x = super::check_vector(x, dim, &format!("{label}: {key}"))?;
+            let x = super::values::check_vector(x, dim, &format!("{label}: {key}"))?;
             if (0..dim).any(|k| x[k] < lo[k] || x[k] > hi[k]) {
                 return Err(Error::input(format!(
                     "{label}: {key} = {x:?} is outside the domain [{lo:?}, {hi:?}]"
@@ -906,7 +906,7 @@ pub fn check_observers(
             RawObserverKind::Force => {
                 let body = wall_body(&label, o, bodies, "the fluid's force on")?;
                 let center = match &o.center {
-                    Some(c) => super::check_vector(c, dim, &format!("{label}: center"))?,
+                    Some(c) => super::values::check_vector(c, dim, &format!("{label}: center"))?,
                     None => bodies[body].wall.as_ref().expect("a wall").center.clone(),
                 };
                 let measure = match o.measure.as_deref() {
