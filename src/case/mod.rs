@@ -4,21 +4,18 @@
 pub mod bodies;
 pub mod elastic;
 mod fluid;
+pub mod observers;
 pub mod overrides;
 mod rules;
+pub mod schema;
 mod sides;
 mod values;
-
-pub(crate) use values::positive;
-pub mod schema;
 pub mod vortex;
 
 use std::path::{Path, PathBuf};
 
-pub use bodies::{
-    Body, BodyKind, Buffer, ForceMeasure, FrontReference, Initial, Observer, ObserverKind,
-    OpenFlow, Thermal, Wall,
-};
+pub use bodies::{Body, BodyKind, Buffer, Initial, OpenFlow, Thermal, Wall};
+pub use observers::{ForceMeasure, FrontReference, Observer, ObserverKind};
 pub use overrides::Override;
 pub use schema::{
     DensityDiffusionModel, EquationOfState, Physics, Scheme, Solution, TimeMethod,
@@ -28,6 +25,7 @@ pub use schema::{
 use crate::base::error::{Error, Result};
 use crate::kernel::{Kernel, KernelKind};
 use schema::RawCase;
+pub(crate) use values::positive;
 
 /// Side names in axis order: side `2 * axis` is the low side, `2 * axis + 1` the high side.
 pub const SIDE_NAMES: [&str; 6] = ["left", "right", "bottom", "top", "front", "back"];

@@ -4,9 +4,10 @@
 
 use std::path::{Path, PathBuf};
 
-use super::bodies::{self, Body, BodyKind, ObserverKind};
+use super::bodies::{self, Body, BodyKind};
 use super::elastic;
 use super::fluid::{check_density, check_disorder, check_pressure};
+use super::observers::{self, ObserverKind};
 use super::schema::{
     self, DensityDiffusionModel, Physics, RawBox, RawCase, RawMaterial, Scheme, TimeMethod,
     ViscousLaplacian,
@@ -609,9 +610,9 @@ fn case_observers(
     domain: &Aabb,
     material: &Material,
     free_surface: bool,
-) -> Result<Vec<bodies::Observer>> {
+) -> Result<Vec<observers::Observer>> {
     let mut observers =
-        bodies::check_observers(&raw.observer, dim, bodies, &domain.min, &domain.max)?;
+        observers::check_observers(&raw.observer, dim, bodies, &domain.min, &domain.max)?;
     for o in &observers {
         let fluid_only = matches!(
             o.kind,

@@ -247,7 +247,7 @@ pub struct RawCase {
     pub initial: super::bodies::RawInitial,
     /// Contract v2: time series sampled during the run.
     #[serde(default)]
-    pub observer: Vec<super::bodies::RawObserver>,
+    pub observer: Vec<super::observers::RawObserver>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
