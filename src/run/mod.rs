@@ -138,107 +138,26 @@ fn run_in<const D: usize>(
     }
     let sample_times = evaluation.map(|e| e.times()).unwrap_or_default();
     let mut schedule = Schedule::new(case.time.end, case.output.interval, &sample_times);
-    let mut record = match resumed {
-        Some(c) => {
-            sim.restore(c.state)?;
-            schedule.skip_to(sim.time);
-            c.record
-        }
-        None => {
-            let mut r = RunRecord {
-                observers: vec![observe::Series::default(); case.observers.len()],
-                ..RunRecord::default()
-            };
-            observe::sample(&sim, &mut r.observers, false);
-            // A steady solve has one state to write, the solution, at t = 0.
-            if case.output.vtk && case.time.method == TimeMethod::Explicit {
-                sim.mark_free_surface();
-                write_snapshot(&dir, case, &sim.particles, 0.0, &mut r.snapshots)?;
-            }
-            r
-        }
-    };
+    let mut record = first_record(case, &mut sim, &dir, resumed, &mut schedule)?;
     // Steps taken by this process, for the throughput of a resumed run.
     let first_step = sim.steps;
-    // The smallest and largest nominal step of an adaptive run (this process's part).
-    let mut steps_taken = (f64::INFINITY, 0.0_f64);
-    match case.time.method {
-        TimeMethod::Steady => steady::solve(&mut sim)?,
-        TimeMethod::Explicit => {
-            let every = case.output.checkpoint_interval;
-            let mut next_checkpoint = every.map(|i| checkpoint_after(sim.time, i));
-            let mut progress = Progress::new(
-                case.time.end,
-                sim.particles.len(),
-                options.quiet,
-                first_step,
-                sim.time,
-            );
-            while !(sim.is_steady() || schedule.finished()) {
-                let nominal = if case.time.adaptive {
-                    sim.adaptive_dt()
-                } else {
-                    dt
-                };
-                steps_taken.0 = steps_taken.0.min(nominal);
-                steps_taken.1 = steps_taken.1.max(nominal);
-                let (step, lands) = schedule.step_from(sim.time, nominal);
-                if let Err(bad) = sim.advance(step) {
-                    // What the observers saw up to the last good state is kept too.
-                    observe::write_csv(&dir, case, &record.observers)?;
-                    let saved = dir.join("failed.csv");
-                    write_atomic(
-                        &saved,
-                        csv::particles_csv(&sim.particles, &sim.body_names()).as_bytes(),
-                    )?;
-                    return Err(unstable_error(&bad, sim.steps + 1, sim.time + step, saved));
-                }
-                if lands {
-                    let target = schedule.advance();
-                    sim.time = target;
-                    if is_multiple(target, case.output.interval) && case.output.vtk {
-                        sim.mark_free_surface();
-                        write_snapshot(&dir, case, &sim.particles, target, &mut record.snapshots)?;
-                    }
-                    if let Some(evaluation) = evaluation
-                        && sample_times
-                            .iter()
-                            .any(|&t| (t - target).abs() <= 1e-12 * case.time.end)
-                    {
-                        evaluation.sample(case, &sim.particles, target, &mut record);
-                    }
-                }
-                observe::sample(&sim, &mut record.observers, false);
-                let interrupted = options
-                    .interrupt
-                    .as_ref()
-                    .is_some_and(|flag| flag.load(Ordering::Relaxed));
-                if interrupted || next_checkpoint.is_some_and(|t| sim.time >= t) {
-                    let checkpoint = Checkpoint {
-                        source: case.source.clone(),
-                        state: sim.state(),
-                        record: record.clone(),
-                    }
-                    .write(&dir)?;
-                    if interrupted {
-                        return Err(Error::Interrupted {
-                            step: sim.steps,
-                            time: sim.time,
-                            checkpoint,
-                        });
-                    }
-                    next_checkpoint = every.map(|i| checkpoint_after(sim.time, i));
-                }
-                progress.step(StepState {
-                    step: sim.steps,
-                    time: sim.time,
-                    dt: step,
-                    residual: sim.residual,
-                });
-            }
-            drop(progress);
+    let steps_taken = match case.time.method {
+        TimeMethod::Steady => {
+            steady::solve(&mut sim)?;
+            None
         }
-    }
+        TimeMethod::Explicit => {
+            let marched = March {
+                case,
+                options,
+                dir: &dir,
+                evaluation,
+                sample_times: &sample_times,
+                dt,
+            };
+            Some(marched.run(&mut sim, &mut schedule, &mut record)?)
+        }
+    };
     let wall_seconds = started.elapsed().as_secs_f64();
     observe::sample(&sim, &mut record.observers, true);
     observe::write_csv(&dir, case, &record.observers)?;
@@ -255,33 +174,222 @@ fn run_in<const D: usize>(
         }
         None => Report::default(),
     };
+    write_outputs(case, &mut sim, &dir, &record)?;
+    let summary = summarise(
+        case,
+        &sim,
+        record,
+        report,
+        Timing {
+            wall_seconds,
+            first_step,
+            dt,
+            steps_taken,
+        },
+    );
+    let json = serde_json::to_string_pretty(&summary).expect("summaries serialise");
+    write_atomic(&dir.join("summary.json"), json.as_bytes())?;
+    Ok(summary)
+}
+
+/// The record a run starts from: the checkpoint's, or a new one with the first samples and
+/// (explicit runs) the first snapshot.
+fn first_record<const D: usize>(
+    case: &Case,
+    sim: &mut Simulation<D>,
+    dir: &Path,
+    resumed: Option<Checkpoint>,
+    schedule: &mut Schedule,
+) -> Result<RunRecord> {
+    Ok(match resumed {
+        Some(c) => {
+            sim.restore(c.state)?;
+            schedule.skip_to(sim.time);
+            c.record
+        }
+        None => {
+            let mut r = RunRecord {
+                observers: vec![observe::Series::default(); case.observers.len()],
+                ..RunRecord::default()
+            };
+            observe::sample(sim, &mut r.observers, false);
+            // A steady solve has one state to write, the solution, at t = 0.
+            if case.output.vtk && case.time.method == TimeMethod::Explicit {
+                sim.mark_free_surface();
+                write_snapshot(dir, case, &sim.particles, 0.0, &mut r.snapshots)?;
+            }
+            r
+        }
+    })
+}
+
+/// The explicit march of a run, from the state in `sim` to the schedule's end.
+struct March<'a, const D: usize> {
+    case: &'a Case,
+    options: &'a RunOptions,
+    dir: &'a Path,
+    evaluation: Option<&'a dyn Evaluation<D>>,
+    sample_times: &'a [f64],
+    /// The fixed step (adaptive runs find theirs every step).
+    dt: f64,
+}
+
+impl<const D: usize> March<'_, D> {
+    /// Steps to the end, landing on the output, sample and checkpoint times; returns the
+    /// smallest and largest nominal step taken by this process.
+    fn run(
+        &self,
+        sim: &mut Simulation<D>,
+        schedule: &mut Schedule,
+        record: &mut RunRecord,
+    ) -> Result<(f64, f64)> {
+        let mut steps_taken = (f64::INFINITY, 0.0_f64);
+        let every = self.case.output.checkpoint_interval;
+        let mut next_checkpoint = every.map(|i| checkpoint_after(sim.time, i));
+        let mut progress = Progress::new(
+            self.case.time.end,
+            sim.particles.len(),
+            self.options.quiet,
+            sim.steps,
+            sim.time,
+        );
+        while !(sim.is_steady() || schedule.finished()) {
+            let nominal = if self.case.time.adaptive {
+                sim.adaptive_dt()
+            } else {
+                self.dt
+            };
+            steps_taken.0 = steps_taken.0.min(nominal);
+            steps_taken.1 = steps_taken.1.max(nominal);
+            let (step, lands) = schedule.step_from(sim.time, nominal);
+            if let Err(bad) = sim.advance(step) {
+                // What the observers saw up to the last good state is kept too.
+                observe::write_csv(self.dir, self.case, &record.observers)?;
+                let saved = self.dir.join("failed.csv");
+                write_atomic(
+                    &saved,
+                    csv::particles_csv(&sim.particles, &sim.body_names()).as_bytes(),
+                )?;
+                return Err(unstable_error(&bad, sim.steps + 1, sim.time + step, saved));
+            }
+            if lands {
+                let target = schedule.advance();
+                sim.time = target;
+                if is_multiple(target, self.case.output.interval) && self.case.output.vtk {
+                    sim.mark_free_surface();
+                    write_snapshot(
+                        self.dir,
+                        self.case,
+                        &sim.particles,
+                        target,
+                        &mut record.snapshots,
+                    )?;
+                }
+                if let Some(evaluation) = self.evaluation
+                    && self
+                        .sample_times
+                        .iter()
+                        .any(|&t| (t - target).abs() <= 1e-12 * self.case.time.end)
+                {
+                    evaluation.sample(self.case, &sim.particles, target, record);
+                }
+            }
+            observe::sample(sim, &mut record.observers, false);
+            let interrupted = self
+                .options
+                .interrupt
+                .as_ref()
+                .is_some_and(|flag| flag.load(Ordering::Relaxed));
+            if interrupted || next_checkpoint.is_some_and(|t| sim.time >= t) {
+                let checkpoint = Checkpoint {
+                    source: self.case.source.clone(),
+                    state: sim.state(),
+                    record: record.clone(),
+                }
+                .write(self.dir)?;
+                if interrupted {
+                    return Err(Error::Interrupted {
+                        step: sim.steps,
+                        time: sim.time,
+                        checkpoint,
+                    });
+                }
+                next_checkpoint = every.map(|i| checkpoint_after(sim.time, i));
+            }
+            progress.step(StepState {
+                step: sim.steps,
+                time: sim.time,
+                dt: step,
+                residual: sim.residual,
+            });
+        }
+        drop(progress);
+        Ok(steps_taken)
+    }
+}
+
+/// The files of the end state: final.csv, the last snapshot and the series, the pictures.
+fn write_outputs<const D: usize>(
+    case: &Case,
+    sim: &mut Simulation<D>,
+    dir: &Path,
+    record: &RunRecord,
+) -> Result<()> {
     sim.mark_free_surface();
     write_atomic(
         &dir.join("final.csv"),
         csv::particles_csv(&sim.particles, &sim.body_names()).as_bytes(),
     )?;
-    let snapshots = &mut record.snapshots;
+    let mut snapshots = record.snapshots.clone();
     if case.output.vtk {
         if snapshots.last().is_none_or(|s| s.0 != sim.time) {
-            write_snapshot(&dir, case, &sim.particles, sim.time, snapshots)?;
+            write_snapshot(dir, case, &sim.particles, sim.time, &mut snapshots)?;
         }
         write_atomic(
             &dir.join(format!("{}.pvd", case.name)),
-            vtk::collection_pvd(snapshots).as_bytes(),
+            vtk::collection_pvd(&snapshots).as_bytes(),
         )?;
     }
     if case.output.plots {
-        plot::run_plots(&dir, case, &sim.particles)?;
-        crate::output::animation::draw_animation(&dir, case, &record.snapshots)?;
-        observe::draw(&dir, case, &record.observers)?;
+        plot::run_plots(dir, case, &sim.particles)?;
+        crate::output::animation::draw_animation(dir, case, &snapshots)?;
+        observe::draw(dir, case, &record.observers)?;
     }
+    Ok(())
+}
+
+/// What a run's summary needs of its clock and steps.
+struct Timing {
+    wall_seconds: f64,
+    /// The step the run (a resumed one) started from.
+    first_step: u64,
+    /// The first step.
+    dt: f64,
+    /// The smallest and largest nominal step of an explicit run.
+    steps_taken: Option<(f64, f64)>,
+}
+
+/// summary.json's contents.
+fn summarise<const D: usize>(
+    case: &Case,
+    sim: &Simulation<D>,
+    record: RunRecord,
+    report: Report,
+    timing: Timing,
+) -> Summary {
+    let Timing {
+        wall_seconds,
+        first_step,
+        dt,
+        steps_taken,
+    } = timing;
     let particles = &sim.particles;
     let total = particles.len();
     // Material: fluid and solid bodies, solids in a flow among the wall section included.
     let material = (0..total)
         .filter(|&i| particles.kind[i] != crate::store::particles::Kind::Boundary)
         .count();
-    let summary = Summary {
+    Summary {
         name: case.name.clone(),
         physics: case.physics.name().to_string(),
         dimension: D,
@@ -304,8 +412,9 @@ fn run_in<const D: usize>(
         scheme: case.scheme.name().to_string(),
         h: case.h,
         dt,
-        dt_range: (case.time.adaptive && steps_taken.1 > 0.0)
-            .then_some([steps_taken.0, steps_taken.1]),
+        dt_range: steps_taken
+            .filter(|&(_, largest)| case.time.adaptive && largest > 0.0)
+            .map(|(smallest, largest)| [smallest, largest]),
         scheme_fallbacks: (case.scheme == Scheme::Fpm).then_some(sim.scheme_fallbacks),
         max_density_deviation: (case.physics == Physics::Fluid)
             .then_some(sim.max_density_deviation),
@@ -319,10 +428,7 @@ fn run_in<const D: usize>(
             time_share: sim.structure_seconds / wall_seconds,
         }),
         profiles: record.profiles,
-    };
-    let json = serde_json::to_string_pretty(&summary).expect("summaries serialise");
-    write_atomic(&dir.join("summary.json"), json.as_bytes())?;
-    Ok(summary)
+    }
 }
 
 fn is_multiple(t: f64, interval: f64) -> bool {
