@@ -22,7 +22,7 @@ fn steps(c: &mut Criterion) {
     {
         let case = case(bench.case, &bench.overrides);
         let mut sim = Simulation::<2>::new(&case).unwrap();
-        let dt = sph::integrate::chosen_dt(&case).0;
+        let dt = sph::solver::integrate::chosen_dt(&case).0;
         group.throughput(Throughput::Elements(sim.particles.len() as u64));
         group.bench_function(&bench.name, |b| b.iter(|| sim.advance(dt).unwrap()));
     }

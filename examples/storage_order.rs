@@ -14,7 +14,7 @@
 use std::time::Instant;
 
 use sph::base::bundled::Bundled;
-use sph::integrate::chosen_dt;
+use sph::solver::integrate::chosen_dt;
 use sph::{Case, Override, Simulation};
 
 fn case(n: usize, reorder: bool) -> Case {

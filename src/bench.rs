@@ -11,8 +11,8 @@ use crate::base::bundled::Bundled;
 use crate::base::error::{Error, Result};
 use crate::base::memory;
 use crate::case::{Case, Override};
-use crate::integrate::chosen_dt;
-use crate::simulation::Simulation;
+use crate::solver::Simulation;
+use crate::solver::integrate::chosen_dt;
 
 /// One benchmark: a bundled case resized to about `particles` particles.
 #[derive(Debug, Clone)]
@@ -290,7 +290,7 @@ mod tests {
             let material = if c.bodies.is_empty() {
                 crate::setup::lattice::material_particle_estimate(&c) as f64
             } else {
-                let sim = crate::simulation::Simulation::<2>::new(&c).unwrap();
+                let sim = crate::solver::Simulation::<2>::new(&c).unwrap();
                 sim.particles.n_material as f64
             };
             assert!(

@@ -178,7 +178,7 @@ fn execute(command: Command) -> sph::Result<ExitCode> {
             let case = Case::load(&case, &overrides(&set)?)?;
             let (case, _benchmark) = sph::validation::attach(&case)?;
             case.check_particle_limit(max_particles)?;
-            let (dt, warning) = sph::integrate::chosen_dt(&case);
+            let (dt, warning) = sph::solver::integrate::chosen_dt(&case);
             for w in warning
                 .into_iter()
                 .chain(case.warnings())

@@ -38,7 +38,7 @@ fn case(name: &str, sets: &[&str]) -> Case {
 /// among those steps.
 fn allocations_in_steps<const D: usize>(case: &Case, warmup: usize, steps: usize) -> (usize, u64) {
     let mut sim = Simulation::<D>::new(case).unwrap();
-    let dt = sph::integrate::chosen_dt(case).0;
+    let dt = sph::solver::integrate::chosen_dt(case).0;
     for _ in 0..warmup {
         sim.advance(dt).unwrap();
     }

@@ -4,7 +4,7 @@
 use sph::Simulation as Sim;
 use sph::base::rng::SplitMix64;
 use sph::case::{Case, Override};
-use sph::integrate::chosen_dt;
+use sph::solver::integrate::chosen_dt;
 
 /// A 1 mm square of fluid, 10 x 10 jittered particles, periodic on all four sides, no force.
 const PERIODIC_FLUID: &str = r#"name = "periodic-box"

@@ -111,7 +111,7 @@ fn poiseuille_in_3d_matches_2d_and_the_series() {
 /// and must cancel, so the fluid stays at rest. Returns (largest |v| over the run, g t_end,
 /// largest |rho/rho_hydrostatic - 1|).
 fn hydrostatic_channel() -> (f64, f64, f64) {
-    use sph::integrate::chosen_dt;
+    use sph::solver::integrate::chosen_dt;
     // c0 ten times the bundled one, so that the 0.1 s run spans 2.5 acoustic times of the
     // wall layers (3 dx / c0) at the viscous step; g L / c0^2 = 1e-3 keeps the fluid
     // nearly incompressible.

@@ -3,7 +3,7 @@
 //! turning about its centre turns its water as a solid body, and a run with moving walls
 //! restarts to the bit.
 
-use sph::integrate::chosen_dt;
+use sph::solver::integrate::chosen_dt;
 use sph::{Case, Simulation};
 
 /// Water filling the unit square, in a square tank with `tank` keys, `initial` fields.

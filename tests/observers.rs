@@ -163,7 +163,7 @@ fn couette_flow_is_observed_exactly_up_to_the_v1_box_walls() {
     let mut sim = Simulation::<2>::new(&case).unwrap();
     assert!(matches!(
         sim.boundary(),
-        sph::simulation::BoundaryModel::Walls(_)
+        sph::solver::BoundaryModel::Walls(_)
     ));
     let (u, l) = (1.25e-5, 1e-3);
     let couette = |x: &[f64; 2]| [u * x[1] / l, 0.0];
@@ -388,7 +388,7 @@ fn observed_values_do_not_depend_on_the_thread_count() {
         pool.install(|| {
             let mut sim = Simulation::<2>::new(&case).unwrap();
             set_velocity(&mut sim, |x| [x[1] * (2.0 - x[1]), 0.1 * x[0]]);
-            let dt = sph::integrate::chosen_dt(&case).0;
+            let dt = sph::solver::integrate::chosen_dt(&case).0;
             for _ in 0..20 {
                 sim.advance(dt).unwrap();
             }

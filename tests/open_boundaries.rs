@@ -95,7 +95,7 @@ fn slab_pressures(text: &str, pulse: bool) -> Vec<f64> {
     };
     let case = parse(&text, &["time.end=0.25"]);
     let mut sim = Simulation::<2>::new(&case).unwrap();
-    let dt = sph::integrate::stable_dt(&case);
+    let dt = sph::solver::integrate::stable_dt(&case);
     while sim.time < 0.25 - 0.5 * dt {
         sim.advance(dt).unwrap();
     }
@@ -147,7 +147,7 @@ fn a_channel_carries_the_inflow_flux_with_the_poiseuille_profile() {
     let case = channel(&[]);
     let (h, u_max, dx) = (0.2, 1.5, 0.01);
     let mut sim = Simulation::<2>::new(&case).unwrap();
-    let dt = sph::integrate::stable_dt(&case);
+    let dt = sph::solver::integrate::stable_dt(&case);
     let start = sim.particles.n_material;
     let (mut flux, mut samples) = (0.0, 0);
     // Profile mid-channel: u summed per lattice row of the slab 0.25 <= x < 0.35.
@@ -501,7 +501,7 @@ fn shifting_with_the_summed_density_and_a_background_pressure_keeps_the_channel_
     assert_eq!(case.background_pressure, 2.25);
     let mut sim = Simulation::<2>::new(&case).unwrap();
     let start = sim.particles.n_material;
-    let dt = sph::integrate::stable_dt(&case);
+    let dt = sph::solver::integrate::stable_dt(&case);
     let mut fewest = start;
     while sim.time < 1.0 - 0.5 * dt {
         sim.advance(dt).unwrap();

@@ -6,8 +6,8 @@ use crate::common;
 
 use common::fluid_case;
 use sph::base::permutation::random_order;
-use sph::integrate::chosen_dt;
-use sph::simulation::EvolvingState;
+use sph::solver::integrate::chosen_dt;
+use sph::solver::state::EvolvingState;
 use sph::{Case, Simulation};
 
 /// The 10 x 20 Poiseuille channel driven hard enough that particles cross many cells: its

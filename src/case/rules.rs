@@ -570,7 +570,7 @@ fn check_moving_bodies(
         b.kind == BodyKind::Rigid || (b.kind == BodyKind::Elastic && physics == Physics::Fluid)
     }) {
         // The fluid's force on it is what the pair terms exchange with its particles
-        // (src/simulation.rs `rigid_reactions`): the symmetric pressure gradient and the
+        // (src/solver/ `rigid_reactions`): the symmetric pressure gradient and the
         // pair viscosity, whose corrections and extra passes it does not take. Shifting
         // moves positions only, so that exchange stays the fluid's whole force; the
         // transport velocity's extra stress would not be in it.

@@ -114,7 +114,7 @@ impl DensityDiffusionModel {
 pub enum TimeMethod {
     /// March in (pseudo-)time step by step (heat: explicit Euler; fluid: kick-drift-kick).
     Explicit,
-    /// Heat only: solve the steady equations dT/dt = 0 directly (src/steady.rs).
+    /// Heat only: solve the steady equations dT/dt = 0 directly (src/solver/steady.rs).
     Steady,
 }
 

@@ -49,7 +49,7 @@ use crate::base::vector::{Vector, cross, dot, from_slice};
 use crate::boundary::wall::FluidAt;
 use crate::case::{ForceMeasure, Observer, ObserverKind};
 use crate::physics::approx::mls;
-use crate::simulation::{BoundaryModel, Simulation};
+use crate::solver::{BoundaryModel, Simulation};
 use crate::store::particles::Particles;
 
 /// One row of values (several for a line), in the order of `super::columns`.

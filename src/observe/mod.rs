@@ -18,7 +18,7 @@ use serde::Serialize;
 use crate::base::error::Result;
 use crate::case::{Case, FrontReference, Observer, ObserverKind};
 use crate::output::{chart, create_dir, write_atomic};
-use crate::simulation::Simulation;
+use crate::solver::Simulation;
 
 /// The rows one observer has taken: each row is t followed by its columns.
 #[derive(Debug, Clone, Default, PartialEq, serde::Deserialize, Serialize)]

@@ -293,7 +293,7 @@ impl<const D: usize> FluidPairs<'_, D> {
     /// The part of dv_i/dt of fluid particle i that its neighbours j with `of(j)` give it
     /// through the pressure gradient, the pair viscosity and the walls' repulsion: what fluid
     /// and wall particles exchange, so that minus m_i times it is the force of i on them
-    /// (a rigid body's, src/simulation.rs). The plain scheme only (its pair forces do not
+    /// (a rigid body's, src/solver/). The plain scheme only (its pair forces do not
     /// depend on the other neighbours; the corrected schemes' do). The first `n` records are
     /// the fluid's.
     pub fn acceleration_from(&self, i: usize, n: usize, of: &impl Fn(usize) -> bool) -> Vector<D> {

@@ -293,7 +293,7 @@ impl ConductionOperator {
 mod tests {
     use crate::base::bundled::Bundled;
     use crate::case::{Case, Override};
-    use crate::simulation::Simulation;
+    use crate::solver::Simulation;
 
     /// The bundled heat-source plate at `dx` with `extra` overrides, plain SPH.
     fn plate(dx: f64, extra: &[&str]) -> Simulation<2> {

@@ -42,7 +42,7 @@ use super::record::RunRecord;
 use crate::base::error::{Error, Result};
 use crate::case::CaseSource;
 use crate::output::write_atomic;
-use crate::simulation::EvolvingState;
+use crate::solver::state::EvolvingState;
 
 pub const FILE_NAME: &str = "checkpoint.bin";
 pub const MAGIC: &[u8; 8] = b"SPHCKPT\0";

@@ -66,7 +66,7 @@ crate::store::fields::particle_fields! {
     /// Free-surface flow: 1 for a particle of the free surface (lambda < 0.75), else 0.
     free_surface: f64 => "free_surface" ["free_surface"] [Output, Optional],
     /// An elastic body in a flow: the fluid's force on each of its particles at the last
-    /// momentum pass, which its sub-steps hold (src/simulation.rs); 0 for the others.
+    /// momentum pass, which its sub-steps hold (src/solver/); 0 for the others.
     fluid_force: Vector<D> => "fluid_force" ["fx_fluid", "fy_fluid", "fz_fluid"] [Optional],
 }
 

@@ -15,7 +15,7 @@
 //! by dt V and R by the rotation omega dt (Rodrigues' formula), and after the fluid's pass at
 //! the new positions kick again with the new F and T. In 2D the rotation is about z and I is
 //! I0_zz. F and T are what the fluid's pair terms exchange with the body's particles, equal and
-//! opposite (src/simulation.rs `rigid_reactions`).
+//! opposite (src/solver/ `rigid_reactions`).
 
 use crate::base::vector::{Vector, cross};
 

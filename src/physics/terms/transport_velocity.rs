@@ -1,5 +1,5 @@
 //! The transport-velocity formulation (Adami, Hu & Adams 2013): particles move with the
-//! transport velocity v~ = v + dt/2 a~ of the step (src/simulation.rs), pushed by a constant
+//! transport velocity v~ = v + dt/2 a~ of the step (src/solver/), pushed by a constant
 //! background pressure p_b towards a uniform arrangement,
 //!   a~_i = -(p_b / m_i) sum_j (V_i^2 + V_j^2) grad_i W_ij            (Adami 2013, Eq. 13)
 //! over every neighbour, walls included; and the momentum equation gains the divergence of

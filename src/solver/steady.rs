@@ -27,7 +27,7 @@ use crate::base::error::{Error, Result};
 use crate::linsolve::{CsrMatrix, Ilu0, NotConverged, bicgstab};
 use crate::physics::heat::ConductionOperator;
 use crate::setup::box_walls::GhostRules;
-use crate::simulation::{BoundaryModel, Simulation};
+use crate::solver::{BoundaryModel, Simulation};
 
 /// A T = b over the material temperatures.
 #[derive(Debug, Clone)]

@@ -1,0 +1,519 @@
+//! Building a simulation from a case: the particles of every body, their walls and ghosts,
+//! the neighbour lists, the initial fields and the packing before t = 0.
+
+use rayon::prelude::*;
+
+use crate::base::error::{Error, Result};
+use crate::base::permutation::Permutation;
+use crate::base::vector::{Vector, from_slice};
+use crate::boundary::open::OpenBoundaries;
+use crate::boundary::wall::{self, SurfaceWalls};
+use crate::case::{Case, Density, Disorder, Physics, Scheme};
+use crate::kernel::SmoothingKernel;
+use crate::physics::approx::{Correction, Moments};
+use crate::physics::eos::Eos;
+use crate::physics::heat::{ConductionOperator, HeatProperties};
+use crate::physics::thermal::ThermalFlow;
+use crate::setup::box_walls::{self, GhostRules};
+use crate::setup::fill::{self, Filled};
+use crate::setup::lattice;
+use crate::store::neighbors::NeighborList;
+use crate::store::particles::{Kind, Particles};
+use crate::structure::ElasticBody;
+use crate::structure::elastic::{ElasticModel, ReferenceParticles};
+
+use super::{BoundaryModel, NEIGHBOR_SKIN, Simulation};
+
+impl<const D: usize> Simulation<D> {
+    pub fn new(case: &Case) -> Result<Self> {
+        assert_eq!(case.dim, D, "dimension dispatch");
+        let kernel = SmoothingKernel::new(case.kernel, case.h, D);
+        let m = &case.material;
+        let rho0 = m.density;
+        let mass = rho0 * case.dx.powi(D as i32);
+        let mut particles = Particles::<D>::default();
+        let mut surfaces = Vec::new();
+        let mut open = None;
+        let boundary = if case.bodies.is_empty() {
+            let material = lattice::material_lattice::<D>(case);
+            match case.physics {
+                Physics::Heat => {
+                    for &x in &material {
+                        particles.push(Kind::Solid, x, mass, rho0, m.initial_temperature);
+                    }
+                    let ghosts = box_walls::mirrored_ghosts(case, &material);
+                    let mut rules = GhostRules::default();
+                    for (x, g) in ghosts {
+                        let t = g.offset + g.sign * m.initial_temperature;
+                        particles.push(Kind::Boundary, x, mass, rho0, t);
+                        rules.push(g.offset, [(g.source, g.sign)]);
+                    }
+                    BoundaryModel::Ghosts(rules)
+                }
+                Physics::Fluid => {
+                    for &x in &material {
+                        particles.push(Kind::Fluid, x, mass, rho0, 0.0);
+                    }
+                    BoundaryModel::Walls(box_walls::push_walls(case, &mut particles, mass, rho0))
+                }
+                Physics::Elastic => unreachable!("an elastic case has bodies"),
+            }
+        } else {
+            let Filled {
+                material,
+                walls,
+                buffers,
+            } = fill::fill::<D>(case)?;
+            let kind = match case.physics {
+                Physics::Heat => Kind::Solid,
+                Physics::Fluid => Kind::Fluid,
+                Physics::Elastic => Kind::Elastic,
+            };
+            let mut rng = crate::base::rng::SplitMix64::new(case.seed);
+            for (x, b) in material {
+                let x = if case.jitter > 0.0 {
+                    x.map(|xk| xk + case.jitter * case.dx * rng.symmetric())
+                } else {
+                    x
+                };
+                // Each body's own material (several only in a heat case).
+                let own = &case.bodies[b as usize].material;
+                let rho = own.density;
+                let mass = rho * case.dx.powi(D as i32);
+                particles.push(kind, x, mass, rho, own.initial_temperature);
+                *particles.body.last_mut().expect("just pushed") = b;
+            }
+            for (x, surface) in walls {
+                // A solid in a flow: the fluid's wall, with its own temperature.
+                let body = &case.bodies[surface.body as usize];
+                let (kind, t) = if body.is_solid_in_flow() {
+                    (Kind::Solid, body.material.initial_temperature)
+                } else if body.kind == crate::case::BodyKind::Rigid {
+                    (Kind::Rigid, m.initial_temperature)
+                } else if body.kind == crate::case::BodyKind::Elastic {
+                    (Kind::Elastic, m.initial_temperature)
+                } else {
+                    (Kind::Boundary, m.initial_temperature)
+                };
+                particles.push(Kind::Boundary, x, mass, rho0, t);
+                *particles.kind.last_mut().expect("just pushed") = kind;
+                *particles.body.last_mut().expect("just pushed") = surface.body;
+                surfaces.push(surface);
+            }
+            for (x, b) in buffers {
+                particles.push(Kind::Boundary, x, mass, rho0, m.initial_temperature);
+                *particles.body.last_mut().expect("just pushed") = b;
+            }
+            open = OpenBoundaries::new(case, &particles, surfaces.len());
+            if let Some(open) = &open {
+                open.start(case, &mut particles, &Eos::of(m));
+            }
+            set_initial_fields(case, &mut particles, m)?;
+            match case.physics {
+                // The rules need the lists: set below. Elastic bodies have no boundary
+                // particles.
+                Physics::Heat | Physics::Elastic => BoundaryModel::Ghosts(GhostRules::default()),
+                Physics::Fluid => {
+                    let walls_end = particles.n_material + surfaces.len();
+                    let mut walls = SurfaceWalls::new(
+                        case,
+                        std::mem::take(&mut surfaces),
+                        &particles.x[..walls_end],
+                    );
+                    // Before the last-good copy is taken: both buffers hold the wall velocities.
+                    walls.set_motion(case, &mut particles, 0.0);
+                    BoundaryModel::Surfaces(walls)
+                }
+            }
+        };
+        // Heat particles never move: lists without a skin, built once, for material rows only.
+        let (skin, rows) = match case.physics {
+            Physics::Heat | Physics::Elastic => (0.0, particles.n_material),
+            Physics::Fluid => (NEIGHBOR_SKIN * case.h, particles.len()),
+        };
+        let mut neighbors = if case.bodies.is_empty() {
+            NeighborList::for_case(case, kernel.support_radius(), skin, rows)
+        } else {
+            lists_around(case, &particles.x, kernel.support_radius(), skin, rows)
+        };
+        if case.physics == Physics::Heat {
+            neighbors.build(&particles.x, &particles.id);
+        }
+        let mut boundary = boundary;
+        if let BoundaryModel::Ghosts(rules) = &mut boundary
+            && !surfaces.is_empty()
+        {
+            *rules = wall::mirror_rules(case, &particles, &surfaces, &neighbors, &kernel);
+        }
+        match case.disorder {
+            Disorder::None => {}
+            Disorder::Shifting(_) => particles.shift = vec![[0.0; D]; particles.len()],
+            Disorder::TransportVelocity(_) => {
+                particles.transport_acceleration = vec![[0.0; D]; particles.len()]
+            }
+        }
+        if case.free_surface {
+            particles.lambda = vec![1.0; particles.len()];
+            particles.free_surface = vec![0.0; particles.len()];
+        }
+        let n = particles.len();
+        let n_material = particles.n_material;
+        let previous = particles.rollback_copy();
+        let mut sim = Simulation {
+            case: case.clone(),
+            eos: Eos::of(m),
+            // Both act on every fluid particle and enter the wall pressure alike; a
+            // Boussinesq fluid's buoyancy takes gravity's place (src/physics/thermal.rs).
+            body_force: std::array::from_fn(|k| {
+                case.body_force[k]
+                    + if case.boussinesq {
+                        0.0
+                    } else {
+                        case.gravity[k]
+                    }
+            }),
+            conduction: ConductionOperator::default(),
+            thermal: ThermalFlow::of(case),
+            records: Vec::new(),
+            wall_records: Vec::new(),
+            fell_back: vec![false; n],
+            density_gradients: Vec::new(),
+            remedy: Vec::new(),
+            pressure_rates: Vec::new(),
+            cell_order: Permutation::default(),
+            scheme_fallbacks: 0,
+            previous,
+            particles,
+            kernel,
+            neighbors,
+            boundary,
+            time: 0.0,
+            step_dt: 0.0,
+            steps: 0,
+            residual: f64::INFINITY,
+            max_density_deviation: 0.0,
+            pair_speed: 0.0,
+            max_acceleration: 0.0,
+            lost: Vec::new(),
+            initial_fluid: n_material,
+            open,
+            structure: Vec::new(),
+            structure_substeps: 0,
+            structure_seconds: 0.0,
+            structure_base: n_material,
+            neighbor_seconds: 0.0,
+            neighbor_builds: 0,
+        };
+        match case.physics {
+            Physics::Heat => {
+                sim.refresh_ghosts();
+                sim.build_conduction();
+            }
+            Physics::Elastic => {
+                sim.structure = elastic_bodies(case, &mut sim.particles, &sim.kernel);
+                sim.compute_elastic_rates()
+                    .map_err(|bad| Error::input(format!(
+                        "the elastic bodies' initial state is not physical: particle {} has {} = {}",
+                        bad.particle, bad.quantity, bad.value
+                    )))?;
+            }
+            Physics::Fluid => {
+                sim.rebuild_lists();
+                if case.relax_steps > 0 {
+                    sim.relax(case.relax_steps)?;
+                }
+                // Elastic bodies in the flow, their particles among the walls (walls at rest
+                // while the fluid is packed).
+                sim.structure = elastic_bodies(case, &mut sim.particles, &sim.kernel);
+                if !sim.structure.is_empty() {
+                    sim.particles.fluid_force = vec![[0.0; D]; sim.particles.len()];
+                }
+                sim.compute_fluid_rates();
+                sim.max_acceleration = sim.largest_acceleration();
+                // Their first kick takes the fluid's force of the pass just made.
+                sim.compute_elastic_rates().map_err(|bad| {
+                    Error::input(format!(
+                        "the elastic bodies' initial state is not physical: particle {} has {} = {}",
+                        bad.particle, bad.quantity, bad.value
+                    ))
+                })?;
+            }
+        }
+        Ok(sim)
+    }
+
+    /// `particles.relax_steps`: packs the fluid before t = 0. A lattice is an ordered crystal:
+    /// sheared, it holds the strain and gives it back all at once (a Taylor-Green vortex started
+    /// on the lattice keeps 0.38 of the exact energy at t = 0.4: docs/validation.md §8);
+    /// packed, the particles are in the glassy order the flow itself leaves them in (SPHinXsys
+    /// relaxes its bodies so too). Each step is one of the transport velocity at p_b =
+    /// rho0 c0^2 with the velocities set to 0 before it: the background pressure and the
+    /// case's pressure (the summed density's, or EDAC's) push the particles down their
+    /// gradients, walls in place.
+    /// A lattice is an equilibrium of that push: `particles.jitter` unsettles it first. The
+    /// case's initial fields are then set at the packed positions.
+    pub(super) fn relax(&mut self, steps: usize) -> Result<()> {
+        let n = self.particles.n_material;
+        // The packing is the transport velocity's alone (its p_b, its summed density), on a
+        // copy of the case that the case itself replaces after.
+        let case = self.case.clone();
+        let (rho0, c0) = (case.material.density, case.material.sound_speed);
+        self.case.disorder = Disorder::TransportVelocity(rho0 * c0 * c0);
+        self.case.density = Density::Summation;
+        self.case.background_pressure = 0.0;
+        self.particles.transport_acceleration = vec![[0.0; D]; self.particles.len()];
+        let dt = crate::solver::integrate::stable_dt(&self.case);
+        let p = &mut self.particles;
+        p.v[..n].fill([0.0; D]);
+        // The walls stay in place: moving ones, rigid bodies too, are put back after.
+        let motion = match &self.boundary {
+            BoundaryModel::Surfaces(walls) => walls.motion.clone(),
+            _ => None,
+        };
+        self.compute_fluid_rates();
+        for step in 0..steps {
+            self.particles.v[..n].fill([0.0; D]);
+            let first_bad = self.advance_fluid(dt).map_err(|bad| {
+                Error::input(format!(
+                    "particles.relax_steps: the packing went unstable: particle {} has {} = {}",
+                    bad.particle, bad.quantity, bad.value
+                ))
+            })?;
+            if let Some(i) = first_bad {
+                let bad = self.describe_instability(i);
+                return Err(Error::input(format!(
+                    "particles.relax_steps: the packing went unstable at its step {}: particle {} has {} = {}",
+                    step + 1,
+                    bad.particle,
+                    bad.quantity,
+                    bad.value
+                )));
+            }
+        }
+        self.case = case;
+        // The run's extremes and counts are of t >= 0, not of the packing's steps.
+        self.max_density_deviation = 0.0;
+        self.scheme_fallbacks = 0;
+        let p = &mut self.particles;
+        if !matches!(self.case.disorder, Disorder::TransportVelocity(_)) {
+            p.transport_acceleration = Vec::new();
+        }
+        p.transport_acceleration
+            .iter_mut()
+            .for_each(|a| *a = [0.0; D]);
+        p.v[..n].fill([0.0; D]);
+        p.rho[..n].fill(rho0);
+        p.p[..n].fill(0.0);
+        set_initial_fields(&self.case, p, &self.case.material)?;
+        if let BoundaryModel::Surfaces(walls) = &mut self.boundary {
+            walls.motion = motion;
+            walls.set_motion(&self.case, p, 0.0);
+        }
+        self.previous = p.rollback_copy();
+        self.rebuild_lists();
+        Ok(())
+    }
+
+    /// The scheme's correction of every material particle, from its kernel moments, folded
+    /// into the fixed conduction operator.
+    pub(super) fn build_conduction(&mut self) {
+        let scheme = self.case.scheme;
+        let n = self.particles.n_material;
+        let p = &self.particles;
+        let corrections = if scheme == Scheme::Sph {
+            vec![Correction::plain(); n]
+        } else {
+            (0..n)
+                .into_par_iter()
+                .map(|i| {
+                    let (m, hm) = Moments::of(
+                        i,
+                        &p.x,
+                        |j| p.mass[j] / p.rho[j],
+                        &self.neighbors,
+                        &self.kernel,
+                    );
+                    Correction::with_hessian(scheme, &m, &hm)
+                })
+                .collect()
+        };
+        self.scheme_fallbacks = corrections.iter().filter(|c| c.fell_back).count() as u64;
+        let properties = if self.case.bodies.is_empty() {
+            HeatProperties::uniform(&self.case.material)
+        } else {
+            let materials: Vec<_> = self
+                .case
+                .bodies
+                .iter()
+                .map(|b| b.material.clone())
+                .collect();
+            HeatProperties::per_body(&materials, &p.body[..n])
+        };
+        self.conduction =
+            ConductionOperator::new(p, &self.neighbors, &self.kernel, &corrections, properties);
+    }
+}
+
+/// Contract v2 `[initial]`: velocity and pressure (fluid; the density follows from the
+/// equation of state) and temperature (heat, a fluid that conducts and the solids in it) of
+/// every material particle from its expressions.
+pub(super) fn set_initial_fields<const D: usize>(
+    case: &Case,
+    p: &mut Particles<D>,
+    m: &crate::case::Material,
+) -> Result<()> {
+    let initial = &case.initial;
+    let eos = Eos::of(m);
+    if initial.hydrostatic {
+        hydrostatic_start(case, p, &eos);
+    }
+    for i in 0..p.len() {
+        // Solids in a flow lie among the walls.
+        if i >= p.n_material && p.kind[i] != Kind::Solid {
+            continue;
+        }
+        let x = p.x[i];
+        let at = [x[0], x[1], if D == 3 { x[2] } else { 0.0 }, 0.0];
+        let finite = |key: &str, value: f64| -> Result<f64> {
+            if value.is_finite() {
+                Ok(value)
+            } else {
+                Err(Error::input(format!(
+                    "{key} is {value} at x = {x:?}: expected a finite value everywhere in the material"
+                )))
+            }
+        };
+        if let Some(e) = initial.temperature.as_ref().filter(|_| m.conducts) {
+            p.temperature[i] = finite("initial.temperature", e.eval(&at))?;
+        }
+        if case.physics != Physics::Heat && i < p.n_material {
+            if let Some(v) = &initial.velocity {
+                for k in 0..D {
+                    p.v[i][k] = finite(&format!("initial.velocity[{k}]"), v[k].eval(&at))?;
+                }
+            }
+            if let Some(e) = &initial.pressure {
+                let pressure = finite("initial.pressure", e.eval(&at))?;
+                p.rho[i] = eos.density(pressure);
+                p.p[i] = pressure;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The elastic bodies of an elastic case, each with its particles (in store order), their
+/// lattice positions as the reference configuration, V0 = dx^D, and the clamp's particles
+/// held (at rest from the start).
+pub(super) fn elastic_bodies<const D: usize>(
+    case: &Case,
+    particles: &mut Particles<D>,
+    kernel: &SmoothingKernel,
+) -> Vec<ElasticBody<D>> {
+    let volume = case.dx.powi(D as i32);
+    case.bodies
+        .iter()
+        .enumerate()
+        .filter(|(_, b)| b.kind == crate::case::BodyKind::Elastic)
+        .map(|(b, body)| {
+            // In a flow its particles lie among the walls.
+            let index: Vec<usize> = (0..particles.len())
+                .filter(|&i| particles.body[i] as usize == b && particles.kind[i] == Kind::Elastic)
+                .collect();
+            let reference: Vec<Vector<D>> = index.iter().map(|&i| particles.x[i]).collect();
+            let clamped: Vec<bool> = reference
+                .iter()
+                .map(|x| {
+                    body.clamp
+                        .as_ref()
+                        .is_some_and(|c| c.signed_distance(x) < 0.0)
+                })
+                .collect();
+            for (&i, &held) in index.iter().zip(&clamped) {
+                if held {
+                    particles.v[i] = [0.0; D];
+                }
+            }
+            let model = ElasticModel {
+                material: body
+                    .material
+                    .elastic
+                    .expect("an elastic body's material is elastic"),
+                hourglass: case.hourglass,
+                gradient: case.elastic_gradient,
+                quadrature: case.elastic_quadrature,
+            };
+            let volume = vec![volume; index.len()];
+            let mirror = body
+                .clamp
+                .as_ref()
+                .filter(|_| case.elastic_clamp == crate::case::elastic::Clamp::Reflected)
+                .and_then(|c| {
+                    crate::structure::elastic::clamp_mirrors(
+                        &reference,
+                        &clamped,
+                        kernel.support_radius(),
+                        |x| c.signed_distance(x),
+                    )
+                })
+                .unwrap_or_default();
+            let particles = ReferenceParticles {
+                index,
+                position: reference,
+                volume,
+                clamped,
+                mirror,
+            };
+            ElasticBody::new(b as u16, model, particles, kernel)
+        })
+        .collect()
+}
+
+/// Contract v2 `initial.hydrostatic`: each fluid body at p = rho0 |g| (s - z), z = -g . x / |g|
+/// the height and s the body's free surface, its highest particle's z + dx/2; the density from
+/// the equation of state, and the mass rho dx^D of the particle's lattice cell. (With the mass
+/// rho0 dx^D of the rest state, the lattice would be less dense than its particles say, and
+/// the symmetric pressure gradient, exact where sum_j m_j grad W_ij = grad rho, would add
+/// 2 p grad(rho) / rho^2 to gravity: 2 g d / c0^2 of it at depth d, which held a tank 40
+/// particles deep at 2 % over rho0 g d at its bottom.)
+pub(super) fn hydrostatic_start<const D: usize>(case: &Case, p: &mut Particles<D>, eos: &Eos) {
+    let g: Vector<D> = from_slice(&case.gravity);
+    let g_norm = crate::base::vector::norm(&g);
+    let height = |x: &Vector<D>| -crate::base::vector::dot(&g, x) / g_norm;
+    let n = p.n_material;
+    let mut surface = vec![f64::NEG_INFINITY; case.bodies.len()];
+    for i in 0..n {
+        let b = p.body[i] as usize;
+        surface[b] = surface[b].max(height(&p.x[i]) + 0.5 * case.dx);
+    }
+    let cell = case.dx.powi(D as i32);
+    for i in 0..n {
+        let pressure = eos.rho0 * g_norm * (surface[p.body[i] as usize] - height(&p.x[i]));
+        p.p[i] = pressure;
+        p.rho[i] = eos.density(pressure);
+        p.mass[i] = p.rho[i] * cell;
+    }
+}
+
+/// Neighbour lists whose grid spans every particle (contract v2 bodies may reach past the
+/// domain), one period on the periodic axes.
+pub(super) fn lists_around<const D: usize>(
+    case: &Case,
+    x: &[Vector<D>],
+    support: f64,
+    skin: f64,
+    rows: usize,
+) -> NeighborList<D> {
+    let periodic: [bool; D] = std::array::from_fn(|k| case.is_periodic(k));
+    let mut lo: Vector<D> = std::array::from_fn(|k| case.domain.min[k]);
+    let mut hi: Vector<D> = std::array::from_fn(|k| case.domain.max[k]);
+    for xi in x {
+        for k in 0..D {
+            if !periodic[k] {
+                lo[k] = lo[k].min(xi[k] - case.dx);
+                hi[k] = hi[k].max(xi[k] + case.dx);
+            }
+        }
+    }
+    NeighborList::new(support, skin, lo, hi, periodic, rows)
+}

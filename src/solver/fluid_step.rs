@@ -1,0 +1,638 @@
+//! The fluid step: Stormer-Verlet with the density drifting (docs/architecture.md), its pair
+//! passes, the wall states they read, and the adaptive step.
+
+use rayon::prelude::*;
+
+use crate::store::domain::PeriodicWrap;
+
+use crate::base::vector::from_slice;
+use crate::boundary::wall::{self};
+use crate::case::{Density, DensityDiffusionModel, Disorder, Pressure, Scheme, ViscousLaplacian};
+use crate::physics::fluid;
+use crate::physics::terms::{
+    DensityDiffusion, Diffusion, EdacPressure, HydrostaticDensityDiffusion,
+    RenormalisedDensityDiffusion, TransportVelocity, WallRepulsion,
+};
+use crate::physics::thermal::{self};
+use crate::store::particles::Particles;
+
+use super::health::{Instability, StepExtremes, healthy_fluid, inside, max_of, scaled_residual};
+use super::{BoundaryModel, Simulation};
+
+impl<const D: usize> Simulation<D> {
+    /// One Stormer-Verlet step in which the density moves with the positions: kick v by
+    /// half a step with a(t), drift x and, after the continuity pass at the new positions with
+    /// the half-step velocity, rho by a whole step; then the momentum pass at the new x and
+    /// rho gives a(t + dt) for the second half kick:
+    ///   v' = v + dt/2 a(x, rho);  x'' = x + dt v';  rho'' = rho + dt D(x'', v');
+    ///   v'' = v' + dt/2 a(x'', rho'', v').
+    /// For an acoustic mode (rho' = w v, v' = -w rho) this is stable for w dt < 2 and keeps
+    /// the amplitude, where kicking rho like v with the rates of one pass per step (the step
+    /// this replaced) multiplies it by sqrt(1 + (w dt)^2 / 2 + (w dt)^4 / 16) every step,
+    /// for any dt: a still tank under gravity blew up within a second (docs/architecture.md).
+    /// Returns the first material particle that is not `healthy` after the step.
+    ///
+    /// Each pass over the particles does all it can, since from 1e5 particles on the passes
+    /// stream from memory: the first kick and the drift also give the fluid records and the
+    /// lists' displacement test; the density update gives the pressures and the records
+    /// again; the second kick also gives the residual, the density deviation and the health of
+    /// every particle.
+    pub(super) fn advance_fluid(
+        &mut self,
+        dt: f64,
+    ) -> std::result::Result<Option<usize>, Instability> {
+        let n = self.particles.n_material;
+        self.step_dt = dt;
+        let half = 0.5 * dt;
+        let prev = &mut self.previous;
+        // Boundary particles and the temperature do not change in a fluid step (the walls'
+        // velocities are set again before they are read): both buffers hold them, but for
+        // the walls' densities, which the last step's extrapolation wrote into the buffer that
+        // is now the last good one.
+        self.particles.swap_rollback(prev);
+        self.particles.p.copy_from_slice(&prev.p);
+        if self.thermal.is_some() {
+            // T' = T + dt dT/dt, the rates of the step's start, for the fluid and the solids
+            // (src/physics/thermal.rs; the walls' rates are 0, their rules set them again)
+            let p = &mut self.particles;
+            let rate = &p.temperature_rate;
+            p.temperature
+                .par_iter_mut()
+                .zip(&prev.temperature)
+                .zip(rate)
+                .for_each(|((t, &t0), &r)| *t = t0 + dt * r);
+        }
+        let p_b = self.case.background_pressure;
+        let Particles {
+            x,
+            v,
+            rho,
+            p: pressure,
+            mass,
+            acceleration: a,
+            transport_acceleration: transport,
+            ..
+        } = &mut self.particles;
+        rho[n..].copy_from_slice(&prev.rho[n..]);
+        // The transport velocity v~' = v' + dt/2 a~ moves the particles (Adami, Hu & Adams
+        // 2013; `TransportVelocity`), and the continuity pass sees them at it.
+        let (a, transport) = (&*a, &*transport);
+        let wrap = PeriodicWrap::<D>::of(&self.case);
+        let neighbors = &self.neighbors;
+        // Boundary particles do not move: both buffers hold the same positions and velocities.
+        let mut moved_too_far = v[..n]
+            .par_iter_mut()
+            .zip(x[..n].par_iter_mut())
+            .zip(rho[..n].par_iter_mut())
+            .zip(self.records[..n].par_iter_mut())
+            .enumerate()
+            .map(|(i, (((v, x), rho), record))| {
+                *v = std::array::from_fn(|k| prev.v[i][k] + half * a[i][k]);
+                let moves_with = match transport.get(i) {
+                    Some(t) => std::array::from_fn(|k| v[k] + half * t[k]),
+                    None => *v,
+                };
+                *x = wrap.apply(std::array::from_fn(|k| prev.x[i][k] + dt * moves_with[k]));
+                // rho and p of the last good state, until the continuity pass moves them
+                *rho = prev.rho[i];
+                *record =
+                    fluid::FluidRecord::fluid(*x, moves_with, mass[i], *rho, pressure[i] + p_b);
+                neighbors.has_moved_too_far(i, x)
+            })
+            .reduce(|| false, |a, b| a | b);
+        if let BoundaryModel::Surfaces(walls) = &mut self.boundary
+            && walls.motion.is_some()
+        {
+            // Walls that move are where they are at the end of the step before the lists are
+            // tested: their particles count in the displacement test too.
+            walls.set_motion(&self.case, &mut self.particles, self.time + dt);
+            let (x, neighbors) = (&self.particles.x, &self.neighbors);
+            moved_too_far |= (n..x.len())
+                .into_par_iter()
+                .any(|b| neighbors.has_moved_too_far(b, &x[b]));
+        }
+        if !self.structure.is_empty() {
+            // The elastic bodies to the step's end, their particles in the displacement test.
+            self.advance_structure_in_flow(dt)?;
+            let (x, neighbors) = (&self.particles.x, &self.neighbors);
+            moved_too_far |= self
+                .structure
+                .iter()
+                .flat_map(|b| &b.index)
+                .any(|&i| neighbors.has_moved_too_far(i, &x[i]));
+        }
+        if let Some(open) = &self.open {
+            moved_too_far |= open.move_buffers(
+                &self.case,
+                &mut self.particles,
+                &self.previous,
+                dt,
+                &self.neighbors,
+            );
+        }
+        if moved_too_far {
+            self.rebuild_lists();
+        }
+        self.set_wall_velocities();
+        self.set_open_states();
+        self.refresh_wall_records();
+        // The density by summation (`DensitySummation`) or the continuity equation.
+        let summation = self.case.density == Density::Summation;
+        if summation {
+            let mut rho = std::mem::take(&mut self.particles.rho);
+            self.fluid_pairs()
+                .summed_densities(&mut rho[..n], self.case.dx);
+            self.particles.rho = rho;
+        } else {
+            self.density_rates();
+        }
+        let Particles {
+            v,
+            rho,
+            p: pressure,
+            density_rate: drho,
+            transport_acceleration: transport,
+            ..
+        } = &mut self.particles;
+        let (eos, v, drho, prev) = (&self.eos, &*v, &*drho, &self.previous);
+        let p_b = self.case.background_pressure;
+        let edac = matches!(self.case.pressure, Pressure::Edac { .. });
+        rho[..n]
+            .par_iter_mut()
+            .zip(pressure[..n].par_iter_mut())
+            .zip(self.records[..n].par_iter_mut())
+            .enumerate()
+            .for_each(|(i, ((rho, pressure), record))| {
+                if !summation {
+                    *rho = prev.rho[i] + dt * drho[i];
+                }
+                // EDAC: p of the last good state, which its pass moves next
+                if !edac {
+                    *pressure = eos.pressure(*rho);
+                }
+                *record =
+                    fluid::FluidRecord::fluid(record.x, v[i], record.mass, *rho, *pressure + p_b);
+            });
+        if !transport.is_empty() {
+            // v~' - v' = dt/2 a~, in the order the lists' rebuild may have changed
+            self.remedy.resize(n, [0.0; D]);
+            self.remedy
+                .par_iter_mut()
+                .zip(&transport[..n])
+                .for_each(|(dv, t)| *dv = t.map(|t| half * t));
+        }
+        if edac {
+            // p' = p + dt dp/dt at the new positions and densities (Ramachandran & Puri 2019)
+            self.pressure_rates();
+            let Particles { rho, p, .. } = &mut self.particles;
+            let rho = &*rho;
+            let (rates, prev) = (&self.pressure_rates, &self.previous);
+            p[..n]
+                .par_iter_mut()
+                .zip(self.records[..n].par_iter_mut())
+                .enumerate()
+                .for_each(|(i, (p, record))| {
+                    *p = prev.p[i] + dt * rates[i].rate;
+                    record.p_over_rho2 = *p / (rho[i] * rho[i]);
+                });
+        }
+        self.accelerations();
+        if let BoundaryModel::Surfaces(walls) = &mut self.boundary
+            && let Some(motion) = &mut walls.motion
+        {
+            motion.kick_rigid(half);
+        }
+        let rho0 = self.eos.rho0;
+        let escape = self.escape_bounds();
+        let Particles {
+            x,
+            v,
+            rho,
+            id,
+            acceleration: a,
+            ..
+        } = &mut self.particles;
+        let (x, id, a, rho) = (&*x, &*id, &*a, &*rho);
+        // With particles.max_lost > 0, a particle that escapes is lost, not a failure.
+        let may_lose = self.case.max_lost > 0.0;
+        let after = v[..n]
+            .par_iter_mut()
+            .enumerate()
+            .map(|(i, v)| {
+                for k in 0..D {
+                    v[k] += half * a[i][k];
+                }
+                let ratio = rho[i] / rho0;
+                let escaped = !inside(&x[i], &escape);
+                let bad = !healthy_fluid(&x[i], v, ratio) || (escaped && !may_lose);
+                StepExtremes {
+                    // a particle on its way out does not set the step
+                    max_acceleration2: if escaped {
+                        0.0
+                    } else {
+                        crate::base::vector::dot(&a[i], &a[i])
+                    },
+                    max_speed2: crate::base::vector::dot(v, v),
+                    max_density_deviation: (ratio - 1.0).abs(),
+                    first_bad: bad.then_some((id[i], i)),
+                    escaped: escaped as usize,
+                }
+            })
+            .reduce(StepExtremes::default, StepExtremes::combine);
+        // Residual max|dv/dt| tau / max|v|, tau = L^2 / nu
+        // (an inviscid fluid: the acoustic time L / c0)
+        let (length, m) = (self.case.smallest_extent(), &self.case.material);
+        let tau = if m.kinematic_viscosity > 0.0 {
+            length * length / m.kinematic_viscosity
+        } else {
+            length / m.sound_speed
+        };
+        self.residual = scaled_residual(
+            after.max_acceleration2.sqrt() * tau,
+            after.max_speed2.sqrt(),
+        );
+        if after.first_bad.is_none() && after.escaped > 0 {
+            // Over the limit: the first escaped particle, by id, fails the step.
+            let allowed = (self.case.max_lost * self.initial_fluid as f64).floor() as usize;
+            if self.lost.len() + after.escaped > allowed {
+                let (x, id) = (&self.particles.x, &self.particles.id);
+                return Ok((0..n)
+                    .filter(|&i| !inside(&x[i], &escape))
+                    .min_by_key(|&i| id[i]));
+            }
+        }
+        if after.first_bad.is_none() {
+            self.max_acceleration = after.max_acceleration2.sqrt();
+            self.max_density_deviation =
+                self.max_density_deviation.max(after.max_density_deviation);
+            // (before any removal, which reorders the particles the gradients are of)
+            if let Disorder::Shifting(a) = self.case.disorder {
+                self.shift_particles(a, dt);
+            }
+            if after.escaped > 0 {
+                self.remove_escaped(&escape);
+            }
+            self.exchange_open();
+        }
+        Ok(after.first_bad.map(|(_, i)| i))
+    }
+
+    /// Particle shifting (src/physics/shifting.rs, coefficient `a`) after a good step of
+    /// `dt`, from the concentration gradients of its momentum pass, positions wrapped across
+    /// the periodic sides.
+    pub(super) fn shift_particles(&mut self, a: f64, dt: f64) {
+        let n = self.particles.n_material;
+        let p = &mut self.particles;
+        crate::physics::shifting::shifts(
+            &self.remedy[..n],
+            &p.v[..n],
+            self.kernel.h,
+            a,
+            dt,
+            &mut p.shift[..n],
+        );
+        let wrap = PeriodicWrap::<D>::of(&self.case);
+        let p = &mut self.particles;
+        for (x, s) in p.x[..n].iter_mut().zip(&p.shift) {
+            *x = wrap.apply(std::array::from_fn(|k| x[k] + s[k]));
+        }
+    }
+
+    /// Neighbour lists (rebuilt when a particle has moved half the skin), pressures, records,
+    /// then both passes (`density_rates`, `accelerations`): Eqs. 4-5 at the current state.
+    pub(super) fn compute_fluid_rates(&mut self) {
+        if self.neighbors.needs_rebuild(&self.particles.x) {
+            self.rebuild_lists();
+        }
+        if self.case.pressure == Pressure::EquationOfState {
+            fluid::update_pressure(&mut self.particles, &self.eos);
+        }
+        fluid::pack_fluid(
+            &self.particles,
+            self.case.background_pressure,
+            &mut self.records,
+        );
+        self.set_wall_velocities();
+        self.set_open_states();
+        self.refresh_wall_records();
+        self.density_rates();
+        self.pressure_rates();
+        self.accelerations();
+    }
+
+    /// The pair loops' view of the case and the current records.
+    pub(super) fn fluid_pairs(&self) -> fluid::FluidPairs<'_, D> {
+        let case = &self.case;
+        let second_order = case.viscous_laplacian == ViscousLaplacian::SecondOrder;
+        let c0 = case.material.sound_speed;
+        let h = self.kernel.h;
+        let diffusion = match (case.density_diffusion, case.density_diffusion_model) {
+            (0.0, _) => Diffusion::None,
+            (delta, DensityDiffusionModel::Molteni) => {
+                Diffusion::Molteni(DensityDiffusion(delta * h * c0))
+            }
+            (delta, DensityDiffusionModel::Fourtakas) => {
+                Diffusion::Fourtakas(HydrostaticDensityDiffusion {
+                    coefficient: delta * h * c0,
+                    gravity: from_slice(&case.gravity),
+                    eos: self.eos,
+                    fluid_records: self.particles.n_material,
+                })
+            }
+            (delta, DensityDiffusionModel::Antuono) => {
+                Diffusion::Antuono(RenormalisedDensityDiffusion {
+                    coefficient: delta * h * c0,
+                    gradients: &self.density_gradients,
+                    fluid_records: self.particles.n_material,
+                })
+            }
+        };
+        fluid::FluidPairs {
+            records: &self.records,
+            wall_records: &self.wall_records,
+            neighbors: &self.neighbors,
+            kernel: &self.kernel,
+            // The second-order viscous Laplacian has a pass of its own (`accelerations`).
+            dynamic_viscosity: if second_order {
+                0.0
+            } else {
+                self.dynamic_viscosity()
+            },
+            body_force: self.body_force,
+            scheme: if second_order {
+                Scheme::Sph
+            } else {
+                case.scheme
+            },
+            diffusion,
+            artificial_viscosity: case.artificial_viscosity * c0 * h,
+            wall_repulsion: {
+                let n = self.particles.n_material;
+                let walls = match &self.boundary {
+                    BoundaryModel::Ghosts(_) => 0,
+                    BoundaryModel::Walls(walls) => walls.len(),
+                    BoundaryModel::Surfaces(walls) => walls.surface.len(),
+                };
+                WallRepulsion::new(case.wall_repulsion, case.dx, c0, n..n + walls)
+            },
+            pair_speed: case.time.adaptive,
+            remedy: match case.disorder {
+                Disorder::None => fluid::Remedy::None,
+                Disorder::Shifting(_) => fluid::Remedy::Shifting {
+                    inverse_w_dx: 1.0 / self.kernel.w(case.dx),
+                },
+                Disorder::TransportVelocity(background_pressure) => {
+                    fluid::Remedy::TransportVelocity(TransportVelocity {
+                        background_pressure,
+                        transport: &self.remedy,
+                    })
+                }
+            },
+        }
+    }
+
+    /// Walls of any shape whose surface velocity changes in time but whose particles stay:
+    /// their velocities at the end of the step in progress (walls that move were moved there
+    /// by `advance_fluid`).
+    pub(super) fn set_wall_velocities(&mut self) {
+        if let BoundaryModel::Surfaces(walls) = &mut self.boundary
+            && walls.time_dependent
+            && walls.motion.is_none()
+        {
+            walls.set_motion(&self.case, &mut self.particles, self.time + self.step_dt);
+        }
+    }
+
+    /// The wall particles' records from their current positions and velocities, with the
+    /// pressures (raised by the pressure gradient's background pressure) and densities of the
+    /// last extrapolation: what the continuity pass reads of them.
+    pub(super) fn refresh_wall_records(&mut self) {
+        let (p, p_b) = (&self.particles, self.case.background_pressure);
+        let n = p.n_material;
+        self.records[n..]
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(w, r)| {
+                let j = n + w;
+                *r = fluid::FluidRecord::fluid(p.x[j], p.v[j], p.mass[j], p.rho[j], p.p[j] + p_b);
+            });
+    }
+
+    /// The first pass: d rho/dt of the fluid (continuity and density diffusion) from the
+    /// current records and lists.
+    pub(super) fn density_rates(&mut self) {
+        let n = self.particles.n_material;
+        if self.case.density_diffusion > 0.0
+            && self.case.density_diffusion_model == DensityDiffusionModel::Antuono
+        {
+            let mut gradients = std::mem::take(&mut self.density_gradients);
+            gradients.resize(n, [0.0; D]);
+            let p = &self.particles;
+            crate::physics::terms::renormalised_density_gradients(
+                &p.x,
+                &p.mass,
+                &p.rho,
+                &self.neighbors,
+                &self.kernel,
+                &mut gradients,
+            );
+            self.density_gradients = gradients;
+        }
+        let mut rates = std::mem::take(&mut self.particles.density_rate);
+        self.fluid_pairs().density_rates(&mut rates[..n]);
+        self.particles.density_rate = rates;
+    }
+
+    /// EDAC's pass (src/physics/terms/edac.rs) at the current records; nothing under the
+    /// equation of state.
+    pub(super) fn pressure_rates(&mut self) {
+        let Pressure::Edac { alpha } = self.case.pressure else {
+            return;
+        };
+        let c0 = self.case.material.sound_speed;
+        let edac = EdacPressure {
+            sound_speed_squared: c0 * c0,
+            damping: alpha * self.kernel.h * c0 / 8.0,
+            support_radius: self.kernel.support_radius(),
+        };
+        let n = self.particles.n_material;
+        let mut rates = std::mem::take(&mut self.pressure_rates);
+        rates.resize(n, fluid::PressureRates::ZERO);
+        self.fluid_pairs().pressure_rates(&edac, &mut rates);
+        self.pressure_rates = rates;
+    }
+
+    /// The second pass: wall extrapolation and the wall records from the fluid's current
+    /// pressures and velocities, then dv/dt of the fluid (Eq. 5).
+    pub(super) fn accelerations(&mut self) {
+        match &mut self.boundary {
+            BoundaryModel::Walls(walls) => {
+                crate::boundary::wall_state::extrapolate_wall_pressure(
+                    &mut self.particles,
+                    &self.neighbors,
+                    &self.kernel,
+                    &self.eos,
+                    &self.body_force,
+                );
+                fluid::pack_walls(
+                    &self.particles,
+                    walls,
+                    self.case.background_pressure,
+                    &mut self.records,
+                    &mut self.wall_records,
+                );
+            }
+            BoundaryModel::Surfaces(walls) => {
+                walls.extrapolate(
+                    &mut self.particles,
+                    &self.neighbors,
+                    &self.kernel,
+                    &self.eos,
+                    &self.body_force,
+                );
+                wall::pack_surface_walls(
+                    &self.particles,
+                    walls,
+                    self.case.background_pressure,
+                    &mut self.records,
+                    &mut self.wall_records,
+                );
+            }
+            BoundaryModel::Ghosts(_) => unreachable!("fluid cases have walls"),
+        }
+        let n = self.particles.n_material;
+        let mut acceleration = std::mem::take(&mut self.particles.acceleration);
+        let mut fell_back = std::mem::take(&mut self.fell_back);
+        // What the remedy's sums go to: a~ (a field), or shifting's gradients (scratch).
+        let mut remedy_out = match self.case.disorder {
+            Disorder::None => Vec::new(),
+            Disorder::Shifting(_) => {
+                let mut gradients = std::mem::take(&mut self.remedy);
+                gradients.resize(n, [0.0; D]);
+                gradients
+            }
+            Disorder::TransportVelocity(_) => {
+                self.remedy.resize(n, [0.0; D]);
+                std::mem::take(&mut self.particles.transport_acceleration)
+            }
+        };
+        self.pair_speed = self.fluid_pairs().accelerations(
+            &mut acceleration[..n],
+            &mut fell_back[..n],
+            &mut remedy_out,
+        );
+        if self.case.viscous_laplacian == ViscousLaplacian::SecondOrder {
+            crate::physics::terms::viscosity::add_second_order_viscosity(
+                self.case.scheme,
+                self.dynamic_viscosity(),
+                &self.particles,
+                (&self.records, &self.wall_records),
+                &self.neighbors,
+                &self.kernel,
+                &mut acceleration[..n],
+                &mut fell_back[..n],
+            );
+        }
+        if let (Some(heat), BoundaryModel::Surfaces(walls)) = (&self.thermal, &self.boundary) {
+            wall::set_wall_temperatures(
+                &self.case,
+                &mut self.particles,
+                &walls.surface,
+                &self.neighbors,
+                &self.kernel,
+            );
+            let mut rates = std::mem::take(&mut self.particles.temperature_rate);
+            thermal::temperature_rates(
+                heat,
+                &self.particles,
+                &self.neighbors,
+                &self.kernel,
+                &mut rates,
+            );
+            self.particles.temperature_rate = rates;
+            thermal::add_buoyancy(
+                heat,
+                &self.particles.temperature[..n],
+                &mut acceleration[..n],
+            );
+        }
+        if matches!(self.case.pressure, Pressure::Edac { .. }) {
+            // The neighbours' mean pressure out of the pressure gradient (Basa, Quinlan &
+            // Lastiwka 2009): p~_i G_i (src/physics/terms/edac.rs).
+            acceleration[..n]
+                .par_iter_mut()
+                .zip(&self.pressure_rates[..n])
+                .for_each(|(a, r)| {
+                    for k in 0..D {
+                        a[k] += r.mean * r.unit_gradient[k];
+                    }
+                });
+        }
+        self.particles.acceleration = acceleration;
+        self.fell_back = fell_back;
+        match self.case.disorder {
+            Disorder::None => {}
+            Disorder::Shifting(_) => self.remedy = remedy_out,
+            Disorder::TransportVelocity(_) => self.particles.transport_acceleration = remedy_out,
+        }
+        if self.case.scheme == Scheme::Fpm {
+            self.scheme_fallbacks += self.fell_back.iter().filter(|f| **f).count() as u64;
+        }
+        self.rigid_reactions();
+        self.elastic_reactions();
+    }
+
+    /// mu = rho0 nu of the fluid.
+    pub(super) fn dynamic_viscosity(&self) -> f64 {
+        self.case.material.density * self.case.material.kinematic_viscosity
+    }
+
+    /// The step of Monaghan & Kos 1999 from the current rates (`time.adaptive`),
+    ///   dt = cfl min(min_i sqrt(h / |a_i|), h / (c0 + max_ij |h v_ij . r_ij / (r^2 + eta^2)|)),
+    /// and the viscous limit cfl 0.5 h^2 / nu of the fixed step (`integrate::stable_dt`).
+    pub fn adaptive_dt(&self) -> f64 {
+        let case = &self.case;
+        let h = self.kernel.h;
+        let force = if self.max_acceleration > 0.0 {
+            (h / self.max_acceleration).sqrt()
+        } else {
+            f64::INFINITY
+        };
+        let acoustic = h / (case.material.sound_speed + self.pair_speed);
+        let viscous = 0.5 * h * h / case.material.kinematic_viscosity;
+        case.time.cfl
+            * force
+                .min(acoustic)
+                .min(viscous)
+                .min(crate::solver::integrate::thermal_limit(case))
+    }
+
+    /// A free-surface flow's `lambda` and `free_surface` fields at the current state
+    /// (src/physics/free_surface.rs), for the outputs; nothing for other cases.
+    pub fn mark_free_surface(&mut self) {
+        if self.particles.lambda.is_empty() {
+            return;
+        }
+        let n = self.particles.n_material;
+        let p = &mut self.particles;
+        crate::physics::free_surface::lambdas(
+            &p.x,
+            &p.mass,
+            &p.rho,
+            &self.neighbors,
+            &self.kernel,
+            &mut p.lambda[..n],
+        );
+        for (flag, &lambda) in p.free_surface.iter_mut().zip(&p.lambda) {
+            *flag = (lambda < crate::physics::free_surface::THRESHOLD) as u8 as f64;
+        }
+    }
+
+    pub(super) fn largest_acceleration(&self) -> f64 {
+        let n = self.particles.n_material;
+        max_of(&self.particles.acceleration[..n], |a| {
+            crate::base::vector::dot(a, a)
+        })
+        .sqrt()
+    }
+}
