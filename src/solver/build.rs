@@ -22,6 +22,7 @@ use crate::store::particles::{Kind, Particles};
 use crate::structure::ElasticBody;
 use crate::structure::elastic::{ElasticModel, ReferenceParticles};
 
+use super::health::Instability;
 use super::{BoundaryModel, NEIGHBOR_SKIN, Simulation};
 
 impl<const D: usize> Simulation<D> {
@@ -35,96 +36,9 @@ impl<const D: usize> Simulation<D> {
         let mut surfaces = Vec::new();
         let mut open = None;
         let boundary = if case.bodies.is_empty() {
-            let material = lattice::material_lattice::<D>(case);
-            match case.physics {
-                Physics::Heat => {
-                    for &x in &material {
-                        particles.push(Kind::Solid, x, mass, rho0, m.initial_temperature);
-                    }
-                    let ghosts = box_walls::mirrored_ghosts(case, &material);
-                    let mut rules = GhostRules::default();
-                    for (x, g) in ghosts {
-                        let t = g.offset + g.sign * m.initial_temperature;
-                        particles.push(Kind::Boundary, x, mass, rho0, t);
-                        rules.push(g.offset, [(g.source, g.sign)]);
-                    }
-                    BoundaryModel::Ghosts(rules)
-                }
-                Physics::Fluid => {
-                    for &x in &material {
-                        particles.push(Kind::Fluid, x, mass, rho0, 0.0);
-                    }
-                    BoundaryModel::Walls(box_walls::push_walls(case, &mut particles, mass, rho0))
-                }
-                Physics::Elastic => unreachable!("an elastic case has bodies"),
-            }
+            box_particles(case, &mut particles, mass)
         } else {
-            let Filled {
-                material,
-                walls,
-                buffers,
-            } = fill::fill::<D>(case)?;
-            let kind = match case.physics {
-                Physics::Heat => Kind::Solid,
-                Physics::Fluid => Kind::Fluid,
-                Physics::Elastic => Kind::Elastic,
-            };
-            let mut rng = crate::base::rng::SplitMix64::new(case.seed);
-            for (x, b) in material {
-                let x = if case.jitter > 0.0 {
-                    x.map(|xk| xk + case.jitter * case.dx * rng.symmetric())
-                } else {
-                    x
-                };
-                // Each body's own material (several only in a heat case).
-                let own = &case.bodies[b as usize].material;
-                let rho = own.density;
-                let mass = rho * case.dx.powi(D as i32);
-                particles.push(kind, x, mass, rho, own.initial_temperature);
-                *particles.body.last_mut().expect("just pushed") = b;
-            }
-            for (x, surface) in walls {
-                // A solid in a flow: the fluid's wall, with its own temperature.
-                let body = &case.bodies[surface.body as usize];
-                let (kind, t) = if body.is_solid_in_flow() {
-                    (Kind::Solid, body.material.initial_temperature)
-                } else if body.kind == crate::case::BodyKind::Rigid {
-                    (Kind::Rigid, m.initial_temperature)
-                } else if body.kind == crate::case::BodyKind::Elastic {
-                    (Kind::Elastic, m.initial_temperature)
-                } else {
-                    (Kind::Boundary, m.initial_temperature)
-                };
-                particles.push(Kind::Boundary, x, mass, rho0, t);
-                *particles.kind.last_mut().expect("just pushed") = kind;
-                *particles.body.last_mut().expect("just pushed") = surface.body;
-                surfaces.push(surface);
-            }
-            for (x, b) in buffers {
-                particles.push(Kind::Boundary, x, mass, rho0, m.initial_temperature);
-                *particles.body.last_mut().expect("just pushed") = b;
-            }
-            open = OpenBoundaries::new(case, &particles, surfaces.len());
-            if let Some(open) = &open {
-                open.start(case, &mut particles, &Eos::of(m));
-            }
-            set_initial_fields(case, &mut particles, m)?;
-            match case.physics {
-                // The rules need the lists: set below. Elastic bodies have no boundary
-                // particles.
-                Physics::Heat | Physics::Elastic => BoundaryModel::Ghosts(GhostRules::default()),
-                Physics::Fluid => {
-                    let walls_end = particles.n_material + surfaces.len();
-                    let mut walls = SurfaceWalls::new(
-                        case,
-                        std::mem::take(&mut surfaces),
-                        &particles.x[..walls_end],
-                    );
-                    // Before the last-good copy is taken: both buffers hold the wall velocities.
-                    walls.set_motion(case, &mut particles, 0.0);
-                    BoundaryModel::Surfaces(walls)
-                }
-            }
+            body_particles(case, &mut particles, &mut surfaces, &mut open, mass)?
         };
         // Heat particles never move: lists without a skin, built once, for material rows only.
         let (skin, rows) = match case.physics {
@@ -145,17 +59,7 @@ impl<const D: usize> Simulation<D> {
         {
             *rules = wall::mirror_rules(case, &particles, &surfaces, &neighbors, &kernel);
         }
-        match case.disorder {
-            Disorder::None => {}
-            Disorder::Shifting(_) => particles.shift = vec![[0.0; D]; particles.len()],
-            Disorder::TransportVelocity(_) => {
-                particles.transport_acceleration = vec![[0.0; D]; particles.len()]
-            }
-        }
-        if case.free_surface {
-            particles.lambda = vec![1.0; particles.len()];
-            particles.free_surface = vec![0.0; particles.len()];
-        }
+        optional_fields(case, &mut particles);
         let n = particles.len();
         let n_material = particles.n_material;
         let previous = particles.rollback_copy();
@@ -204,42 +108,47 @@ impl<const D: usize> Simulation<D> {
             neighbor_seconds: 0.0,
             neighbor_builds: 0,
         };
-        match case.physics {
+        sim.start()?;
+        Ok(sim)
+    }
+
+    /// The physics' first state: the heat ghosts and operator; the elastic bodies' rates; the
+    /// fluid's lists, packing, elastic bodies and first rates.
+    fn start(&mut self) -> Result<()> {
+        // An elastic body whose first rates are not finite is bad input.
+        let unphysical = |bad: Instability| {
+            Error::input(format!(
+                "the elastic bodies' initial state is not physical: particle {} has {} = {}",
+                bad.particle, bad.quantity, bad.value
+            ))
+        };
+        match self.case.physics {
             Physics::Heat => {
-                sim.refresh_ghosts();
-                sim.build_conduction();
+                self.refresh_ghosts();
+                self.build_conduction();
             }
             Physics::Elastic => {
-                sim.structure = elastic_bodies(case, &mut sim.particles, &sim.kernel);
-                sim.compute_elastic_rates()
-                    .map_err(|bad| Error::input(format!(
-                        "the elastic bodies' initial state is not physical: particle {} has {} = {}",
-                        bad.particle, bad.quantity, bad.value
-                    )))?;
+                self.structure = elastic_bodies(&self.case, &mut self.particles, &self.kernel);
+                self.compute_elastic_rates().map_err(unphysical)?;
             }
             Physics::Fluid => {
-                sim.rebuild_lists();
-                if case.relax_steps > 0 {
-                    sim.relax(case.relax_steps)?;
+                self.rebuild_lists();
+                if self.case.relax_steps > 0 {
+                    self.relax(self.case.relax_steps)?;
                 }
                 // Elastic bodies in the flow, their particles among the walls (walls at rest
                 // while the fluid is packed).
-                sim.structure = elastic_bodies(case, &mut sim.particles, &sim.kernel);
-                if !sim.structure.is_empty() {
-                    sim.particles.fluid_force = vec![[0.0; D]; sim.particles.len()];
+                self.structure = elastic_bodies(&self.case, &mut self.particles, &self.kernel);
+                if !self.structure.is_empty() {
+                    self.particles.fluid_force = vec![[0.0; D]; self.particles.len()];
                 }
-                sim.compute_fluid_rates();
-                sim.max_acceleration = sim.largest_acceleration();
+                self.compute_fluid_rates();
+                self.max_acceleration = self.largest_acceleration();
                 // Their first kick takes the fluid's force of the pass just made.
-                sim.compute_elastic_rates().map_err(|bad| {
-                    Error::input(format!(
-                        "the elastic bodies' initial state is not physical: particle {} has {} = {}",
-                        bad.particle, bad.quantity, bad.value
-                    ))
-                })?;
+                self.compute_elastic_rates().map_err(unphysical)?;
             }
         }
-        Ok(sim)
+        Ok(())
     }
 
     /// `particles.relax_steps`: packs the fluid before t = 0. A lattice is an ordered crystal:
@@ -351,6 +260,131 @@ impl<const D: usize> Simulation<D> {
         };
         self.conduction =
             ConductionOperator::new(p, &self.neighbors, &self.kernel, &corrections, properties);
+    }
+}
+
+/// A v1 case's particles on the box lattice: the material, then the heat ghosts or the
+/// fluid's walls behind the sides.
+fn box_particles<const D: usize>(
+    case: &Case,
+    particles: &mut Particles<D>,
+    mass: f64,
+) -> BoundaryModel<D> {
+    let m = &case.material;
+    let rho0 = m.density;
+    let material = lattice::material_lattice::<D>(case);
+    match case.physics {
+        Physics::Heat => {
+            for &x in &material {
+                particles.push(Kind::Solid, x, mass, rho0, m.initial_temperature);
+            }
+            let ghosts = box_walls::mirrored_ghosts(case, &material);
+            let mut rules = GhostRules::default();
+            for (x, g) in ghosts {
+                let t = g.offset + g.sign * m.initial_temperature;
+                particles.push(Kind::Boundary, x, mass, rho0, t);
+                rules.push(g.offset, [(g.source, g.sign)]);
+            }
+            BoundaryModel::Ghosts(rules)
+        }
+        Physics::Fluid => {
+            for &x in &material {
+                particles.push(Kind::Fluid, x, mass, rho0, 0.0);
+            }
+            BoundaryModel::Walls(box_walls::push_walls(case, particles, mass, rho0))
+        }
+        Physics::Elastic => unreachable!("an elastic case has bodies"),
+    }
+}
+
+/// A case of bodies' particles: each material body's with its own material, the walls' with
+/// their surfaces, the open boundaries' buffers, and the initial fields.
+fn body_particles<const D: usize>(
+    case: &Case,
+    particles: &mut Particles<D>,
+    surfaces: &mut Vec<fill::Surface<D>>,
+    open: &mut Option<OpenBoundaries<D>>,
+    mass: f64,
+) -> Result<BoundaryModel<D>> {
+    let m = &case.material;
+    let rho0 = m.density;
+    let Filled {
+        material,
+        walls,
+        buffers,
+    } = fill::fill::<D>(case)?;
+    let kind = match case.physics {
+        Physics::Heat => Kind::Solid,
+        Physics::Fluid => Kind::Fluid,
+        Physics::Elastic => Kind::Elastic,
+    };
+    let mut rng = crate::base::rng::SplitMix64::new(case.seed);
+    for (x, b) in material {
+        let x = if case.jitter > 0.0 {
+            x.map(|xk| xk + case.jitter * case.dx * rng.symmetric())
+        } else {
+            x
+        };
+        // Each body's own material (several only in a heat case).
+        let own = &case.bodies[b as usize].material;
+        let rho = own.density;
+        let mass = rho * case.dx.powi(D as i32);
+        particles.push(kind, x, mass, rho, own.initial_temperature);
+        *particles.body.last_mut().expect("just pushed") = b;
+    }
+    for (x, surface) in walls {
+        // A solid in a flow: the fluid's wall, with its own temperature.
+        let body = &case.bodies[surface.body as usize];
+        let (kind, t) = if body.is_solid_in_flow() {
+            (Kind::Solid, body.material.initial_temperature)
+        } else if body.kind == crate::case::BodyKind::Rigid {
+            (Kind::Rigid, m.initial_temperature)
+        } else if body.kind == crate::case::BodyKind::Elastic {
+            (Kind::Elastic, m.initial_temperature)
+        } else {
+            (Kind::Boundary, m.initial_temperature)
+        };
+        particles.push(Kind::Boundary, x, mass, rho0, t);
+        *particles.kind.last_mut().expect("just pushed") = kind;
+        *particles.body.last_mut().expect("just pushed") = surface.body;
+        surfaces.push(surface);
+    }
+    for (x, b) in buffers {
+        particles.push(Kind::Boundary, x, mass, rho0, m.initial_temperature);
+        *particles.body.last_mut().expect("just pushed") = b;
+    }
+    *open = OpenBoundaries::new(case, particles, surfaces.len());
+    if let Some(open) = open {
+        open.start(case, particles, &Eos::of(m));
+    }
+    set_initial_fields(case, particles, m)?;
+    Ok(match case.physics {
+        // The rules need the lists: set below. Elastic bodies have no boundary
+        // particles.
+        Physics::Heat | Physics::Elastic => BoundaryModel::Ghosts(GhostRules::default()),
+        Physics::Fluid => {
+            let walls_end = particles.n_material + surfaces.len();
+            let mut walls =
+                SurfaceWalls::new(case, std::mem::take(surfaces), &particles.x[..walls_end]);
+            // Before the last-good copy is taken: both buffers hold the wall velocities.
+            walls.set_motion(case, particles, 0.0);
+            BoundaryModel::Surfaces(walls)
+        }
+    })
+}
+
+/// The fields only some cases carry: the remedies' and the free surface's.
+fn optional_fields<const D: usize>(case: &Case, particles: &mut Particles<D>) {
+    match case.disorder {
+        Disorder::None => {}
+        Disorder::Shifting(_) => particles.shift = vec![[0.0; D]; particles.len()],
+        Disorder::TransportVelocity(_) => {
+            particles.transport_acceleration = vec![[0.0; D]; particles.len()]
+        }
+    }
+    if case.free_surface {
+        particles.lambda = vec![1.0; particles.len()];
+        particles.free_surface = vec![0.0; particles.len()];
     }
 }
 

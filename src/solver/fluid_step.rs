@@ -41,9 +41,30 @@ impl<const D: usize> Simulation<D> {
         &mut self,
         dt: f64,
     ) -> std::result::Result<Option<usize>, Instability> {
-        let n = self.particles.n_material;
         self.step_dt = dt;
-        let half = 0.5 * dt;
+        self.start_fluid_step(dt);
+        if self.kick_and_drift(dt)? {
+            self.rebuild_lists();
+        }
+        self.set_wall_velocities();
+        self.set_open_states();
+        self.refresh_wall_records();
+        self.drift_density(dt);
+        self.accelerations();
+        if let BoundaryModel::Surfaces(walls) = &mut self.boundary
+            && let Some(motion) = &mut walls.motion
+        {
+            motion.kick_rigid(0.5 * dt);
+        }
+        let escape = self.escape_bounds();
+        let after = self.second_kick(dt, &escape);
+        Ok(self.end_fluid_step(&after, &escape, dt))
+    }
+
+    /// The step's start from the last good state: what a fluid step does not change (the
+    /// boundary particles, the pressures until they are found again), and the temperature's
+    /// explicit step.
+    fn start_fluid_step(&mut self, dt: f64) {
         let prev = &mut self.previous;
         // Boundary particles and the temperature do not change in a fluid step (the walls'
         // velocities are set again before they are read): both buffers hold them, but for
@@ -62,6 +83,15 @@ impl<const D: usize> Simulation<D> {
                 .zip(rate)
                 .for_each(|((t, &t0), &r)| *t = t0 + dt * r);
         }
+    }
+
+    /// The first kick and the drift of the fluid, with the records and the lists'
+    /// displacement test, and the moving walls, elastic bodies and open buffers to the step's
+    /// end: whether a particle moved too far for the lists.
+    fn kick_and_drift(&mut self, dt: f64) -> std::result::Result<bool, Instability> {
+        let n = self.particles.n_material;
+        let half = 0.5 * dt;
+        let prev = &self.previous;
         let p_b = self.case.background_pressure;
         let Particles {
             x,
@@ -130,12 +160,15 @@ impl<const D: usize> Simulation<D> {
                 &self.neighbors,
             );
         }
-        if moved_too_far {
-            self.rebuild_lists();
-        }
-        self.set_wall_velocities();
-        self.set_open_states();
-        self.refresh_wall_records();
+        Ok(moved_too_far)
+    }
+
+    /// The density and the pressure at the drifted positions: summed or drifted by the
+    /// continuity rates, the pressure by the equation of state or EDAC's pass, the records
+    /// again; the transport velocity's offset of the step.
+    fn drift_density(&mut self, dt: f64) {
+        let n = self.particles.n_material;
+        let half = 0.5 * dt;
         // The density by summation (`DensitySummation`) or the continuity equation.
         let summation = self.case.density == Density::Summation;
         if summation {
@@ -196,14 +229,14 @@ impl<const D: usize> Simulation<D> {
                     record.p_over_rho2 = *p / (rho[i] * rho[i]);
                 });
         }
-        self.accelerations();
-        if let BoundaryModel::Surfaces(walls) = &mut self.boundary
-            && let Some(motion) = &mut walls.motion
-        {
-            motion.kick_rigid(half);
-        }
+    }
+
+    /// The second kick, and what it finds over the fluid particles: the extremes and the
+    /// first unhealthy one.
+    fn second_kick(&mut self, dt: f64, escape: &[(f64, f64); D]) -> StepExtremes {
+        let n = self.particles.n_material;
+        let half = 0.5 * dt;
         let rho0 = self.eos.rho0;
-        let escape = self.escape_bounds();
         let Particles {
             x,
             v,
@@ -215,7 +248,7 @@ impl<const D: usize> Simulation<D> {
         let (x, id, a, rho) = (&*x, &*id, &*a, &*rho);
         // With particles.max_lost > 0, a particle that escapes is lost, not a failure.
         let may_lose = self.case.max_lost > 0.0;
-        let after = v[..n]
+        v[..n]
             .par_iter_mut()
             .enumerate()
             .map(|(i, v)| {
@@ -223,7 +256,7 @@ impl<const D: usize> Simulation<D> {
                     v[k] += half * a[i][k];
                 }
                 let ratio = rho[i] / rho0;
-                let escaped = !inside(&x[i], &escape);
+                let escaped = !inside(&x[i], escape);
                 let bad = !healthy_fluid(&x[i], v, ratio) || (escaped && !may_lose);
                 StepExtremes {
                     // a particle on its way out does not set the step
@@ -238,7 +271,19 @@ impl<const D: usize> Simulation<D> {
                     escaped: escaped as usize,
                 }
             })
-            .reduce(StepExtremes::default, StepExtremes::combine);
+            .reduce(StepExtremes::default, StepExtremes::combine)
+    }
+
+    /// After the second kick: the residual; a good step takes its extremes, shifts, removes
+    /// the escaped and exchanges the open boundaries' particles. Returns the first particle
+    /// that fails the step.
+    fn end_fluid_step(
+        &mut self,
+        after: &StepExtremes,
+        escape: &[(f64, f64); D],
+        dt: f64,
+    ) -> Option<usize> {
+        let n = self.particles.n_material;
         // Residual max|dv/dt| tau / max|v|, tau = L^2 / nu
         // (an inviscid fluid: the acoustic time L / c0)
         let (length, m) = (self.case.smallest_extent(), &self.case.material);
@@ -256,9 +301,9 @@ impl<const D: usize> Simulation<D> {
             let allowed = (self.case.max_lost * self.initial_fluid as f64).floor() as usize;
             if self.lost.len() + after.escaped > allowed {
                 let (x, id) = (&self.particles.x, &self.particles.id);
-                return Ok((0..n)
-                    .filter(|&i| !inside(&x[i], &escape))
-                    .min_by_key(|&i| id[i]));
+                return (0..n)
+                    .filter(|&i| !inside(&x[i], escape))
+                    .min_by_key(|&i| id[i]);
             }
         }
         if after.first_bad.is_none() {
@@ -270,11 +315,11 @@ impl<const D: usize> Simulation<D> {
                 self.shift_particles(a, dt);
             }
             if after.escaped > 0 {
-                self.remove_escaped(&escape);
+                self.remove_escaped(escape);
             }
             self.exchange_open();
         }
-        Ok(after.first_bad.map(|(_, i)| i))
+        after.first_bad.map(|(_, i)| i)
     }
 
     /// Particle shifting (src/physics/shifting.rs, coefficient `a`) after a good step of
