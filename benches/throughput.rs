@@ -16,7 +16,7 @@ fn case(name: &str, sets: &[String]) -> Case {
 
 fn steps(c: &mut Criterion) {
     let mut group = c.benchmark_group("step");
-    for bench in sph::bench::benches(true)
+    for bench in sph::app::bench::benches(true)
         .into_iter()
         .filter(|b| b.dim == 2 && b.name.ends_with("1e4"))
     {

@@ -14,10 +14,9 @@
 // Index loops over 0..D read like the component formulas they implement.
 #![allow(clippy::needless_range_loop)]
 
+pub mod app;
 pub mod base;
-pub mod bench;
 pub mod boundary;
-pub mod budget;
 pub mod case;
 pub mod expr;
 pub mod geometry;
@@ -29,7 +28,6 @@ pub mod physics;
 pub mod run;
 pub mod setup;
 pub mod solver;
-pub mod starter;
 pub mod store;
 pub mod structure;
 pub mod validation;

@@ -7,7 +7,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Parser, Subcommand};
-use sph::budget;
+use sph::app::budget;
 use sph::case::{DEFAULT_MAX_PARTICLES, Override, Physics, TimeMethod};
 use sph::output::summary::Summary;
 use sph::{Case, Error, RunOptions};
@@ -258,15 +258,15 @@ fn execute(command: Command) -> sph::Result<ExitCode> {
             filter,
         } => {
             use_threads(threads)?;
-            let chosen: Vec<_> = sph::bench::benches(quick)
+            let chosen: Vec<_> = sph::app::bench::benches(quick)
                 .into_iter()
                 .filter(|b| filter.as_ref().is_none_or(|f| b.name.contains(f.as_str())))
                 .collect();
             // Round by round, so that a slow spell of a shared machine spreads over all.
-            let mut runs: Vec<Vec<sph::bench::BenchResult>> = vec![Vec::new(); chosen.len()];
+            let mut runs: Vec<Vec<sph::app::bench::BenchResult>> = vec![Vec::new(); chosen.len()];
             for _ in 0..repeat {
                 for (b, runs) in chosen.iter().zip(&mut runs) {
-                    let r = sph::bench::run_bench(b, particle_steps)?;
+                    let r = sph::app::bench::run_bench(b, particle_steps)?;
                     if !json {
                         eprintln!(
                             "{}: {:.3e} particle-steps/s",
@@ -276,14 +276,14 @@ fn execute(command: Command) -> sph::Result<ExitCode> {
                     runs.push(r);
                 }
             }
-            let results: Vec<_> = runs.into_iter().map(sph::bench::median).collect();
+            let results: Vec<_> = runs.into_iter().map(sph::app::bench::median).collect();
             if json {
                 println!(
                     "{}",
                     serde_json::to_string_pretty(&results).expect("results serialise")
                 );
             } else {
-                print!("{}", sph::bench::table(&results));
+                print!("{}", sph::app::bench::table(&results));
             }
             Ok(ExitCode::SUCCESS)
         }
@@ -298,7 +298,7 @@ fn execute(command: Command) -> sph::Result<ExitCode> {
                 .file_stem()
                 .map(|s| s.to_string_lossy().into_owned())
                 .unwrap_or_default();
-            sph::starter::write_starter(&path, &case_name, physics)?;
+            sph::app::starter::write_starter(&path, &case_name, physics)?;
             println!(
                 "wrote {}: check it with `sph check {0}`, run it with `sph run {0}`",
                 path.display()

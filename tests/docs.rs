@@ -139,8 +139,8 @@ fn case_format_md_documents_every_key() {
 
 #[test]
 fn the_starter_case_names_every_key() {
-    let mut written = starter_keys(&sph::starter::starter_case("demo", Physics::Heat));
-    written.extend(starter_keys(&sph::starter::starter_case(
+    let mut written = starter_keys(&sph::app::starter::starter_case("demo", Physics::Heat));
+    written.extend(starter_keys(&sph::app::starter::starter_case(
         "demo",
         Physics::Fluid,
     )));
