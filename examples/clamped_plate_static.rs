@@ -7,10 +7,10 @@
 //!
 //! defaults 4 quintic 1.0 quadratic 0.3 4 0 1.0; NODAL=1 in the environment takes the nodal
 //! quadrature instead of the cell one, HELD=1 a held clamp instead of a reflected one.
+use sph::case::elastic::{Constitutive, ElasticMaterial};
 use sph::case::elastic::{GradientOrder, Quadrature};
 use sph::kernel::{KernelKind, SmoothingKernel};
 use sph::structure::elastic::{ElasticBody, ElasticModel, ReferenceParticles, clamp_mirrors};
-use sph::structure::{Constitutive, ElasticMaterial};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();

@@ -114,7 +114,7 @@ pub struct Material {
     /// T_ref of the buoyancy.
     pub reference_temperature: f64,
     /// An elastic body's material (`youngs_modulus` given).
-    pub elastic: Option<crate::structure::ElasticMaterial>,
+    pub elastic: Option<elastic::ElasticMaterial>,
 }
 
 impl Material {

@@ -828,14 +828,14 @@ fn check_material(m: &RawMaterial, physics: Physics, key: &str) -> Result<Materi
                 "{key}.poisson_ratio = {nu}: expected -1 < nu < 0.5 (0.5 is incompressible, which a weakly compressible solid cannot be)"
             )));
         }
-        Some(crate::structure::ElasticMaterial {
+        Some(super::elastic::ElasticMaterial {
             density: m.density,
             youngs_modulus: e,
             poisson_ratio: nu,
             constitutive: match m.constitutive {
-                schema::RawConstitutive::NeoHookean => crate::structure::Constitutive::NeoHookean,
+                schema::RawConstitutive::NeoHookean => super::elastic::Constitutive::NeoHookean,
                 schema::RawConstitutive::SaintVenantKirchhoff => {
-                    crate::structure::Constitutive::SaintVenantKirchhoff
+                    super::elastic::Constitutive::SaintVenantKirchhoff
                 }
             },
         })

@@ -17,6 +17,7 @@ use serde::Serialize;
 
 use crate::base::error::Result;
 use crate::case::{Case, FrontReference, Observer, ObserverKind};
+use crate::output::summary::ObserverSummary;
 use crate::output::{chart, create_dir, write_atomic};
 use crate::solver::Simulation;
 
@@ -24,13 +25,6 @@ use crate::solver::Simulation;
 #[derive(Debug, Clone, Default, PartialEq, serde::Deserialize, Serialize)]
 pub struct Series {
     pub rows: Vec<Vec<f64>>,
-}
-
-/// What summary.json says of one observer.
-#[derive(Debug, Clone, Serialize)]
-pub struct ObserverSummary {
-    pub samples: usize,
-    pub last: BTreeMap<String, f64>,
 }
 
 /// The columns after `t` of an observer of a case in `dim` dimensions.

@@ -53,6 +53,13 @@ pub struct ProfileError {
     pub max_relative: f64,
 }
 
+/// What summary.json says of one observer.
+#[derive(Debug, Clone, Serialize)]
+pub struct ObserverSummary {
+    pub samples: usize,
+    pub last: std::collections::BTreeMap<String, f64>,
+}
+
 /// What the elastic bodies of a flow cost (`summary.json` `structure`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct StructureCost {
@@ -96,7 +103,7 @@ pub struct Summary {
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub profiles: Vec<ProfileError>,
     /// Each observer's number of samples and last values (contract v2).
-    pub observers: std::collections::BTreeMap<String, crate::observe::ObserverSummary>,
+    pub observers: std::collections::BTreeMap<String, ObserverSummary>,
     /// Elastic bodies in a flow: their sub-steps and the share of the run's wall time they
     /// took (fluid-structure interaction).
     #[serde(skip_serializing_if = "Option::is_none")]

@@ -1,61 +1,11 @@
-//! Hyperelastic materials of elastic bodies: the first Piola-Kirchhoff stress P(F) and the
-//! strain energy density Psi(F), P = dPsi/dF. In 2D the body is in plane strain: the same
+//! Hyperelastic materials of elastic bodies (their data in src/case/elastic.rs): the first
+//! Piola-Kirchhoff stress P(F) and the strain energy density Psi(F), P = dPsi/dF. In 2D the body is in plane strain: the same
 //! formulas on 2 x 2 tensors, the out-of-plane stretch 1.
 
 use super::tensor::{self, Matrix};
-
-/// `material.constitutive`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Constitutive {
-    /// S = lambda tr(E) I + 2 mu E, E = (F^T F - I) / 2 (large rotations, small strains).
-    SaintVenantKirchhoff,
-    /// The compressible neo-Hookean solid (Bonet & Wood 2008, Eq. 6.28):
-    /// P = mu (F - F^-T) + lambda ln(J) F^-T.
-    NeoHookean,
-}
-
-impl Constitutive {
-    pub fn name(self) -> &'static str {
-        match self {
-            Constitutive::SaintVenantKirchhoff => "saint-venant-kirchhoff",
-            Constitutive::NeoHookean => "neo-hookean",
-        }
-    }
-}
-
-/// An elastic material, from `density`, `youngs_modulus`, `poisson_ratio` and `constitutive`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ElasticMaterial {
-    pub density: f64,
-    pub youngs_modulus: f64,
-    pub poisson_ratio: f64,
-    pub constitutive: Constitutive,
-}
+use crate::case::elastic::{Constitutive, ElasticMaterial};
 
 impl ElasticMaterial {
-    /// Lame's lambda = E nu / ((1 + nu) (1 - 2 nu)).
-    pub fn lambda(&self) -> f64 {
-        let (e, nu) = (self.youngs_modulus, self.poisson_ratio);
-        e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu))
-    }
-
-    /// The shear modulus mu = E / (2 (1 + nu)).
-    pub fn mu(&self) -> f64 {
-        self.youngs_modulus / (2.0 * (1.0 + self.poisson_ratio))
-    }
-
-    /// c_s = sqrt(K / rho0), K = E / (3 (1 - 2 nu)): the sound speed of Gray, Monaghan &
-    /// Swift 2001's plate.
-    pub fn sound_speed(&self) -> f64 {
-        let bulk = self.youngs_modulus / (3.0 * (1.0 - 2.0 * self.poisson_ratio));
-        (bulk / self.density).sqrt()
-    }
-
-    /// The P-wave speed sqrt((lambda + 2 mu) / rho0), the fastest wave: the stable step's.
-    pub fn p_wave_speed(&self) -> f64 {
-        ((self.lambda() + 2.0 * self.mu()) / self.density).sqrt()
-    }
-
     /// P(F); None where det F <= 0 (the material turned inside out).
     pub fn first_piola<const D: usize>(&self, f: &Matrix<D>) -> Option<Matrix<D>> {
         let (lambda, mu) = (self.lambda(), self.mu());

@@ -46,9 +46,9 @@ use std::collections::HashMap;
 
 use rayon::prelude::*;
 
-use super::constitutive::ElasticMaterial;
 use super::tensor::{self, Matrix};
 use crate::base::vector::{Vector, dot, norm, sub};
+use crate::case::elastic::ElasticMaterial;
 use crate::case::elastic::{GradientOrder, Quadrature};
 use crate::kernel::SmoothingKernel;
 
@@ -734,8 +734,8 @@ fn reference_pairs<const D: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::case::elastic::Constitutive;
     use crate::kernel::KernelKind;
-    use crate::structure::constitutive::Constitutive;
 
     /// A 2D block of n x m particles dx apart and its body.
     fn block(n: usize, m: usize, constitutive: Constitutive) -> ElasticBody<2> {

@@ -8,6 +8,5 @@ pub mod elastic;
 pub mod rigid;
 pub mod tensor;
 
-pub use constitutive::{Constitutive, ElasticMaterial};
 pub use elastic::ElasticBody;
 pub use rigid::RigidBody;

@@ -17,11 +17,11 @@ use crate::run::{Evaluation, Finish, Report, RunRecord};
 use crate::validation::{Benchmark, figure, series};
 use serde::{Deserialize, Serialize};
 
+use crate::case::elastic::Constitutive;
 use crate::case::{Case, Observer};
 use crate::geometry::Shape;
 use crate::observe::Series;
 use crate::output::summary::ErrorReport;
-use crate::structure::Constitutive;
 use crate::validation::oscillating_plate::{only_elastic_body, tip_observer};
 
 /// The observer the comparison adds.
