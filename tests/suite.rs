@@ -21,6 +21,7 @@ mod fsi;
 mod heat_materials;
 mod heat_validation;
 mod hostile_input;
+mod layers;
 mod moving_walls;
 mod observers;
 mod open_boundaries;
