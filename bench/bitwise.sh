@@ -17,7 +17,7 @@
 # `cargo build --release`. Each binary runs its own revision's case file (the base's from
 # `git archive`) with the overrides of the table below, one thread each, the two side by side;
 # the outputs stay in target/bitwise/runs/{base,new}/CASE for a look. A case the base does not
-# have is listed as new and not compared. The runs take about a minute on two cores.
+# have is listed as new and not compared. The runs take one to two minutes on two cores.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -26,8 +26,8 @@ cd "$(dirname "$0")/.."
 # analytic.interval (the analytic observers' sampling) is cut so that they take several samples.
 # The steady heat solves (time.method = "steady") run as they are: one solve, well under a
 # second except heat-torus (66 000 particles, a few seconds). heat-plate and heat-source march
-# to steady state: they stop at time.end long before. Every run also gets output.vtk=false and
-# output.plots=false.
+# to steady state: they stop at time.end long before. "-": no overrides. Every run also gets
+# output.vtk=false and output.plots=false. A new bundled case needs a row here.
 overrides_table='
 heat-plate          time.end=2e-3
 heat-source         time.end=1.25e-3
