@@ -1,5 +1,5 @@
 """L2 and max relative error of a PySPH Poiseuille run against the Morris et al. 1997 series,
-with the norms sph uses (CASE_FORMAT.md): over fluid particles, u = x-velocity,
+with the norms sph uses (docs/case-format.md, Error norms): over fluid particles, u = x-velocity,
 l2 = sqrt(sum (u - u_exact)^2 / sum u_exact^2), max = max|u - u_exact| / max|u_exact|.
 
 usage: python pysph_error.py OUTPUT_DIR      (prints one JSON line)

@@ -1,5 +1,5 @@
-//! The command line contract (CASE_FORMAT.md): exit status 0 done, 1 run failed, 2 bad input,
-//! one clear message naming the key, never a panic.
+//! The command line contract (docs/case-format.md, Exit status): exit status 0 done, 1 run
+//! failed, 2 bad input, one clear message naming the key, never a panic.
 
 use std::path::Path;
 use std::process::{Command, Output};

@@ -84,7 +84,7 @@ fn poiseuille_in_3d_matches_2d_and_the_series() {
     // 20 particles across (the bundled 40 take minutes in 3D): the 3D channel, periodic in x
     // and z, follows the same series as the 2D one. Plain SPH at 20 across is measured at
     // L2 1.4 % (2D) and 1.2 % (3D) at steady state, most of it the lattice bias of the
-    // eta^2 guard in the viscous term (DESIGN.md).
+    // eta^2 guard in the viscous term (docs/equations.md §1).
     let (d2, d3) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
     let s2 = run_bundled_in("poiseuille", &["particles.dx=5e-5"], d2.path());
     let s3 = run_bundled_in(

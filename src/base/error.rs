@@ -50,8 +50,8 @@ impl Error {
         }
     }
 
-    /// The process exit status this error maps to (CASE_FORMAT.md: 1 run failed, 2 bad input;
-    /// 130 interrupted, the shell's code for SIGINT).
+    /// The process exit status this error maps to (docs/case-format.md, Exit status: 1 run
+    /// failed, 2 bad input; 130 interrupted, the shell's code for SIGINT).
     pub fn exit_code(&self) -> i32 {
         match self {
             Error::Input(_) => 2,

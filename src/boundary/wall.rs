@@ -1,5 +1,5 @@
-//! Walls of any shape (DESIGN.md, docs/walls.md), from each wall particle's distance d_b behind
-//! its surface and the normal n into the wall.
+//! Walls of any shape (docs/equations.md §5, docs/walls.md), from each wall particle's
+//! distance d_b behind its surface and the normal n into the wall.
 //!
 //! - Heat: wall particle b takes the temperature of its mirror point x_m = x_b - 2 d_b n,
 //!   interpolated from the material exactly for linear fields (src/physics/approx/mls.rs):

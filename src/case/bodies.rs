@@ -1,4 +1,4 @@
-//! Contract v2 (CASE_FORMAT.md, docs/case-format.md): bodies, their walls, initial fields and
+//! Contract v2 (docs/case-format.md): bodies, their walls, initial fields and
 //! observers, as written (`Raw*`) and as validated. Parsed once here; the core sees only the
 //! typed forms.
 
@@ -153,8 +153,8 @@ pub struct Wall {
 }
 
 impl Wall {
-    /// What a solid body is to the fluid it touches (CASE_FORMAT.md): a no-slip obstacle at
-    /// rest whose particles conduct heat.
+    /// What a solid body is to the fluid it touches (docs/case-format.md, Bodies in a flow): a
+    /// no-slip obstacle at rest whose particles conduct heat.
     pub fn solid(dim: usize, shape: &Shape) -> Wall {
         let (lo, hi) = shape.bounds();
         Wall {
@@ -169,9 +169,9 @@ impl Wall {
         }
     }
 
-    /// What a rigid body is to the fluid (CASE_FORMAT.md): a no-slip wall whose particles
-    /// move with the body (src/structure/rigid.rs sets their places and velocities), taking no
-    /// part in the heat.
+    /// What a rigid body is to the fluid (docs/case-format.md, Bodies in a flow): a no-slip
+    /// wall whose particles move with the body (src/structure/rigid.rs sets their places and
+    /// velocities), taking no part in the heat.
     pub fn rigid(dim: usize, shape: &Shape) -> Wall {
         Wall {
             moves: true,

@@ -164,7 +164,7 @@ pub struct CaseSource {
     pub overrides: Vec<Override>,
 }
 
-/// A validated case. Every field has passed the rules of CASE_FORMAT.md.
+/// A validated case. Every field has passed the rules of docs/case-format.md.
 #[derive(Debug, Clone)]
 pub struct Case {
     pub name: String,
@@ -288,7 +288,7 @@ impl Case {
         Ok(Case { source, ..case })
     }
 
-    /// Applies every value rule of CASE_FORMAT.md and builds the typed case; STL paths are
+    /// Applies every value rule of docs/case-format.md and builds the typed case; STL paths are
     /// taken relative to the working directory.
     pub fn from_raw(raw: RawCase) -> Result<Case> {
         Case::from_raw_in(raw, Path::new(""))

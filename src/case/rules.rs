@@ -349,7 +349,7 @@ fn give_walls(
         )));
     }
     // A solid is the fluid's wall too: a no-slip obstacle at rest; a rigid body a no-slip
-    // wall that moves with it (CASE_FORMAT.md).
+    // wall that moves with it (docs/case-format.md, Bodies in a flow).
     let mut bodies = bodies;
     for b in bodies.iter_mut() {
         if physics == Physics::Fluid && b.kind == BodyKind::Solid {

@@ -1,4 +1,4 @@
-//! The case file as written by a user (CASE_FORMAT.md): serde structs with every documented
+//! The case file as written by a user (docs/case-format.md): serde structs with every documented
 //! default. Nothing here is checked beyond types; `Case::from_raw` validates values once.
 
 use serde::Deserialize;

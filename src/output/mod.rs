@@ -1,4 +1,4 @@
-//! Output files (CASE_FORMAT.md, Outputs): final.csv, summary.json, VTK snapshots and the
+//! Output files (docs/case-format.md, Outputs): final.csv, summary.json, VTK snapshots and the
 //! ParaView series, profile.csv, PNG pictures, animation.gif. Every file is written
 //! atomically: to a temporary name in the same folder, then renamed, so a crash never leaves a
 //! half-written file.

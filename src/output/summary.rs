@@ -13,7 +13,7 @@ pub struct ParticleCounts {
     pub removed: usize,
 }
 
-/// Errors against the case's exact solution at the final time (CASE_FORMAT.md norms).
+/// Errors against the case's exact solution at the final time (docs/case-format.md, Error norms).
 #[derive(Debug, Clone, Serialize)]
 pub struct ErrorReport {
     pub solution: String,

@@ -1,4 +1,4 @@
-//! Weakly compressible viscous flow, seed Eqs. 4-5 in DESIGN.md's convention:
+//! Weakly compressible viscous flow, seed Eqs. 4-5 in the convention of docs/equations.md §1, §3:
 //!
 //!   d rho_i/dt = rho_i sum_j V_j v_ij . grad_i W_ij                                    (Eq. 4)
 //!   dv_i/dt = - sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2) grad_i W_ij

@@ -1,4 +1,4 @@
-//! Heat conduction, seed Eq. 3, in the form of Cleary & Monaghan 1999 (DESIGN.md):
+//! Heat conduction, seed Eq. 3, in the form of Cleary & Monaghan 1999 (docs/equations.md §2):
 //!
 //!   c_i dT_i/dt = sum_j m_j / (rho_i rho_j) (k_i + k_j) (T_i - T_j) (r_ij . grad_i W_ij) / (r^2 + eta^2)
 //!                 + Q_i / rho_i

@@ -1,4 +1,4 @@
-//! Heat in a flow (issue 15; DESIGN.md "Heat in a flow, and between bodies"). A fluid whose
+//! Heat in a flow (issue 15; docs/equations.md §6). A fluid whose
 //! material gives `conductivity` carries a temperature with its particles (Lagrangian: no
 //! advection term), and so do the solid bodies in the flow, which are its walls too
 //! (conjugate heat transfer). Both conduct by seed Eq. 3 in Cleary & Monaghan 1999's form over

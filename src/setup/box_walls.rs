@@ -1,4 +1,4 @@
-//! Boundary particles outside the domain (DESIGN.md, Boundaries).
+//! Boundary particles outside the domain (docs/equations.md §4).
 //!
 //! - Heat: mirrored ghosts. Each ghost is the mirror image of a material particle across a
 //!   side (or, near corners, across several), with T_g = 2 T_w - T_i at a Dirichlet side and

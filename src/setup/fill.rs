@@ -509,10 +509,10 @@ fn in_domain<const D: usize>(case: &Case, x: &Vector<D>) -> bool {
     (0..D).all(|k| x[k] >= case.domain.min[k] && x[k] <= case.domain.max[k])
 }
 
-/// A solid in a flow is the fluid's wall too (CASE_FORMAT.md): thinner than the kernel
-/// support, the fluid on its two sides would see each other through it, and one side would
-/// lack the wall particles its kernel needs. Its thickness is 2 (d_max + dx/2), d_max its
-/// deepest particle's depth.
+/// A solid in a flow is the fluid's wall too (docs/case-format.md, Bodies in a flow): thinner
+/// than the kernel support, the fluid on its two sides would see each other through it, and
+/// one side would lack the wall particles its kernel needs. Its thickness is 2 (d_max + dx/2),
+/// d_max its deepest particle's depth.
 fn check_solid_thickness<const D: usize>(
     case: &Case,
     walls: &[(Vector<D>, Surface<D>)],

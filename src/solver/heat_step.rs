@@ -25,7 +25,7 @@ impl<const D: usize> Simulation<D> {
         self.residual = self.heat_residual();
     }
 
-    /// Residual max|dT/dt| tau / max|T|, tau = L^2 / alpha (CASE_FORMAT.md,
+    /// Residual max|dT/dt| tau / max|T|, tau = L^2 / alpha (docs/case-format.md,
     /// time.steady_tolerance; alpha the least diffusive material's, the slowest), from the last
     /// computed rates and the current temperatures.
     pub(super) fn heat_residual(&self) -> f64 {

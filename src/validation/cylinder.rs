@@ -24,7 +24,7 @@ use crate::output::summary::ErrorReport;
 /// The observer the comparison adds.
 pub const OBSERVER: &str = "schaefer-turek";
 
-/// A benchmark of Schaefer & Turek 1996 (DESIGN.md): the centre of their bounds.
+/// A benchmark of Schaefer & Turek 1996 (docs/equations.md §9): the centre of their bounds.
 #[derive(Debug, PartialEq)]
 pub struct Benchmark {
     pub reynolds: f64,

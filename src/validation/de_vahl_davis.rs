@@ -29,7 +29,7 @@ pub const POINTS: usize = 201;
 /// The observers the comparison adds (module doc).
 pub const OBSERVERS: [&str; 3] = ["dvd-nu", "dvd-u", "dvd-v"];
 
-/// One row of de Vahl Davis 1983 (Pr = 0.71; DESIGN.md's table).
+/// One row of de Vahl Davis 1983 (Pr = 0.71; docs/equations.md §9).
 #[derive(Debug, PartialEq)]
 pub struct Benchmark {
     pub rayleigh: f64,

@@ -1,4 +1,4 @@
-//! Exact solutions of the seed's validation problems (DESIGN.md, Exact solutions), with their
+//! Exact solutions of the seed's validation problems (docs/equations.md §8), with their
 //! parameters taken from the case's own keys.
 
 use std::f64::consts::PI;
@@ -682,7 +682,7 @@ pub fn taylor_couette_coefficients(r1: f64, r2: f64, w1: f64) -> (f64, f64) {
     (-w1 * r1 * r1 / span, w1 * r1 * r1 * r2 * r2 / span)
 }
 
-/// Relative error norms (CASE_FORMAT.md):
+/// Relative error norms (docs/case-format.md, Error norms):
 /// l2 = sqrt(sum (u - u_exact)^2 / sum u_exact^2), max = max |u - u_exact| / max |u_exact|.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct ErrorNorms {
@@ -983,7 +983,7 @@ mod tests {
 
     #[test]
     fn heat_source_centre_value() {
-        // DESIGN.md: square, T(centre) = 0.07367 Q a^2 / k
+        // docs/equations.md §8: square, T(centre) = 0.07367 Q a^2 / k
         let s = ExactSolution::HeatSource {
             a: 2.0,
             b: 2.0,
@@ -997,7 +997,7 @@ mod tests {
 
     #[test]
     fn flows_match_morris_centre_line_values() {
-        // DESIGN.md: Morris 1997 settings, centre-line u/v0 at the comparison times.
+        // docs/equations.md §8: Morris 1997 settings, centre-line u/v0 at the comparison times.
         let (l, nu) = (1e-3, 1e-6);
         let p = ExactSolution::Poiseuille {
             l,

@@ -210,7 +210,7 @@ impl<const D: usize> Evaluation<D> for Ghia {
 mod tests {
     use super::*;
 
-    /// DESIGN.md's coordinates of Ghia's points, to their 4 decimals.
+    /// The published coordinates of Ghia's points (docs/equations.md §9), to their 4 decimals.
     #[test]
     fn ghia_indices_are_the_published_coordinates() {
         let y = [
