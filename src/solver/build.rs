@@ -551,3 +551,35 @@ pub(super) fn lists_around<const D: usize>(
     }
     NeighborList::new(support, skin, lo, hi, periodic, rows)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::testing::case;
+    use super::*;
+
+    /// A box heat case mirrors each material particle within the kernel's support across
+    /// each side (cubic, h = 1.2 dx: the first two rows), and across both sides at a corner;
+    /// a case of bodies gives each wall particle its surface.
+    #[test]
+    fn a_box_case_mirrors_its_rows_and_a_case_of_bodies_has_its_surfaces() {
+        let plate = case("heat-plate", &["particles.dx=0.1"]);
+        let sim = Simulation::<2>::new(&plate).unwrap();
+        let p = &sim.particles;
+        assert_eq!(p.n_material, 100);
+        assert_eq!(p.len() - 100, 4 * 2 * 10 + 4 * 2 * 2);
+        assert!(p.len() <= lattice::estimated_particles(&plate));
+        assert!(p.kind[..100].iter().all(|&k| k == Kind::Solid));
+        assert!(p.kind[100..].iter().all(|&k| k == Kind::Boundary));
+        let BoundaryModel::Ghosts(rules) = sim.boundary() else {
+            panic!("heat takes ghost rules")
+        };
+        assert_eq!(rules.len(), p.len() - 100);
+
+        let cavity = case("cavity-100", &["particles.dx=0.05"]);
+        let sim = Simulation::<2>::new(&cavity).unwrap();
+        let walls = sim.wall_surfaces().expect("walls of any shape");
+        assert_eq!(walls.len(), sim.particles.len() - sim.particles.n_material);
+        let deepest = cavity.boundary_layers as f64 * cavity.dx;
+        assert!(walls.iter().all(|s| s.depth > 0.0 && s.depth < deepest));
+    }
+}

@@ -681,3 +681,44 @@ impl<const D: usize> Simulation<D> {
         .sqrt()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::testing::case;
+    use super::*;
+
+    /// Poiseuille's channel from rest: the fluid far from the walls feels the body force alone
+    /// in the first steps (a uniform velocity has no viscous stress, a uniform density no
+    /// pressure gradient), so its velocity is F t; the walls hold the fluid next to them back.
+    #[test]
+    fn the_channel_centre_accelerates_at_the_body_force() {
+        let channel = case("poiseuille", &[]);
+        let (dt, _) = crate::solver::integrate::chosen_dt(&channel);
+        let mut sim = Simulation::<2>::new(&channel).unwrap();
+        let steps = 3;
+        for _ in 0..steps {
+            sim.advance(dt).unwrap();
+        }
+        let (p, force) = (&sim.particles, channel.body_force[0]);
+        let expected = steps as f64 * dt * force;
+        let mid = 0.5 * channel.domain.extent(1);
+        for i in 0..p.n_material {
+            let u = p.v[i][0];
+            if (p.x[i][1] - mid).abs() < 0.25 * mid {
+                assert!(
+                    (u / expected - 1.0).abs() < 1e-12,
+                    "u {u} against F t {expected}"
+                );
+                assert_eq!(p.v[i][1], 0.0);
+            }
+        }
+        let wall_side = (0..p.n_material)
+            .filter(|&i| p.x[i][1] < channel.dx)
+            .map(|i| p.v[i][0])
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            wall_side < expected,
+            "next to the wall {wall_side} against {expected}"
+        );
+    }
+}

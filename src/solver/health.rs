@@ -87,3 +87,86 @@ pub fn unstable_error(bad: &Instability, step: u64, time: f64, saved: std::path:
         saved: Some(saved),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_fluid_particle_is_healthy_while_finite_and_within_its_density_band() {
+        let (x, v) = ([0.1, 0.2], [1.0, -1.0]);
+        assert!(healthy_fluid(&x, &v, 1.0));
+        assert!(healthy_fluid(&x, &v, 0.5) && healthy_fluid(&x, &v, 2.0));
+        assert!(!healthy_fluid(&x, &v, 0.499) && !healthy_fluid(&x, &v, 2.001));
+        assert!(!healthy_fluid(&x, &v, f64::NAN));
+        assert!(!healthy_fluid(&[f64::NAN, 0.0], &v, 1.0));
+        assert!(!healthy_fluid(&x, &[0.0, f64::INFINITY], 1.0));
+    }
+
+    #[test]
+    fn the_escape_bounds_hold_their_faces_and_refuse_nan() {
+        let bounds = [(0.0, 1.0), (-1.0, 1.0)];
+        assert!(inside(&[0.0, 1.0], &bounds) && inside(&[1.0, -1.0], &bounds));
+        assert!(!inside(&[1.0 + 1e-12, 0.0], &bounds));
+        assert!(!inside(&[f64::NAN, 0.0], &bounds));
+    }
+
+    /// The reduction of a step's extremes is exact: any grouping of the particles gives the
+    /// same maxima, the same escaped count and the unhealthy particle of lowest id.
+    #[test]
+    fn the_step_extremes_combine_in_any_order() {
+        let of = |a: f64, s: f64, d: f64, bad: Option<(usize, usize)>, escaped| StepExtremes {
+            max_acceleration2: a,
+            max_speed2: s,
+            max_density_deviation: d,
+            first_bad: bad,
+            escaped,
+        };
+        let parts = [
+            of(1.0, 4.0, 0.01, Some((7, 0)), 1),
+            of(3.0, 2.0, 0.03, None, 0),
+            of(2.0, 5.0, 0.02, Some((3, 9)), 2),
+        ];
+        let left = StepExtremes::combine(StepExtremes::combine(parts[0], parts[1]), parts[2]);
+        let right = StepExtremes::combine(parts[2], StepExtremes::combine(parts[1], parts[0]));
+        for r in [left, right] {
+            assert_eq!(
+                (r.max_acceleration2, r.max_speed2, r.max_density_deviation),
+                (3.0, 5.0, 0.03)
+            );
+            assert_eq!((r.first_bad, r.escaped), (Some((3, 9)), 3));
+        }
+        let none = StepExtremes::combine(StepExtremes::default(), StepExtremes::default());
+        assert_eq!((none.first_bad, none.escaped), (None, 0));
+    }
+
+    #[test]
+    fn the_scaled_residual_of_nothing_is_zero_and_of_a_zero_field_infinite() {
+        assert_eq!(scaled_residual(0.0, 0.0), 0.0);
+        assert_eq!(scaled_residual(0.0, 3.0), 0.0);
+        assert_eq!(scaled_residual(1.0, 0.0), f64::INFINITY);
+        assert_eq!(scaled_residual(1.0, 4.0), 0.25);
+        assert_eq!(max_of(&[1.0, -5.0, 3.0], |v: &f64| v.abs()), 5.0);
+    }
+
+    #[test]
+    fn an_instability_names_its_step_particle_and_quantity() {
+        let bad = Instability {
+            particle: 12,
+            quantity: "density ratio",
+            value: "2.5".to_string(),
+            hint: "lower time.cfl",
+        };
+        let e = unstable_error(&bad, 41, 0.5, "out/failed.csv".into());
+        let message = e.to_string();
+        for part in [
+            "step 41",
+            "particle 12",
+            "density ratio 2.5",
+            "lower time.cfl",
+        ] {
+            assert!(message.contains(part), "{message}");
+        }
+        assert_eq!(e.exit_code(), 1);
+    }
+}

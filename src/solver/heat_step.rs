@@ -78,3 +78,30 @@ impl<const D: usize> Simulation<D> {
             .find_map_first(|b| (b * BLOCK..n.min((b + 1) * BLOCK)).find(|&i| !t[i].is_finite()))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::testing::case;
+    use super::*;
+
+    /// A plate at its walls' temperature everywhere is steady: the step leaves it to the bit
+    /// and its residual is 0.
+    #[test]
+    fn a_uniform_plate_at_its_walls_temperature_stays_so() {
+        let sets = [
+            "particles.dx=0.1",
+            "material.initial_temperature=0.5",
+            "boundary.bottom.temperature=0.5",
+            "boundary.top.temperature=0.5",
+            "boundary.left.temperature=0.5",
+            "boundary.right.temperature=0.5",
+        ];
+        let plate = case("heat-plate", &sets);
+        let (dt, _) = crate::solver::integrate::chosen_dt(&plate);
+        let mut sim = Simulation::<2>::new(&plate).unwrap();
+        sim.advance(dt).unwrap();
+        assert!(sim.particles.temperature.iter().all(|&t| t == 0.5));
+        assert_eq!(sim.residual, 0.0);
+        assert!(sim.is_steady());
+    }
+}

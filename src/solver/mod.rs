@@ -297,3 +297,20 @@ impl<const D: usize> Simulation<D> {
             .is_some_and(|tol| self.residual < tol)
     }
 }
+
+/// What the rooms' unit tests build their simulations from.
+#[cfg(test)]
+mod testing {
+    use crate::case::{Case, Override};
+
+    /// Bundled case `name` with `sets` applied (`--set` syntax) and no outputs.
+    pub fn case(name: &str, sets: &[&str]) -> Case {
+        let bundled = crate::base::bundled::Bundled::find(name).expect("a bundled case");
+        let overrides: Vec<Override> = sets
+            .iter()
+            .chain(&["output.vtk=false", "output.plots=false"])
+            .map(|s| Override::parse(s).unwrap())
+            .collect();
+        Case::parse(bundled.text, name, &overrides).unwrap()
+    }
+}

@@ -232,3 +232,32 @@ impl<const D: usize> Simulation<D> {
         )
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::testing::case;
+    use super::*;
+
+    /// The material stored in another order is the same particle set (the state goes by id)
+    /// and steps to the same bits.
+    #[test]
+    fn another_storage_order_is_the_same_state_and_the_same_step() {
+        let couette = case("couette", &["particles.dx=5e-5"]);
+        let (dt, _) = crate::solver::integrate::chosen_dt(&couette);
+        let mut lattice_order = Simulation::<2>::new(&couette).unwrap();
+        let mut reversed = Simulation::<2>::new(&couette).unwrap();
+        let n = reversed.particles.n_material as u32;
+        let order: Vec<u32> = (0..n).rev().collect();
+        reversed.store_material_in(&order).unwrap();
+        assert_eq!(
+            reversed.particles.x[0],
+            lattice_order.particles.x[n as usize - 1]
+        );
+        assert_eq!(reversed.state(), lattice_order.state());
+        for _ in 0..2 {
+            lattice_order.advance(dt).unwrap();
+            reversed.advance(dt).unwrap();
+        }
+        assert_eq!(reversed.state(), lattice_order.state());
+    }
+}

@@ -220,3 +220,31 @@ impl<const D: usize> Simulation<D> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::testing::case;
+    use super::*;
+
+    /// A run taken up again from its evolving state continues to the bit, and the state
+    /// holds every field by name.
+    #[test]
+    fn a_restored_state_continues_to_the_bit() {
+        let couette = case("couette", &["particles.dx=5e-5"]);
+        let (dt, _) = crate::solver::integrate::chosen_dt(&couette);
+        let mut run = Simulation::<2>::new(&couette).unwrap();
+        for _ in 0..3 {
+            run.advance(dt).unwrap();
+        }
+        let saved = run.state();
+        assert!(saved.field("x").is_some() && saved.field("velocity").is_some());
+        let mut resumed = Simulation::<2>::new(&couette).unwrap();
+        resumed.restore(saved).unwrap();
+        for _ in 0..2 {
+            run.advance(dt).unwrap();
+            resumed.advance(dt).unwrap();
+        }
+        assert_eq!(run.state(), resumed.state());
+        assert_eq!((resumed.steps, resumed.time), (run.steps, run.time));
+    }
+}
