@@ -142,8 +142,6 @@ fn execute(command: Command) -> sph::Result<ExitCode> {
             max_particles,
         } => {
             let case = Case::load(&case, &overrides(&set)?)?;
-            // The benchmark is checked with the case, before anything else.
-            sph::validation::attach(&case)?;
             case.check_particle_limit(max_particles)?;
             use_threads(threads)?;
             let options = RunOptions {
@@ -176,7 +174,6 @@ fn execute(command: Command) -> sph::Result<ExitCode> {
             max_particles,
         } => {
             let case = Case::load(&case, &overrides(&set)?)?;
-            let (case, _benchmark) = sph::validation::attach(&case)?;
             case.check_particle_limit(max_particles)?;
             let (dt, warning) = sph::solver::integrate::chosen_dt(&case);
             for w in warning

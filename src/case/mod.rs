@@ -243,15 +243,18 @@ pub struct Case {
 }
 
 impl Case {
-    /// Reads, overrides and validates a case file.
-    pub fn load(path: &Path, overrides: &[Override]) -> Result<Case> {
+    /// Reads, overrides and validates a case file, its `[analytic]` keys as given:
+    /// `Case::load` (src/validation/mod.rs) also binds the benchmark they name.
+    pub fn read_file(path: &Path, overrides: &[Override]) -> Result<Case> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| Error::input(format!("cannot read case file {}: {e}", path.display())))?;
-        Case::parse(&text, &path.display().to_string(), overrides)
+        Case::read(&text, &path.display().to_string(), overrides)
     }
 
     /// Parses case text; `origin` names it in messages (a file path or a bundled case name).
-    pub fn parse(text: &str, origin: &str, overrides: &[Override]) -> Result<Case> {
+    /// `[analytic]` is kept as given: `Case::parse` (src/validation/mod.rs) also binds the
+    /// benchmark it names.
+    pub fn read(text: &str, origin: &str, overrides: &[Override]) -> Result<Case> {
         let raw: RawCase = if overrides.is_empty() {
             // Straight from the text, so that errors carry the file's line and column.
             toml::from_str(text)

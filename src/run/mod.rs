@@ -86,7 +86,7 @@ pub fn resumed(
     }
     let source = &checkpoint.source;
     let all: Vec<Override> = source.overrides.iter().chain(overrides).cloned().collect();
-    let case = Case::parse(&source.text, &source.origin, &all)?;
+    let case = Case::read(&source.text, &source.origin, &all)?;
     if checkpoint.state.time > case.time.end {
         return Err(Error::input(format!(
             "the checkpoint in {} is at t = {:e}, past time.end = {:e}",

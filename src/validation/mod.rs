@@ -39,6 +39,19 @@ pub trait Benchmark: Evaluations {
     }
 }
 
+impl Case {
+    /// Reads, overrides and validates a case file and binds its benchmark (`attach`): a case
+    /// the benchmark of its `[analytic]` does not fit is bad input here, before any work.
+    pub fn load(path: &Path, overrides: &[Override]) -> Result<Case> {
+        Ok(attach(&Case::read_file(path, overrides)?)?.0)
+    }
+
+    /// `Case::read` and the benchmark bound (`attach`); `origin` names the text in messages.
+    pub fn parse(text: &str, origin: &str, overrides: &[Override]) -> Result<Case> {
+        Ok(attach(&Case::read(text, origin, overrides)?)?.0)
+    }
+}
+
 /// Runs a case to its end (or steady state) and writes its outputs, compared with its
 /// benchmark (`attach`).
 pub fn run(case: &Case, options: &RunOptions) -> Result<Summary> {
@@ -65,7 +78,10 @@ pub fn resume(dir: &Path, overrides: &[Override], options: &RunOptions) -> Resul
 
 /// The case with its benchmark's observers added, and the benchmark of its `[analytic]`
 /// (none without it or with `solution = "none"`). A case the benchmark does not fit is bad
-/// input naming the key, as the case's own rules are (prefixed by the case's origin).
+/// input naming the key, as the case's own rules are (prefixed by the case's origin). A case
+/// attached already (`Case::parse`) is left as it is: an observer the benchmark adds that the
+/// case has as the benchmark would add it is its own; one of the same name that differs is
+/// the user's, and refused.
 pub fn attach(case: &Case) -> Result<(Case, Option<Box<dyn Benchmark>>)> {
     let mut case = case.clone();
     let Some(a) = case.analytic.clone() else {
@@ -80,6 +96,9 @@ pub fn attach(case: &Case) -> Result<(Case, Option<Box<dyn Benchmark>>)> {
     let benchmark = bind(&a, &case).map_err(origin)?;
     if let Some(b) = &benchmark {
         for o in b.observers(&case, a.interval) {
+            if case.observers.contains(&o) {
+                continue;
+            }
             if case.observers.iter().any(|p| p.name == o.name) {
                 return Err(origin(Error::input(format!(
                     "observer `{}`: analytic.solution = \"{}\" adds an observer of this name; rename yours",
@@ -400,7 +419,7 @@ end = 1.0
     fn analytic_solutions_check_the_case_matches() {
         let attached = |set: &str| {
             let o = [Override::parse(set).unwrap()];
-            attach(&Case::parse(MINIMAL, "t.toml", &o).unwrap()).map(|_| ())
+            attach(&Case::read(MINIMAL, "t.toml", &o).unwrap()).map(|_| ())
         };
         let e = attached("analytic.solution=plate").unwrap_err().to_string();
         assert!(e.contains("dirichlet") && e.starts_with("t.toml: "), "{e}");
