@@ -138,6 +138,9 @@ impl HeatProperties {
     }
 }
 
+/// Rows whose rates `ConductionOperator::temperature_rate` sums into one buffer.
+const RATE_BLOCK: usize = 64;
+
 /// Rows assembled per parallel task before their patterns are merged.
 const ROWS_PER_TASK: usize = 4096;
 
@@ -277,14 +280,27 @@ impl ConductionOperator {
     }
 
     /// dT/dt = (k lap T + Q) / (rho c) for every material particle, into `rate`.
+    ///
+    /// The rows of each block of `RATE_BLOCK` go into a buffer on the stack, copied out
+    /// whole. Stored row by row, rate[i] shares its address bits 0-11 with T[i] whenever the
+    /// two arrays are allocated alike (page-aligned, as `Particles` holds them), and the next
+    /// row's load of T[i] then waits for that store, whose value is the row's last result: the
+    /// rows run one after the other instead of overlapping (heat-2d-1e5 at 0.7-0.8x the speed
+    /// of a layout without the aliasing). The buffer's own stores alias a row's loads in only
+    /// a few blocks. The same arithmetic, so the same bits.
     pub fn temperature_rate(&self, t: &[f64], rho: &[f64], rate: &mut [f64]) {
         rate[..self.rows()]
-            .par_iter_mut()
+            .par_chunks_mut(RATE_BLOCK)
             .enumerate()
-            .for_each(|(i, r)| {
-                let c = self.properties.at(i);
-                *r = (c.conductivity * self.laplacian(t, i) + c.heat_source)
-                    / (rho[i] * c.specific_heat);
+            .for_each(|(b, block)| {
+                let mut buffer = [0.0; RATE_BLOCK];
+                let rows = b * RATE_BLOCK..b * RATE_BLOCK + block.len();
+                for (r, i) in buffer.iter_mut().zip(rows) {
+                    let c = self.properties.at(i);
+                    *r = (c.conductivity * self.laplacian(t, i) + c.heat_source)
+                        / (rho[i] * c.specific_heat);
+                }
+                block.copy_from_slice(&buffer[..block.len()]);
             });
     }
 }
