@@ -303,7 +303,8 @@ impl<const D: usize> Simulation<D> {
 mod testing {
     use crate::case::{Case, Override};
 
-    /// Bundled case `name` with `sets` applied (`--set` syntax) and no outputs.
+    /// Bundled case `name` with `sets` applied (`--set` syntax) and no outputs, its
+    /// `[analytic]` unbound (the rooms do not run benchmarks).
     pub fn case(name: &str, sets: &[&str]) -> Case {
         let bundled = crate::base::bundled::Bundled::find(name).expect("a bundled case");
         let overrides: Vec<Override> = sets
@@ -311,6 +312,6 @@ mod testing {
             .chain(&["output.vtk=false", "output.plots=false"])
             .map(|s| Override::parse(s).unwrap())
             .collect();
-        Case::parse(bundled.text, name, &overrides).unwrap()
+        Case::read(bundled.text, name, &overrides).unwrap()
     }
 }
