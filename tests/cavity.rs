@@ -21,19 +21,18 @@ fn cavity(edits: &[(&str, &str)], sets: &[&str]) -> sph::output::summary::Summar
 
 const COARSE: [&str; 3] = ["particles.dx=0.04", "time.end=8", "analytic.average_from=4"];
 
+/// The cavity at Re = 100, 25 across, within the limits set for 50; and the same cavity in
+/// other units is the same flow. One test, so that the run in the case's own units serves
+/// both (it was run twice, once under each name).
 #[test]
-fn cavity_at_re_100_and_25_across_is_within_the_limits_set_for_50() {
+fn cavity_at_re_100_and_25_across_is_within_the_limits_set_for_50_in_any_units() {
     // Measured: RMS 1.24 %, max 2.56 % of U (50 across: 0.6 % and 1.0 %, docs/validation.md).
-    let s = cavity(&[], &COARSE);
-    let e = s.error.unwrap();
+    let unit = cavity(&[], &COARSE);
+    let e = unit.error.as_ref().unwrap();
     assert_eq!(e.solution, "ghia");
     assert!(e.l2_relative <= 0.02, "RMS {}", e.l2_relative);
     assert!(e.max_relative <= 0.04, "max {}", e.max_relative);
-    assert_eq!(s.particles.lost, 0);
-}
-
-#[test]
-fn the_cavity_in_other_units_is_the_same_flow() {
+    assert_eq!(unit.particles.lost, 0);
     // U = 2, L = 0.5, nu = 0.01: Re = 100 again; c0 = 10 U, dx = L / 25, times in L / U.
     let other = cavity(
         &[
@@ -59,7 +58,6 @@ fn the_cavity_in_other_units_is_the_same_flow() {
             "analytic.interval=0.0025",
         ],
     );
-    let unit = cavity(&[], &COARSE);
     let (a, b) = (other.error.unwrap(), unit.error.unwrap());
     assert_eq!(other.particles.total, unit.particles.total);
     // The same dimensionless flow: the errors agree to round-off grown over 8000 steps.
