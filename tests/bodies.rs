@@ -418,11 +418,18 @@ fn assert_rotor_torque_within_3_percent(dir: &std::path::Path) {
     );
 }
 
-/// Hagen-Poiseuille in the bundled 3D pipe, 10 particles across the radius.
+/// Hagen-Poiseuille in the bundled 3D pipe, 10 particles across the radius, to t = 1.25 s
+/// (the case's 2.5 s run in `sph validate pipe`): from rest, the slowest mode of the start
+/// decays as exp(-nu j0^2 t / R^2), j0 = 2.405, and is 7e-4 of the steady flow by then, a
+/// thirtieth of the tolerance, so the bounds are the steady state's.
 #[test]
 fn pipe_flow_matches_hagen_poiseuille() {
     let dir = tempfile::tempdir().unwrap();
-    let (l2, max) = errors(&run_bundled_case("pipe", dir.path()));
+    let (l2, max) = errors(&run_bundled_case_with(
+        "pipe",
+        dir.path(),
+        &["time.end=1.25"],
+    ));
     assert!(l2 <= 0.02 && max <= 0.04, "L2 {l2:e} max {max:e}");
 }
 
