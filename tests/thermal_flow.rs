@@ -22,8 +22,10 @@ fn the_heated_cavity_at_ra_1e3_meets_de_vahl_davis() {
 
 #[test]
 fn the_heated_cavity_at_ra_1e4_meets_de_vahl_davis() {
-    // 50 x 50; measured: Nu 2.233 (-0.4 %), u_max 16.082 (-0.6 %), v_max 19.475 (-0.7 %).
-    let (nu, velocity) = convection(&run_bundled("heated-cavity-1e4", &[]));
+    // 40 x 40 (the bundled 50 x 50 runs in `sph validate heated-cavity-1e4`: Nu 2.233
+    // (-0.4 %), u_max 16.082 (-0.6 %), v_max 19.475 (-0.7 %)); measured here: Nu 0.42 % off,
+    // the velocities within 1.85 %.
+    let (nu, velocity) = convection(&run_bundled("heated-cavity-1e4", &["particles.dx=0.025"]));
     assert!(nu <= 0.02, "Nu off by {nu}");
     assert!(velocity <= 0.05, "u_max or v_max off by {velocity}");
 }
@@ -31,7 +33,10 @@ fn the_heated_cavity_at_ra_1e4_meets_de_vahl_davis() {
 #[test]
 fn the_heated_cavity_in_other_units_meets_de_vahl_davis() {
     // Ra = 1e3 in water-like units: rho 1000, c 4, kappa = k / (rho c) = 0.02, nu 0.0142,
-    // g 9.81, walls at 310 and 300 K, beta = Ra nu kappa / (g dT L^3).
+    // g 9.81, walls at 310 and 300 K, beta = Ra nu kappa / (g dT L^3). 40 x 40 (the bundled
+    // 50 x 50 in its own units is `sph validate heated-cavity-1e3`), to t = 0.5 L^2 / kappa,
+    // averaged from 0.3 as there. (At 25 x 25 Nu is 2.6 % off here: c0 = 3 is 30 times
+    // u_max where the bundled case's 2 is 55 times, and the coarse lattice feels it.)
     let text = sph::base::bundled::Bundled::find("heated-cavity-1e3")
         .unwrap()
         .text
@@ -40,6 +45,7 @@ fn the_heated_cavity_in_other_units_meets_de_vahl_davis() {
         .replace("delta_t = 1.0", "delta_t = 10.0");
     let beta = 1e3 * 0.0142 * 0.02 / (9.81 * 10.0);
     let sets = [
+        "particles.dx=0.025".to_string(),
         "material.density=1000.0".to_string(),
         "material.specific_heat=4.0".to_string(),
         "material.conductivity=80.0".to_string(),
