@@ -83,13 +83,17 @@ vtk = false
 #[test]
 fn water_on_a_plate_loads_it_with_its_weight() {
     // Water 0.5 m deep: q = g (rho_f H_f + rho_s h) = 9.81 (500 + 135) Pa, which the plate
-    // alone takes from gravity q / (rho_s h) = 46.14 m/s^2.
-    let (s, dir) = run_text(&plate(Some(0.5), -9.81, 0.2), "plate", &[]);
+    // alone takes from gravity q / (rho_s h) = 46.14 m/s^2. To t = 0.1 s, the mean over the
+    // second half (about 3.5 of the plate's periods): measured -2.1918e-5 m, +0.29 % of the
+    // plate alone and +4.4 % of thin-plate theory. Run on to 0.2 s, as this test was before,
+    // the mean over t = 0.1-0.2 s is 0.1 % from the one over 0.05-0.1 s; the bundled 2 m of
+    // water is `sph validate water-on-plate`.
+    let (s, dir) = run_text(&plate(Some(0.5), -9.81, 0.1), "plate", &[]);
     let cost = s.structure.expect("the plate's sub-steps are reported");
     // c_p = 5.8 km/s against the water's c0 = 88.6 m/s
     assert!(cost.substeps_per_step >= 10, "{cost:?}");
     assert!(cost.time_share > 0.0 && cost.time_share < 1.0, "{cost:?}");
-    let under_water = mean_after(dir.path(), "mid", 2, 0.1);
+    let under_water = mean_after(dir.path(), "mid", 2, 0.05);
     // The plate alone rings about its static deflection without damping: the middle of its
     // range over whole periods (0.1 s holds about 7).
     let (_, alone) = run_text(&plate(None, -46.14, 0.1), "plate", &[]);
