@@ -159,31 +159,65 @@ fn front_at(rows: &[Row], t: f64) -> f64 {
     num(a, "front") + (num(b, "front") - num(a, "front")) * (t - ta) / (tb - ta)
 }
 
-/// The bundled dam break, 50 particles across the column (a = 1 m), to T = 8: the front
-/// within 20 % of the experiment at every tabulated T from 1 to 3.5, within 3 % of the run
-/// at 2 dx there, under 1 % of the particles lost, and the mechanical energy never above its
-/// start by more than 0.5 %.
+/// The bundled dam break (a = 1 m), 50 particles across the column to T = 3.6 (t = 0.8 s) and
+/// 25 across (2 dx) to T = 8, through the impact on the far wall: the front within 20 % of the
+/// experiment at every tabulated T from 1 to 3.5 and within 3 % of the run at 2 dx there;
+/// nothing lost before the impact, under 1 % of the particles lost through it; the mechanical
+/// energy never above its start by more than 0.5 % in either run (at 2 dx, measured: 0.07 %
+/// at the first step, 6 of 1244 particles lost). The run at dx to T = 8 is the ignored test
+/// below (`cargo test --release -- --ignored`): the case has no `[analytic]` tolerance, so
+/// `sph validate` does not run it.
 #[test]
 fn the_dam_break_runs_like_martin_and_moyce_converged_and_without_gaining_energy() {
+    dam_break(&["time.end=0.8"], &["particles.dx=0.04"]);
+}
+
+/// As above with the run at dx through the impact too (the bundled case to T = 8) and the one
+/// at 2 dx to T = 3.6, as the test above ran before: 390 s of the suite's 1594 s, one test at
+/// a time on the loaded 2-core machine.
+#[test]
+#[ignore = "the bundled dam break at dx to T = 8: minutes; run with --ignored"]
+fn the_fine_dam_break_runs_through_the_impact_without_gaining_energy() {
+    dam_break(&[], &["particles.dx=0.04", "time.end=0.8"]);
+}
+
+/// The dam break at the case's dx with `fine` and at 2 dx with `coarse` (each must set
+/// particles.dx=0.04), compared as the tests above say.
+fn dam_break(fine: &[&str], coarse: &[&str]) {
     let scale = (2.0 * G).sqrt();
-    let fine_dir = tempfile::tempdir().unwrap();
-    let fine = common::run_bundled_in("dam-break", &["output.plots=false"], fine_dir.path());
-    let coarse_dir = tempfile::tempdir().unwrap();
-    let coarse_run = common::run_bundled_in(
-        "dam-break",
-        &["output.plots=false", "particles.dx=0.04", "time.end=0.8"],
-        coarse_dir.path(),
-    );
-    assert!(fine.time * scale >= 8.0);
-    assert_eq!(coarse_run.particles.lost, 0);
-    assert!(
-        (fine.particles.lost as f64) < 0.01 * fine.particles.material as f64,
-        "lost {} of {}",
-        fine.particles.lost,
-        fine.particles.material
-    );
-    let fronts = read_csv(&fine_dir.path().join("observers/front.csv"));
-    let coarse_fronts = read_csv(&coarse_dir.path().join("observers/front.csv"));
+    let run = |sets: &[&str]| {
+        let dir = tempfile::tempdir().unwrap();
+        let sets: Vec<&str> = ["output.plots=false"].iter().chain(sets).copied().collect();
+        let s = common::run_bundled_in("dam-break", &sets, dir.path());
+        // The front reaches the far wall (x = 6 a) at about T = 4.5: before it, nothing leaves.
+        if s.time * scale < 4.0 {
+            assert_eq!(s.particles.lost, 0, "{sets:?}");
+        } else {
+            assert!(
+                (s.particles.lost as f64) < 0.01 * s.particles.material as f64,
+                "{sets:?}: lost {} of {}",
+                s.particles.lost,
+                s.particles.material
+            );
+        }
+        let energy = read_csv(&dir.path().join("observers/energy.csv"));
+        let total = |r: &Row| num(r, "kinetic") + num(r, "potential");
+        let start = total(&energy[0]);
+        let highest = energy.iter().map(total).fold(f64::MIN, f64::max);
+        eprintln!(
+            "{sets:?} to T {:.2}: energy highest {:+.3} % of the start, at the end {:+.1} %",
+            s.time * scale,
+            100.0 * (highest / start - 1.0),
+            100.0 * (total(energy.last().unwrap()) / start - 1.0)
+        );
+        assert!(
+            highest <= 1.005 * start,
+            "{sets:?}: energy rose to {highest} from {start}"
+        );
+        (s, read_csv(&dir.path().join("observers/front.csv")))
+    };
+    let ((fine, fronts), (coarse, coarse_fronts)) = (run(fine), run(coarse));
+    assert!(fine.time.max(coarse.time) * scale >= 8.0);
     for (t_scaled, z) in sph::observe::martin_moyce::MARTIN_MOYCE
         .iter()
         .filter(|(t, _)| (1.0..=3.5).contains(t))
@@ -204,19 +238,6 @@ fn the_dam_break_runs_like_martin_and_moyce_converged_and_without_gaining_energy
             "T {t_scaled}: front {front} at dx, {coarse_front} at 2 dx"
         );
     }
-    let energy = read_csv(&fine_dir.path().join("observers/energy.csv"));
-    let total = |r: &Row| num(r, "kinetic") + num(r, "potential");
-    let start = total(&energy[0]);
-    let highest = energy.iter().map(total).fold(f64::MIN, f64::max);
-    eprintln!(
-        "energy: highest {:+.3} % of the start, at the end {:+.1} %",
-        100.0 * (highest / start - 1.0),
-        100.0 * (total(energy.last().unwrap()) / start - 1.0)
-    );
-    assert!(
-        highest <= 1.005 * start,
-        "energy rose to {highest} from {start}"
-    );
 }
 
 /// Water on a ledge open at its right end: it runs off and falls out of the domain.
