@@ -1,7 +1,7 @@
 //! The time to draw animation.gif of 60 snapshots of 19 575 particles (docs/performance.md):
 //! poiseuille-pysph on the unit square at dx = 1/135, its snapshots written with the parabolic
 //! profile growing frame by frame to a temporary folder, then `draw_animation` three times.
-//! Run: `cargo run --release --example animation_time`.
+//! Run: `cargo run --release --features examples --example animation_time`.
 
 use std::time::Instant;
 

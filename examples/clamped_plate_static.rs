@@ -2,7 +2,7 @@
 //! as a body force, relaxed by damped dynamics to its static deflection, against thin-plate
 //! theory: the solid's own discretisation error (docs/validation.md §10).
 //!
-//!   cargo run --release --example clamped_plate_static -- [through] [kernel] [h/dx]
+//!   cargo run --release --features examples --example clamped_plate_static -- [through] [kernel] [h/dx]
 //!       [quadratic|linear] [nu] [clamp columns] [hourglass alpha] [span]
 //!
 //! defaults 4 quintic 1.0 quadratic 0.3 4 0 1.0; NODAL=1 in the environment takes the nodal

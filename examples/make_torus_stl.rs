@@ -1,5 +1,5 @@
 //! Writes the bundled mesh `cases/torus.stl` (binary STL), a closed, tilted torus for 3D cases
-//! and the geometry tests: `cargo run --release --example make_torus_stl [path]`.
+//! and the geometry tests: `cargo run --release --features examples --example make_torus_stl [path]`.
 
 use sph::geometry::generate;
 

@@ -8,7 +8,7 @@
 //!   (Newton's third law), one neighbour at a time, sequentially.
 //!
 //! Plain SPH scheme, PySPH's channel at dx = 1/300 (36 000 fluid particles), Eqs. 4-5 with
-//! Morris wall velocities. Run: `cargo run --release --example pair_loop_alternatives`.
+//! Morris wall velocities. Run: `cargo run --release --features examples --example pair_loop_alternatives`.
 
 // Index loops over the two components read like the component formulas, as in the library.
 #![allow(clippy::needless_range_loop)]

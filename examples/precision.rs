@@ -1,6 +1,6 @@
 //! f32 or f64 particle storage: what single precision would cost in accuracy and gain in speed,
 //! measured in one run (docs/precision.md).
-//! Run: `cargo run --release --example precision [-- accuracy | speed | all] [2]` (no argument:
+//! Run: `cargo run --release --features examples --example precision [-- accuracy | speed | all] [2]` (no argument:
 //! both parts, one thread; a trailing `2` times two threads as well).
 //!
 //! 1. Accuracy, in f64 and in four single-precision designs (`Variant`): f32 throughout; f32

@@ -9,7 +9,7 @@
 //! All three give the same bits (tests/reorder.rs); only the time differs. Then what sorting
 //! costs at a rebuild: storing the lattice in cell order and rebuilding the lists, against
 //! rebuilding them alone.
-//! Run: `cargo run --release --example storage_order [n ...]` (n x n fluid; default 316 1000).
+//! Run: `cargo run --release --features examples --example storage_order [n ...]` (n x n fluid; default 316 1000).
 
 use std::time::Instant;
 

@@ -2,7 +2,7 @@
 //! the bench case fluid-2d-1e6 (poiseuille-pysph on the unit square, 1000 x 1000 fluid and
 //! its wall layers), its velocity, density and pressure set to values with every digit in use,
 //! encoded by `vtk::particles_vtu` and written to the temporary folder, three times.
-//! Run: `cargo run --release --example vtu_write_time`.
+//! Run: `cargo run --release --features examples --example vtu_write_time`.
 
 use std::time::Instant;
 
