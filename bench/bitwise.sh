@@ -9,6 +9,12 @@
 #   bench/bitwise.sh [BASE] [CASE]...       (BASE a git revision, default main; CASE a bundled
 #                                            case's name, default all of cases/*.toml)
 #
+# NEW_FLUID_SETS="key=value ..." adds --set overrides to the working tree's runs of the fluid
+# cases (as `sph check` names their physics) only: a key the base does not know, such as a new option set to the
+# base's behaviour (NEW_FLUID_SETS=time.integrator=verlet). A summary.json key the base
+# does not write is listed after the result ("summary.json adds ..."), not counted as a
+# difference: a new output, not a changed one.
+#
 # The base is built from a detached git worktree at target/bitwise/src, with its own target
 # dir target/bitwise/target; the worktree is removed once built and the binary kept as
 # target/bitwise/bin/sph-COMMIT, so a second run against the same commit builds nothing (a
@@ -109,7 +115,8 @@ if [ ! -d "$base_cases" ]; then
   mv "$base_cases.tmp" "$base_cases"
 fi
 
-# Compares summary.json without its wall times: prints the first differing key, exits 1.
+# Compares summary.json without its wall times: prints the first differing key, exits 1; on
+# success prints the keys only the new one has, if any.
 same_summary() {
   python3 - "$1" "$2" <<'EOF'
 import json, sys
@@ -118,11 +125,13 @@ def strip(v):
     if isinstance(v, dict):
         return {k: strip(x) for k, x in v.items() if k not in TIMING}
     return [strip(x) for x in v] if isinstance(v, list) else v
+added = []
 def first_difference(a, b, path):
     if isinstance(a, dict) and isinstance(b, dict):
-        for k in list(a) + [k for k in b if k not in a]:
-            if k not in a or k not in b:
-                return f"{path}{k} only in {'new' if k in b else 'base'}"
+        added.extend(f"{path}{k}" for k in b if k not in a)
+        for k in a:
+            if k not in b:
+                return f"{path}{k} only in base"
             d = first_difference(a[k], b[k], f"{path}{k}.")
             if d:
                 return d
@@ -133,6 +142,8 @@ d = first_difference(a, b, "")
 if d:
     print(f"summary.json {d}")
     sys.exit(1)
+if added:
+    print(f"(summary.json adds {', '.join(added)})")
 EOF
 }
 
@@ -173,12 +184,16 @@ for name in "${names[@]}"; do
     printf '%-20s %9s %6s %6s  %s\n' "$name" - - - "new: not in $base, not compared"
     continue
   fi
+  new_sets=("${sets[@]}")
+  if "$new" check "cases/$name.toml" 2>/dev/null | grep -q '^[^:]*: [23]D fluid,'; then
+    for kv in ${NEW_FLUID_SETS:-}; do new_sets+=(--set "$kv"); done
+  fi
   a=$runs/base/$name b=$runs/new/$name
   rm -rf "$a" "$b" "$a.log" "$b.log"
   mkdir -p "$runs/base" "$runs/new"
   "$old" run "$base_cases/cases/$name.toml" --out "$a" "${sets[@]}" --quiet --threads 1 >"$a.log" 2>&1 &
   base_pid=$!
-  new_rc=0; "$new" run "cases/$name.toml" --out "$b" "${sets[@]}" --quiet --threads 1 >"$b.log" 2>&1 || new_rc=$?
+  new_rc=0; "$new" run "cases/$name.toml" --out "$b" "${new_sets[@]}" --quiet --threads 1 >"$b.log" 2>&1 || new_rc=$?
   base_rc=0; wait "$base_pid" || base_rc=$?
   if [ "$base_rc" != 0 ] || [ "$new_rc" != 0 ]; then
     printf '%-20s %9s %6s %6s  %s\n' "$name" - - - "FAILED: exit $base_rc (base), $new_rc (new); see $a.log, $b.log"
@@ -190,6 +205,8 @@ for name in "${names[@]}"; do
   result=identical
   if ! difference=$(compare_outputs "$a" "$b"); then
     result="DIFFERS: $difference"; failed=1
+  elif [ -n "$difference" ]; then
+    result+=" $difference"
   fi
   cmp -s "$base_cases/cases/$name.toml" "cases/$name.toml" || result+=" (the case file differs from $base's)"
   printf '%-20s %9s %6s %6s  %s\n' "$name" "$particles" "$steps" "$files" "$result"

@@ -184,6 +184,9 @@ fn execute(command: Command) -> sph::Result<ExitCode> {
                 eprintln!("{w}");
             }
             let steps = (case.time.end / dt).ceil();
+            let step = (case.physics == sph::case::Physics::Fluid)
+                .then(|| sph::solver::integrate::fluid_step(&case))
+                .transpose()?;
             // Bodies are filled to be counted: their geometry errors show here too.
             let (total, material) = if case.bodies.is_empty() {
                 (
@@ -211,6 +214,9 @@ fn execute(command: Command) -> sph::Result<ExitCode> {
                     "time.method = \"steady\": one sparse linear solve replaces the steps (under a second of CPU for 40 000 particles)"
                 );
                 return Ok(ExitCode::SUCCESS);
+            }
+            if let Some(step) = step {
+                println!("step: {} (time.integrator)", step.name());
             }
             let seconds = duration(budget::estimated_seconds(&case, steps));
             let bound = if case.time.steady_tolerance.is_some() {

@@ -168,6 +168,11 @@ fn bad_values_exit_2_naming_the_key() {
         ),
         ("material.conductivity=0", "material.conductivity"),
         ("time.cfl=-1", "time.cfl"),
+        (
+            "time.integrator=verlet",
+            "time.integrator: the fluid's step",
+        ),
+        ("time.integrator=leapfrog", "time.integrator"),
         ("analytic.solution=couette", "physics = \"fluid\""),
         ("analytic.solution=plate", "dirichlet"),
         ("particles.h_ratio=abc", "particles.h_ratio"),

@@ -18,7 +18,7 @@ pub use bodies::{Body, BodyKind, Buffer, Initial, OpenFlow, Thermal, Wall};
 pub use observers::{ForceMeasure, FrontReference, Observer, ObserverKind};
 pub use overrides::Override;
 pub use schema::{
-    DensityDiffusionModel, EquationOfState, Physics, Scheme, Solution, TimeMethod,
+    DensityDiffusionModel, EquationOfState, Integrator, Physics, Scheme, Solution, TimeMethod,
     ViscousLaplacian, WallVelocity,
 };
 
@@ -138,6 +138,8 @@ pub struct TimeControl {
     pub adaptive: bool,
     /// `time.solver_tolerance`: the relative residual the steady solve stops at.
     pub solver_tolerance: f64,
+    /// Fluid: `time.integrator` as given (resolved by `solver::integrate::fluid_step`).
+    pub integrator: Integrator,
 }
 
 #[derive(Debug, Clone, PartialEq)]

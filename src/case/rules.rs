@@ -9,8 +9,8 @@ use super::elastic;
 use super::fluid::{check_density, check_disorder, check_pressure};
 use super::observers::{self, ObserverKind};
 use super::schema::{
-    self, DensityDiffusionModel, Physics, RawBox, RawCase, RawMaterial, Scheme, TimeMethod,
-    ViscousLaplacian,
+    self, DensityDiffusionModel, Integrator, Physics, RawBox, RawCase, RawMaterial, Scheme,
+    TimeMethod, ViscousLaplacian,
 };
 use super::sides::check_sides;
 use super::values::{check_vector, finite, non_negative, positive};
@@ -700,8 +700,15 @@ fn check_time(t: &schema::RawTime, physics: Physics, free_surface: bool) -> Resu
             t.dt
         )));
     }
+    if t.integrator != Integrator::Auto && physics != Physics::Fluid {
+        return Err(Error::input(format!(
+            "time.integrator: the fluid's step; physics = \"{}\" has its own",
+            physics.name()
+        )));
+    }
     Ok(TimeControl {
         end: t.end,
+        integrator: t.integrator,
         adaptive,
         cfl: t.cfl,
         fixed_dt: (t.dt > 0.0).then_some(t.dt),

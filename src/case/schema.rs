@@ -118,6 +118,20 @@ pub enum TimeMethod {
     Steady,
 }
 
+/// `time.integrator`: the fluid's step (src/solver/integrate.rs, `FluidStep`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Integrator {
+    /// Kick-drift-kick where viscosity damps sound faster than that step amplifies it, and
+    /// the case uses nothing it leaves out; Stormer-Verlet otherwise.
+    #[default]
+    Auto,
+    /// Stormer-Verlet, the density drifting with the positions: two pair passes a step.
+    Verlet,
+    /// Kick-drift-kick, the density kicked with the velocity: one pair pass a step.
+    KickDriftKick,
+}
+
 /// `boundary.<side>.type`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -515,6 +529,9 @@ pub struct RawTime {
     pub adaptive: Option<bool>,
     #[serde(default = "default_method")]
     pub method: TimeMethod,
+    /// Fluid: the step (`Integrator`), default `auto`.
+    #[serde(default)]
+    pub integrator: Integrator,
     /// `time.method = "steady"`: the relative residual |b - A T| / |b| the solver stops at.
     #[serde(default = "default_solver_tolerance")]
     pub solver_tolerance: f64,

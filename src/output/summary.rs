@@ -93,6 +93,9 @@ pub struct Summary {
     /// `time.adaptive`: the smallest and largest step taken (`dt` is the first).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub dt_range: Option<[f64; 2]>,
+    /// Fluid: the step `time.integrator` chose, "verlet" or "kick-drift-kick".
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub integrator: Option<String>,
     /// `fpm`: particles (heat) or particle-steps (fluid) whose moment matrix was singular or
     /// ill-conditioned and fell back to the decoupled (dfpm) gradient.
     #[serde(skip_serializing_if = "Option::is_none")]

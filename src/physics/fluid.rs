@@ -96,6 +96,54 @@ pub enum Remedy<'a, const D: usize> {
     TransportVelocity(TransportVelocity<'a, D>),
 }
 
+/// The momentum pass's terms for the case's kernel shape and scheme, handed to `$pass` as
+/// (shape, terms): the free-surface terms (artificial viscosity, the adaptive step's pair
+/// speed, the walls' repulsion) come as one set, without the laminar viscosity where mu = 0.
+macro_rules! momentum_terms {
+    ($pairs:expr, $n:expr, $pass:ident) => {{
+        macro_rules! with_terms {
+            ($shape:expr, $scheme:expr) => {{
+                let viscosity = $pairs.viscosity::<_, { $scheme as u8 }>($shape, $n);
+                let body_force = BodyForce($pairs.body_force);
+                if $pairs.artificial_viscosity != 0.0
+                    || $pairs.pair_speed
+                    || $pairs.wall_repulsion.is_on()
+                {
+                    let artificial = ArtificialViscosity {
+                        coefficient: $pairs.artificial_viscosity,
+                        fluid_records: $n,
+                    };
+                    let speed = SignalSpeed($pairs.kernel.h);
+                    // the pressure and the walls' push on the particles that come too close
+                    let normal = (PressureGradient, $pairs.wall_repulsion);
+                    if $pairs.dynamic_viscosity == 0.0 {
+                        $pass!($shape, (normal, artificial, speed, body_force))
+                    } else {
+                        $pass!($shape, (normal, viscosity, artificial, speed, body_force))
+                    }
+                } else {
+                    $pass!($shape, (PressureGradient, viscosity, body_force))
+                }
+            }};
+        }
+        macro_rules! for_scheme {
+            ($shape:expr) => {
+                match $pairs.scheme {
+                    Scheme::Sph => with_terms!($shape, Scheme::Sph),
+                    Scheme::Cspm => with_terms!($shape, Scheme::Cspm),
+                    Scheme::Dfpm => with_terms!($shape, Scheme::Dfpm),
+                    Scheme::Fpm => with_terms!($shape, Scheme::Fpm),
+                }
+            };
+        }
+        match $pairs.kernel.kind {
+            KernelKind::Cubic => for_scheme!(CubicSpline),
+            KernelKind::Quintic => for_scheme!(QuinticSpline),
+            KernelKind::WendlandC2 => for_scheme!(WendlandC2),
+        }
+    }};
+}
+
 impl<const D: usize> FluidPairs<'_, D> {
     /// d rho/dt of every fluid particle (the first `drhodt.len()` records): the continuity
     /// equation (Eq. 4) and the density diffusion, the first pass of a step.
@@ -188,6 +236,29 @@ impl<const D: usize> FluidPairs<'_, D> {
         }
     }
 
+    /// d rho/dt and dv/dt of every fluid particle (the first `dvdt.len()` records) in one
+    /// pass, the continuity equation summed beside the momentum equation's terms: the
+    /// kick-drift-kick step's (no density diffusion, no remedy). Returns the largest pair speed.
+    pub fn rates(&self, drhodt: &mut [f64], dvdt: &mut [Vector<D>], fell_back: &mut [bool]) -> f64 {
+        debug_assert!(matches!(
+            (&self.remedy, &self.diffusion),
+            (Remedy::None, Diffusion::None)
+        ));
+        let n = dvdt.len();
+        drhodt
+            .par_iter_mut()
+            .zip(dvdt.par_iter_mut())
+            .zip(fell_back.par_iter_mut())
+            .enumerate()
+            .map(|(i, ((drhodt_i, dvdt_i), fell_back_i))| {
+                let rates = self.rates_for(i, n);
+                (*drhodt_i, *dvdt_i, *fell_back_i) =
+                    (rates.density_rate, rates.acceleration, rates.fell_back);
+                rates.pair_speed
+            })
+            .reduce(|| 0.0, f64::max)
+    }
+
     /// The continuity pass compiled for each kernel shape and density diffusion.
     #[inline(always)]
     fn density_rate_for(&self, i: usize) -> f64 {
@@ -209,11 +280,9 @@ impl<const D: usize> FluidPairs<'_, D> {
         rates.density_rate
     }
 
-    /// The momentum pass compiled for each kernel shape, scheme and set of terms
-    /// (src/physics/terms), so that the pair loop does not branch on them and holds only the
-    /// sums its terms need; the first `n` records are the fluid's. The free-surface terms
-    /// (artificial viscosity, the adaptive step's pair speed) come as one set, without the
-    /// laminar viscosity where mu = 0.
+    /// The momentum pass compiled for each kernel shape, scheme, set of terms (src/physics/terms)
+    /// and remedy, so that the pair loop does not branch on them and holds only the sums its
+    /// terms need; the first `n` records are the fluid's.
     #[inline(always)]
     fn acceleration_for(&self, i: usize, n: usize) -> Rates<D> {
         macro_rules! with_remedy {
@@ -234,47 +303,18 @@ impl<const D: usize> FluidPairs<'_, D> {
                 }
             };
         }
-        macro_rules! with_terms {
-            ($shape:expr, $scheme:expr) => {{
-                let viscosity = self.viscosity::<_, { $scheme as u8 }>($shape, n);
-                let body_force = BodyForce(self.body_force);
-                if self.artificial_viscosity != 0.0
-                    || self.pair_speed
-                    || self.wall_repulsion.is_on()
-                {
-                    let artificial = ArtificialViscosity {
-                        coefficient: self.artificial_viscosity,
-                        fluid_records: n,
-                    };
-                    let speed = SignalSpeed(self.kernel.h);
-                    // the pressure and the walls' push on the particles that come too close
-                    let normal = (PressureGradient, self.wall_repulsion);
-                    if self.dynamic_viscosity == 0.0 {
-                        with_remedy!($shape, (normal, artificial, speed, body_force))
-                    } else {
-                        let terms = (normal, viscosity, artificial, speed, body_force);
-                        with_remedy!($shape, terms)
-                    }
-                } else {
-                    with_remedy!($shape, (PressureGradient, viscosity, body_force))
-                }
-            }};
-        }
-        macro_rules! for_scheme {
-            ($shape:expr) => {
-                match self.scheme {
-                    Scheme::Sph => with_terms!($shape, Scheme::Sph),
-                    Scheme::Cspm => with_terms!($shape, Scheme::Cspm),
-                    Scheme::Dfpm => with_terms!($shape, Scheme::Dfpm),
-                    Scheme::Fpm => with_terms!($shape, Scheme::Fpm),
-                }
+        momentum_terms!(self, n, with_remedy)
+    }
+
+    /// The continuity and momentum passes as one (`rates`), compiled as `acceleration_for`.
+    #[inline(always)]
+    fn rates_for(&self, i: usize, n: usize) -> Rates<D> {
+        macro_rules! with_continuity {
+            ($shape:expr, $terms:expr) => {
+                self.particle_rates(i, &$shape, &(Continuity, $terms))
             };
         }
-        match self.kernel.kind {
-            KernelKind::Cubic => for_scheme!(CubicSpline),
-            KernelKind::Quintic => for_scheme!(QuinticSpline),
-            KernelKind::WendlandC2 => for_scheme!(WendlandC2),
-        }
+        momentum_terms!(self, n, with_continuity)
     }
 
     /// The pair viscosity of scheme `S` for kernel `shape`, the first `n` records the fluid's.

@@ -416,6 +416,7 @@ fn summarise<const D: usize>(
         dt_range: steps_taken
             .filter(|&(_, largest)| case.time.adaptive && largest > 0.0)
             .map(|(smallest, largest)| [smallest, largest]),
+        integrator: (case.physics == Physics::Fluid).then(|| sim.fluid_step.name().to_string()),
         scheme_fallbacks: (case.scheme == Scheme::Fpm).then_some(sim.scheme_fallbacks),
         max_density_deviation: (case.physics == Physics::Fluid)
             .then_some(sim.max_density_deviation),

@@ -23,6 +23,7 @@ use crate::structure::ElasticBody;
 use crate::structure::elastic::{ElasticModel, ReferenceParticles};
 
 use super::health::Instability;
+use super::integrate::FluidStep;
 use super::{BoundaryModel, NEIGHBOR_SKIN, Simulation};
 
 impl<const D: usize> Simulation<D> {
@@ -63,8 +64,13 @@ impl<const D: usize> Simulation<D> {
         let n = particles.len();
         let n_material = particles.n_material;
         let previous = particles.rollback_copy();
+        let fluid_step = match case.physics {
+            Physics::Fluid => crate::solver::integrate::fluid_step(case)?,
+            Physics::Heat | Physics::Elastic => FluidStep::Verlet,
+        };
         let mut sim = Simulation {
             case: case.clone(),
+            fluid_step,
             eos: Eos::of(m),
             // Both act on every fluid particle and enter the wall pressure alike; a
             // Boussinesq fluid's buoyancy takes gravity's place (src/physics/thermal.rs).
@@ -165,7 +171,8 @@ impl<const D: usize> Simulation<D> {
         let n = self.particles.n_material;
         // The packing is the transport velocity's alone (its p_b, its summed density), on a
         // copy of the case that the case itself replaces after.
-        let case = self.case.clone();
+        let (case, fluid_step) = (self.case.clone(), self.fluid_step);
+        self.fluid_step = FluidStep::Verlet;
         let (rho0, c0) = (case.material.density, case.material.sound_speed);
         self.case.disorder = Disorder::TransportVelocity(rho0 * c0 * c0);
         self.case.density = Density::Summation;
@@ -199,7 +206,7 @@ impl<const D: usize> Simulation<D> {
                 )));
             }
         }
-        self.case = case;
+        (self.case, self.fluid_step) = (case, fluid_step);
         // The run's extremes and counts are of t >= 0, not of the packing's steps.
         self.max_density_deviation = 0.0;
         self.scheme_fallbacks = 0;

@@ -17,6 +17,7 @@ use crate::physics::thermal::{self};
 use crate::store::particles::Particles;
 
 use super::health::{Instability, StepExtremes, healthy_fluid, inside, max_of, scaled_residual};
+use super::integrate::FluidStep;
 use super::{BoundaryModel, Simulation};
 
 impl<const D: usize> Simulation<D> {
@@ -31,6 +32,11 @@ impl<const D: usize> Simulation<D> {
     /// this replaced) multiplies it by sqrt(1 + (w dt)^2 / 2 + (w dt)^4 / 16) every step,
     /// for any dt: a still tank under gravity blew up within a second (docs/architecture.md).
     /// Returns the first material particle that is not `healthy` after the step.
+    ///
+    /// Where viscosity damps sound (`FluidStep::KickDriftKick`) the density is kicked with the
+    /// velocity instead, by the rates of the one pass at x'' (Monaghan 1992's leapfrog):
+    ///   v' = v + dt/2 a;  rho' = rho + dt/2 D;  x'' = x + dt v';
+    ///   (a, D)'' at (x'', rho', v');  v'' = v' + dt/2 a'';  rho'' = rho' + dt/2 D''.
     ///
     /// Each pass over the particles does all it can, since from 1e5 particles on the passes
     /// stream from memory: the first kick and the drift also give the fluid records and the
@@ -49,7 +55,9 @@ impl<const D: usize> Simulation<D> {
         self.set_wall_velocities();
         self.set_open_states();
         self.refresh_wall_records();
-        self.drift_density(dt);
+        if self.fluid_step == FluidStep::Verlet {
+            self.drift_density(dt);
+        }
         self.accelerations();
         if let BoundaryModel::Surfaces(walls) = &mut self.boundary
             && let Some(motion) = &mut walls.motion
@@ -100,13 +108,16 @@ impl<const D: usize> Simulation<D> {
             p: pressure,
             mass,
             acceleration: a,
+            density_rate: drho,
             transport_acceleration: transport,
             ..
         } = &mut self.particles;
         rho[n..].copy_from_slice(&prev.rho[n..]);
+        let kick_density = self.fluid_step == FluidStep::KickDriftKick;
+        let eos = &self.eos;
         // The transport velocity v~' = v' + dt/2 a~ moves the particles (Adami, Hu & Adams
         // 2013; `TransportVelocity`), and the continuity pass sees them at it.
-        let (a, transport) = (&*a, &*transport);
+        let (a, drho, transport) = (&*a, &*drho, &*transport);
         let wrap = PeriodicWrap::<D>::of(&self.case);
         let neighbors = &self.neighbors;
         // Boundary particles do not move: both buffers hold the same positions and velocities.
@@ -114,19 +125,24 @@ impl<const D: usize> Simulation<D> {
             .par_iter_mut()
             .zip(x[..n].par_iter_mut())
             .zip(rho[..n].par_iter_mut())
+            .zip(pressure[..n].par_iter_mut())
             .zip(self.records[..n].par_iter_mut())
             .enumerate()
-            .map(|(i, (((v, x), rho), record))| {
+            .map(|(i, ((((v, x), rho), pressure), record))| {
                 *v = std::array::from_fn(|k| prev.v[i][k] + half * a[i][k]);
                 let moves_with = match transport.get(i) {
                     Some(t) => std::array::from_fn(|k| v[k] + half * t[k]),
                     None => *v,
                 };
                 *x = wrap.apply(std::array::from_fn(|k| prev.x[i][k] + dt * moves_with[k]));
-                // rho and p of the last good state, until the continuity pass moves them
-                *rho = prev.rho[i];
-                *record =
-                    fluid::FluidRecord::fluid(*x, moves_with, mass[i], *rho, pressure[i] + p_b);
+                if kick_density {
+                    *rho = prev.rho[i] + half * drho[i];
+                    *pressure = eos.pressure(*rho);
+                } else {
+                    // rho and p of the last good state, until the continuity pass moves them
+                    *rho = prev.rho[i];
+                }
+                *record = fluid::FluidRecord::fluid(*x, moves_with, mass[i], *rho, *pressure + p_b);
                 neighbors.has_moved_too_far(i, x)
             })
             .reduce(|| false, |a, b| a | b);
@@ -241,21 +257,30 @@ impl<const D: usize> Simulation<D> {
             x,
             v,
             rho,
+            p: pressure,
             id,
             acceleration: a,
+            density_rate: drho,
             ..
         } = &mut self.particles;
-        let (x, id, a, rho) = (&*x, &*id, &*a, &*rho);
+        let (x, id, a, drho) = (&*x, &*id, &*a, &*drho);
+        let (kick_density, eos) = (self.fluid_step == FluidStep::KickDriftKick, &self.eos);
         // With particles.max_lost > 0, a particle that escapes is lost, not a failure.
         let may_lose = self.case.max_lost > 0.0;
         v[..n]
             .par_iter_mut()
+            .zip(rho[..n].par_iter_mut())
+            .zip(pressure[..n].par_iter_mut())
             .enumerate()
-            .map(|(i, v)| {
+            .map(|(i, ((v, rho), pressure))| {
                 for k in 0..D {
                     v[k] += half * a[i][k];
                 }
-                let ratio = rho[i] / rho0;
+                if kick_density {
+                    *rho += half * drho[i];
+                    *pressure = eos.pressure(*rho);
+                }
+                let ratio = *rho / rho0;
                 let escaped = !inside(&x[i], escape);
                 let bad = !healthy_fluid(&x[i], v, ratio) || (escaped && !may_lose);
                 StepExtremes {
@@ -360,7 +385,9 @@ impl<const D: usize> Simulation<D> {
         self.set_wall_velocities();
         self.set_open_states();
         self.refresh_wall_records();
-        self.density_rates();
+        if self.fluid_step == FluidStep::Verlet {
+            self.density_rates();
+        }
         self.pressure_rates();
         self.accelerations();
     }
@@ -561,11 +588,21 @@ impl<const D: usize> Simulation<D> {
                 std::mem::take(&mut self.particles.transport_acceleration)
             }
         };
-        self.pair_speed = self.fluid_pairs().accelerations(
-            &mut acceleration[..n],
-            &mut fell_back[..n],
-            &mut remedy_out,
-        );
+        self.pair_speed = match self.fluid_step {
+            FluidStep::Verlet => self.fluid_pairs().accelerations(
+                &mut acceleration[..n],
+                &mut fell_back[..n],
+                &mut remedy_out,
+            ),
+            FluidStep::KickDriftKick => {
+                let mut drho = std::mem::take(&mut self.particles.density_rate);
+                let pairs = self.fluid_pairs();
+                let speed =
+                    pairs.rates(&mut drho[..n], &mut acceleration[..n], &mut fell_back[..n]);
+                self.particles.density_rate = drho;
+                speed
+            }
+        };
         if self.case.viscous_laplacian == ViscousLaplacian::SecondOrder {
             crate::physics::terms::viscosity::add_second_order_viscosity(
                 self.case.scheme,
@@ -720,5 +757,39 @@ mod tests {
             wall_side < expected,
             "next to the wall {wall_side} against {expected}"
         );
+    }
+
+    /// The two fluid steps are two integrators of the same equations: on the viscous channel,
+    /// where both are stable, they agree to the step's truncation error, far below the
+    /// discretisation error (0.18 % on PySPH's channel by either, docs/validation.md).
+    #[test]
+    fn both_steps_agree_on_the_viscous_channel() {
+        let run = |integrator: &str| {
+            let set = format!("time.integrator=\"{integrator}\"");
+            let channel = case("poiseuille-pysph", &[set.as_str()]);
+            let (dt, _) = crate::solver::integrate::chosen_dt(&channel);
+            let mut sim = Simulation::<2>::new(&channel).unwrap();
+            assert_eq!(sim.fluid_step.name(), integrator);
+            for _ in 0..400 {
+                sim.advance(dt).unwrap();
+            }
+            sim.particles
+        };
+        let (kdk, verlet) = (run("kick-drift-kick"), run("verlet"));
+        let n = kdk.n_material;
+        let peak = (0..n).map(|i| verlet.v[i][0]).fold(0.0, f64::max);
+        assert!(peak > 0.0);
+        let largest = (0..n)
+            .map(|i| (kdk.v[i][0] - verlet.v[i][0]).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            largest < 1e-6 * peak,
+            "{largest:e} against the peak {peak:e}"
+        );
+        assert!(largest > 0.0, "two integrators, not one");
+        let density = (0..n)
+            .map(|i| (kdk.rho[i] - verlet.rho[i]).abs())
+            .fold(0.0, f64::max);
+        assert!(density < 1e-9, "rho differs by {density:e}");
     }
 }

@@ -1,8 +1,9 @@
 //! Time stepping: stability limits, and a schedule that lands steps exactly on the output
 //! times, the analytic comparison times and `time.end`.
 
+use crate::base::error::{Error, Result};
 use crate::base::vector::norm;
-use crate::case::{Case, Physics};
+use crate::case::{BodyKind, Case, Density, Disorder, Integrator, Physics, Pressure};
 
 /// The stable explicit step of a case, before `time.dt` overrides it (an adaptive run's
 /// first step, `Simulation::adaptive_dt`, is the same at rest). With the default
@@ -60,6 +61,100 @@ pub fn stable_dt(case: &Case) -> f64 {
             cfl * (h / fastest).min(body)
         }
     }
+}
+
+/// The fluid's step (`time.integrator`, docs/architecture.md, steps).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FluidStep {
+    /// Stormer-Verlet with the density drifting with the positions: the continuity pass at
+    /// the drifted positions, then the momentum pass at the new densities. Stable for sound
+    /// waves up to omega dt < 2, with or without viscosity.
+    Verlet,
+    /// Kick-drift-kick with the density kicked like the velocity, both rates from one pass
+    /// a step. It amplifies a sound wave of frequency omega = c0 k by 1 + (omega dt)^2 / 4 a
+    /// step, which the viscosity's damping, about 1 - nu k^2 dt a step, outweighs at every
+    /// wavelength once c0^2 dt < 4 nu: taken where c0^2 dt <= 2 nu, a margin of 2.
+    KickDriftKick,
+}
+
+impl FluidStep {
+    pub fn name(self) -> &'static str {
+        match self {
+            FluidStep::Verlet => "verlet",
+            FluidStep::KickDriftKick => "kick-drift-kick",
+        }
+    }
+}
+
+/// The fluid's step of `case`: `time.integrator`, or for `auto` the kick-drift-kick where it
+/// is damped and the case uses none of what it leaves out (`kick_drift_kick_excluded`),
+/// Stormer-Verlet otherwise. An explicit kick-drift-kick that is not is bad input.
+pub fn fluid_step(case: &Case) -> Result<FluidStep> {
+    let damped = || {
+        let (c0, nu) = (case.material.sound_speed, case.material.kinematic_viscosity);
+        let dt = largest_fluid_step(case);
+        (c0 * c0 * dt <= 2.0 * nu).then_some(()).ok_or_else(|| {
+            format!(
+                "sound waves would grow: c0^2 dt = {:.4e} exceeds 2 nu = {:.4e} (the largest step dt = {dt:.4e})",
+                c0 * c0 * dt,
+                2.0 * nu
+            )
+        })
+    };
+    let allowed = || kick_drift_kick_excluded(case).map_or_else(damped, Err);
+    match case.time.integrator {
+        Integrator::Verlet => Ok(FluidStep::Verlet),
+        Integrator::Auto => Ok(match allowed() {
+            Ok(()) => FluidStep::KickDriftKick,
+            Err(_) => FluidStep::Verlet,
+        }),
+        Integrator::KickDriftKick => allowed().map(|()| FluidStep::KickDriftKick).map_err(|why| {
+            Error::input(format!(
+                "time.integrator = \"kick-drift-kick\": {why}; use \"verlet\" (or \"auto\", which chooses)"
+            ))
+        }),
+    }
+}
+
+/// What of `case` the kick-drift-kick leaves out, if anything: all that needs the density,
+/// the pressure or the particles' order at the drifted positions before the momentum pass,
+/// and the bodies that move with the fluid's force.
+fn kick_drift_kick_excluded(case: &Case) -> Option<String> {
+    let moving_body = case
+        .bodies
+        .iter()
+        .find(|b| matches!(b.kind, BodyKind::Elastic | BodyKind::Rigid));
+    if case.density == Density::Summation {
+        Some(
+            "the summed density (particles.density = \"summation\") needs a pass of its own".into(),
+        )
+    } else if case.density_diffusion > 0.0 {
+        Some("the density diffusion (particles.density_diffusion) drifts with the density".into())
+    } else if matches!(case.pressure, Pressure::Edac { .. }) {
+        Some("EDAC's pressure (particles.pressure) needs a pass of its own".into())
+    } else if case.disorder != Disorder::None {
+        Some("the disorder remedies (particles.shifting, particles.transport_velocity) need the Verlet step".into())
+    } else if !case.buffers.is_empty() {
+        Some("open boundaries need the Verlet step".into())
+    } else {
+        moving_body.map(|body| {
+            format!(
+                "body `{}` of kind {} moves with the fluid's force, which needs the Verlet step",
+                body.name,
+                body.kind.name()
+            )
+        })
+    }
+}
+
+/// The largest step a fluid run of `case` can take: `time.dt`, or the cfl times the acoustic,
+/// viscous and thermal limits, which bound both `stable_dt` and `Simulation::adaptive_dt`.
+fn largest_fluid_step(case: &Case) -> f64 {
+    case.time.fixed_dt.unwrap_or_else(|| {
+        let (h, m) = (case.h, &case.material);
+        let viscous = 0.5 * h * h / m.kinematic_viscosity;
+        case.time.cfl * (h / m.sound_speed).min(viscous).min(thermal_limit(case))
+    })
 }
 
 /// A fluid that carries a temperature: 0.4 h^2 / kappa, kappa = k / (rho c) the largest of
@@ -171,6 +266,67 @@ mod tests {
         assert!((hits[0] - 0.3).abs() < 1e-15 && (hits[1] - 0.45).abs() < 1e-15);
         assert_eq!(t, 1.0);
         assert!(steps <= 19, "{steps}");
+    }
+
+    /// `time.integrator = "auto"` takes the one-pass step where viscosity damps sound (the
+    /// channels at Re << 1) and Stormer-Verlet where it does not (water under gravity) or where
+    /// the case needs the density at the drifted positions (the cavity's transport velocity).
+    #[test]
+    fn auto_takes_the_one_pass_step_where_viscosity_damps_sound() {
+        use crate::solver::testing::case;
+        for (name, step) in [
+            ("poiseuille-pysph", FluidStep::KickDriftKick),
+            ("couette", FluidStep::KickDriftKick),
+            ("poiseuille-3d", FluidStep::KickDriftKick),
+            ("dam-break", FluidStep::Verlet),
+            ("cavity-100", FluidStep::Verlet),
+        ] {
+            assert_eq!(fluid_step(&case(name, &[])).unwrap(), step, "{name}");
+        }
+        // The same channel with sound 1e4 times faster: c0 h / nu = 21, c0^2 dt = 0.052 > 2 nu.
+        let fast = case("poiseuille-pysph", &["material.sound_speed=12.5"]);
+        assert_eq!(fluid_step(&fast).unwrap(), FluidStep::Verlet);
+        let verlet = case("poiseuille-pysph", &["time.integrator=\"verlet\""]);
+        assert_eq!(fluid_step(&verlet).unwrap(), FluidStep::Verlet);
+    }
+
+    /// An explicit kick-drift-kick that would amplify sound, or that leaves out what the case
+    /// uses, is bad input naming why.
+    #[test]
+    fn an_undamped_or_unsupported_kick_drift_kick_is_refused() {
+        use crate::solver::testing::case;
+        let kdk = "time.integrator=\"kick-drift-kick\"";
+        for (name, sets, why) in [
+            (
+                "poiseuille-pysph",
+                vec![kdk, "material.sound_speed=12.5"],
+                "sound waves would grow: c0^2 dt = 5.2",
+            ),
+            ("dam-break", vec![kdk], "the density diffusion"),
+            (
+                "cavity-100",
+                vec![
+                    kdk,
+                    "particles.transport_velocity=false",
+                    "particles.shifting=2.0",
+                ],
+                "the disorder remedies",
+            ),
+            (
+                "poiseuille-pysph",
+                vec![kdk, "particles.density=\"summation\""],
+                "the summed density",
+            ),
+        ] {
+            let err = fluid_step(&case(name, &sets)).unwrap_err();
+            assert!(matches!(err, Error::Input(_)), "{name}: {err}");
+            let message = err.to_string();
+            assert!(
+                message.starts_with("time.integrator = \"kick-drift-kick\": ")
+                    && message.contains(why),
+                "{name}: {message}"
+            );
+        }
     }
 
     #[test]

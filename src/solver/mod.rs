@@ -33,6 +33,7 @@ use crate::store::particles::Particles;
 use crate::structure::ElasticBody;
 
 use health::Instability;
+use integrate::FluidStep;
 
 /// The neighbour-list skin of moving particles, as a fraction of h: lists hold pairs within
 /// the support plus this, and are rebuilt once a particle has moved half of it.
@@ -56,6 +57,8 @@ pub enum BoundaryModel<const D: usize> {
 
 pub struct Simulation<const D: usize> {
     pub case: Case,
+    /// Fluid: the step `time.integrator` resolved to (`integrate::fluid_step`).
+    pub fluid_step: FluidStep,
     pub particles: Particles<D>,
     pub kernel: SmoothingKernel,
     neighbors: NeighborList<D>,
