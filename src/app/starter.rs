@@ -452,6 +452,12 @@ const TABLES: &[Table] = &[
                 "\"explicit\" (march in time) | \"steady\" (heat only: solve the steady state directly); default \"explicit\"",
             ),
             key(
+                "integrator",
+                Off("\"auto\""),
+                Off("\"auto\""),
+                "fluid: \"auto\" | \"verlet\" | \"kick-drift-kick\" (one pair pass a step, where viscosity damps sound); default \"auto\"",
+            ),
+            key(
                 "solver_tolerance",
                 Off("1e-12"),
                 Off("1e-12"),
