@@ -186,7 +186,7 @@ fn a_clamp_whose_face_does_not_mirror_the_particles_is_held_and_warned_of() {
     ] {
         let case = sph::Case::parse(&text, "plate", &[]).unwrap();
         let sim = sph::Simulation::<2>::new(&case).unwrap();
-        assert_eq!(sim.structure[0].reflected(), reflected);
+        assert_eq!(sim.elastic_bodies()[0].reflected(), reflected);
         let warned = sim
             .warnings()
             .iter()

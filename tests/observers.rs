@@ -162,8 +162,8 @@ fn couette_flow_is_observed_exactly_up_to_the_v1_box_walls() {
     let case = Case::parse(&text, "couette", &set).unwrap();
     let mut sim = Simulation::<2>::new(&case).unwrap();
     assert!(matches!(
-        sim.boundary(),
-        sph::solver::BoundaryModel::Walls(_)
+        sim.fluid_walls(),
+        Some(sph::solver::FluidWalls::Box(_))
     ));
     let (u, l) = (1.25e-5, 1e-3);
     let couette = |x: &[f64; 2]| [u * x[1] / l, 0.0];

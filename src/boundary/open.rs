@@ -95,8 +95,6 @@ pub struct OpenBoundaries<const D: usize> {
     of_body: Vec<Option<usize>>,
     /// Per buffer: its bounds (the box).
     bounds: Vec<(Vector<D>, Vector<D>)>,
-    /// Wall particles: buffer particles are `particles[n_material + walls..]`.
-    pub walls: usize,
     /// The next id a created particle takes.
     pub next_id: usize,
     /// Inflow particles created, and particles removed past an outflow, so far.
@@ -111,9 +109,9 @@ pub struct OpenBoundaries<const D: usize> {
 }
 
 impl<const D: usize> OpenBoundaries<D> {
-    /// The open boundaries of `case` (None without any), for a store of `particles` whose last
-    /// particles are the buffers' and whose `walls` wall particles come before them.
-    pub fn new(case: &Case, particles: &Particles<D>, walls: usize) -> Option<Self> {
+    /// The open boundaries of `case` (None without any), for a store of `particles` whose
+    /// buffer section (`Particles::buffers`) holds the buffers' particles.
+    pub fn new(case: &Case, particles: &Particles<D>) -> Option<Self> {
         if case.buffers.is_empty() {
             return None;
         }
@@ -142,7 +140,6 @@ impl<const D: usize> OpenBoundaries<D> {
             buffers: case.buffers.clone(),
             of_body,
             bounds,
-            walls,
             next_id: particles.id.iter().max().map_or(0, |m| m + 1),
             created: 0,
             removed: 0,
@@ -212,7 +209,7 @@ impl<const D: usize> OpenBoundaries<D> {
 
     /// The index of the first buffer particle.
     pub fn first_buffer(&self, p: &Particles<D>) -> usize {
-        p.n_material + self.walls
+        p.buffers().start
     }
 
     fn buffer_of(&self, p: &Particles<D>, b: usize) -> &Buffer {
@@ -463,21 +460,22 @@ impl<const D: usize> OpenBoundaries<D> {
                 walls.push(k);
             }
         }
-        if walls.len() != self.walls {
+        if walls.len() != p.n_walls {
             return Err(format!(
                 "it has {} wall particles; this case has {}",
                 walls.len(),
-                self.walls
+                p.n_walls
             ));
         }
         let mut q = Particles::<D>::default();
         for &k in fluid.iter().chain(&walls).chain(&buffers) {
-            let kind = if s.fluid[k] {
-                Kind::Fluid
+            if s.fluid[k] {
+                q.push(Kind::Fluid, [0.0; D], s.mass[k], 0.0, 0.0);
+            } else if is_buffer(s.body[k])? {
+                q.push_buffer([0.0; D], s.mass[k], 0.0, 0.0, s.body[k]);
             } else {
-                Kind::Boundary
-            };
-            q.push(kind, [0.0; D], s.mass[k], 0.0, 0.0);
+                q.push(Kind::Boundary, [0.0; D], s.mass[k], 0.0, 0.0);
+            }
             let last = q.len() - 1;
             q.id[last] = s.id[k];
             q.body[last] = s.body[k];

@@ -33,7 +33,7 @@ use crate::physics::records::{FluidRecord, WallPlane, WallRecord};
 use crate::setup::box_walls::GhostRules;
 use crate::setup::fill::Surface;
 use crate::store::neighbors::NeighborList;
-use crate::store::particles::{Kind, Particles};
+use crate::store::particles::{Kind, Particles, Section};
 
 /// Heat: the rule of every wall particle (`particles[n_material..]`), from the particles that
 /// carry a temperature (material particles, and in a flow the solids' particles) found through
@@ -48,6 +48,7 @@ pub fn mirror_rules<const D: usize>(
     kernel: &SmoothingKernel,
 ) -> GhostRules {
     let n = particles.n_material;
+    let sections = particles.sections();
     let support = kernel.support_radius();
     let (x, m, rho, kind) = (
         &particles.x,
@@ -68,7 +69,7 @@ pub fn mirror_rules<const D: usize>(
             if wall.thermal == Thermal::Conducting {
                 return (0.0, Vec::new());
             }
-            let mirror = s.mirror_point(&x[n + w]);
+            let mirror = s.mirror_point(&x[sections.wall(w)]);
             let mut samples = Vec::new();
             lists.for_each_near(x, &mirror, support, |j, r, r2| {
                 if j < n || kind[j] == Kind::Solid {
@@ -118,16 +119,16 @@ pub fn set_wall_temperatures<const D: usize>(
     kernel: &SmoothingKernel,
 ) {
     let rules = mirror_rules(case, particles, surfaces, lists, kernel);
-    let n = particles.n_material;
+    let walls = particles.walls();
     let t = &particles.temperature;
-    let walls: Vec<Option<f64>> = surfaces
+    let temperatures: Vec<Option<f64>> = surfaces
         .par_iter()
         .enumerate()
         .map(|(w, s)| {
             (!case.bodies[s.body as usize].is_solid_in_flow()).then(|| rules.temperature(w, t))
         })
         .collect();
-    for (t, new) in particles.temperature[n..].iter_mut().zip(walls) {
+    for (t, new) in particles.temperature[walls].iter_mut().zip(temperatures) {
         if let Some(new) = new {
             *t = new;
         }
@@ -193,8 +194,8 @@ impl<const D: usize> SurfaceWalls<D> {
     /// Sets every wall particle's velocity (in `particles.v`) and acceleration at time t, and
     /// moves the particles of the walls that move (their positions and normals).
     pub fn set_motion(&mut self, case: &Case, particles: &mut Particles<D>, t: f64) {
-        let n = particles.n_material;
-        let (x, v) = (&mut particles.x[n..], &mut particles.v[n..]);
+        let walls = particles.walls();
+        let (x, v) = (&mut particles.x[walls.clone()], &mut particles.v[walls]);
         if let Some(motion) = &mut self.motion {
             motion.advance_to(case, t);
         }
@@ -246,6 +247,7 @@ impl<const D: usize> SurfaceWalls<D> {
         g: &Vector<D>,
     ) {
         let n = particles.n_material;
+        let sections = particles.sections();
         let x = &particles.x;
         let (v_fluid, v_wall) = particles.v.split_at(n);
         let (p_fluid, p_wall) = particles.p.split_at_mut(n);
@@ -262,7 +264,7 @@ impl<const D: usize> SurfaceWalls<D> {
             .zip(self.fluid_velocity.par_iter_mut())
             .enumerate()
             .for_each(|(w, ((p_w, rho_w), u_w))| {
-                let b = n + w;
+                let b = sections.wall(w);
                 let g_rel: Vector<D> = std::array::from_fn(|k| g[k] - acceleration[w][k]);
                 let state = adami_wall_state(b, n, x, v_fluid, fluid, neighbors, kernel, &g_rel);
                 if let Some((p, u)) = state {
@@ -388,24 +390,23 @@ pub fn pack_surface_walls<const D: usize>(
     wall_records: &mut Vec<WallRecord<D>>,
 ) {
     let p = particles;
-    let n = p.n_material;
-    wall_records.resize(p.len() - n, WallRecord::FLUID);
-    records[n..]
+    let sections = p.sections();
+    let boundary = sections.boundary();
+    wall_records.resize(boundary.len(), WallRecord::FLUID);
+    records[boundary.clone()]
         .par_iter_mut()
         .zip(wall_records.par_iter_mut())
-        .enumerate()
-        .for_each(|(w, (r, wall))| {
-            let j = n + w;
+        .zip(boundary)
+        .for_each(|((r, wall), j)| {
             *r = FluidRecord::fluid(p.x[j], p.v[j], p.mass[j], p.rho[j], p.p[j] + background);
             // Open boundaries' buffer particles come after the walls: the viscous term
             // takes their own velocity (src/boundary/open.rs).
-            *wall = if w < walls.surface.len() {
-                WallRecord {
+            *wall = match sections.section(j) {
+                Section::Wall(w) => WallRecord {
                     plane: walls.wall_plane(w, &p.x[j]),
                     viscous_shift: walls.viscous_shift(w, &p.v[j]),
-                }
-            } else {
-                WallRecord::FLUID
+                },
+                Section::Material | Section::Buffer => WallRecord::FLUID,
             };
         });
 }

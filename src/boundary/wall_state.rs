@@ -53,6 +53,7 @@ pub fn extrapolate_wall_pressure<const D: usize>(
     body_force: &Vector<D>,
 ) {
     let n = particles.n_material;
+    let sections = particles.sections();
     let (x, v) = (&particles.x, &particles.v[..n]);
     let (p_fluid, p_wall) = particles.p.split_at_mut(n);
     let (rho_fluid, rho_wall) = particles.rho.split_at_mut(n);
@@ -62,7 +63,16 @@ pub fn extrapolate_wall_pressure<const D: usize>(
         .zip(rho_wall.par_iter_mut())
         .enumerate()
         .for_each(|(w, (p_w, rho_w))| {
-            let state = adami_wall_state(n + w, n, x, v, fluid, neighbors, kernel, body_force);
+            let state = adami_wall_state(
+                sections.wall(w),
+                n,
+                x,
+                v,
+                fluid,
+                neighbors,
+                kernel,
+                body_force,
+            );
             *p_w = state.map_or(0.0, |(p, _)| p);
             *rho_w = eos.density(*p_w);
         });

@@ -49,8 +49,8 @@ use crate::base::vector::{Vector, cross, dot, from_slice};
 use crate::boundary::wall::FluidAt;
 use crate::case::{ForceMeasure, Observer, ObserverKind};
 use crate::physics::approx::mls;
-use crate::solver::{BoundaryModel, Simulation};
-use crate::store::particles::Particles;
+use crate::solver::{FluidWalls, Simulation};
+use crate::store::particles::{Particles, Section};
 
 /// One row of values (several for a line), in the order of `super::columns`.
 pub fn measure<const D: usize>(sim: &Simulation<D>, o: &Observer) -> Vec<Vec<f64>> {
@@ -86,7 +86,7 @@ pub fn measure<const D: usize>(sim: &Simulation<D>, o: &Observer) -> Vec<Vec<f64
         ObserverKind::Energy => vec![energy(&sim.particles, &from_slice(&sim.case.gravity))],
         ObserverKind::ElasticEnergy => {
             let mut row = energy(&sim.particles, &from_slice(&sim.case.gravity));
-            row.push(sim.structure.iter().map(|b| b.strain_energy()).sum());
+            row.push(sim.elastic_bodies().iter().map(|b| b.strain_energy()).sum());
             vec![row]
         }
         ObserverKind::Displacement { body, at, .. } => {
@@ -201,9 +201,10 @@ fn values_of<const D: usize>(sim: &Simulation<D>, j: usize) -> Option<Values<D>>
         rho: p.rho[j],
         t: p.temperature[j],
     };
-    if j < n {
+    // Heat boundary particles and the open boundaries' buffer particles hold their own.
+    let (Section::Wall(w), Some(walls)) = (p.section(j), sim.fluid_walls()) else {
         return Some(own);
-    }
+    };
     let fluid = FluidAt {
         x: &p.x,
         id: &p.id,
@@ -213,16 +214,14 @@ fn values_of<const D: usize>(sim: &Simulation<D>, j: usize) -> Option<Values<D>>
     };
     let at = |x: Vector<D>| fluid.velocity_at(&x, sim.neighbors(), &sim.kernel);
     let no_slip = |v_s: &Vector<D>, u: Vector<D>| std::array::from_fn(|k| 2.0 * v_s[k] - u[k]);
-    let v = match sim.boundary() {
-        BoundaryModel::Ghosts(_) => own.v,
-        BoundaryModel::Walls(walls) => {
-            let wall = &walls[j - n];
+    let v = match walls {
+        FluidWalls::Box(walls) => {
+            let wall = &walls[w];
             let mut mirror = p.x[j];
             mirror[wall.axis] = 2.0 * wall.plane - mirror[wall.axis];
             no_slip(&wall.velocity, at(mirror)?)
         }
-        BoundaryModel::Surfaces(walls) => {
-            let w = j - n;
+        FluidWalls::Surfaces(walls) => {
             let (surface, v_s) = (&walls.surface[w], &walls.surface_velocity[w]);
             let u = at(surface.mirror_point(&p.x[j]))?;
             if walls.slip[w] {
@@ -258,7 +257,7 @@ fn nusselt<const D: usize>(sim: &Simulation<D>, body: usize, length: f64, delta_
         if s.body as usize != body {
             continue;
         }
-        let b = n + w;
+        let b = p.wall(w);
         let mut touches = false;
         sim.neighbors().for_each_neighbor(&p.x, b, |i, _, r2| {
             if i < n {
@@ -309,7 +308,7 @@ fn force<const D: usize>(sim: &Simulation<D>, body: usize, center: &Vector<D>) -
         if s.body as usize != body || s.depth >= band {
             continue;
         }
-        let at = s.surface_point(&p.x[n + w]);
+        let at = s.surface_point(&p.x[p.wall(w)]);
         near.clear();
         sim.neighbors().for_each_near_by_id(
             &p.x,
@@ -370,10 +369,10 @@ pub fn unmeasurable<const D: usize>(sim: &Simulation<D>, o: &Observer) -> Option
     let reach = inner + width;
     let bodies = &sim.case.bodies;
     let shape = &bodies[body].shape;
-    let n = sim.particles.n_material;
+    let p = &sim.particles;
     let surfaces = sim.wall_surfaces()?;
     let (w, s) = surfaces.iter().enumerate().find(|(w, s)| {
-        s.body as usize != body && shape.signed_distance(&sim.particles.x[n + w]) < reach
+        s.body as usize != body && shape.signed_distance(&p.x[p.wall(*w)]) < reach
     })?;
     Some(format!(
         "observer `{}`: measure = \"balance\" sums the fluid's momentum within {reach:.4e} m of body `{}` ({} kernel supports), and body `{}` reaches into it (its particle at {:?}); move the bodies apart or take measure = \"surface\"",
@@ -381,7 +380,7 @@ pub fn unmeasurable<const D: usize>(sim: &Simulation<D>, o: &Observer) -> Option
         bodies[body].name,
         BALANCE_INNER + BALANCE_WIDTH,
         bodies[s.body as usize].name,
-        sim.particles.x[n + w]
+        p.x[p.wall(w)]
     ))
 }
 
@@ -412,6 +411,10 @@ fn balance_weight(d: f64, inner: f64, width: f64) -> (f64, f64) {
 /// the cylinder's drag 6 % under this balance of the same flow, docs/validation.md §8.)
 /// Summed in id order: the same bits for any storage order and thread count.
 fn force_balance<const D: usize>(sim: &Simulation<D>, body: usize, center: &Vector<D>) -> Vec<f64> {
+    let Some(g) = sim.body_force() else {
+        // No flow, no fluid's force.
+        return vec![f64::NAN; if D == 2 { 3 } else { 6 }];
+    };
     let p = &sim.particles;
     let n = p.n_material;
     let kernel = &sim.kernel;
@@ -419,7 +422,6 @@ fn force_balance<const D: usize>(sim: &Simulation<D>, body: usize, center: &Vect
     let (inner, width) = balance_band(sim);
     let shape = &sim.case.bodies[body].shape;
     let mu = sim.case.material.density * sim.case.material.kinematic_viscosity;
-    let g = sim.body_force();
     let (lo, hi) = shape.bounds();
     let reach = inner + width;
     let mut around: Vec<usize> = (0..n)
@@ -563,7 +565,7 @@ fn displacement<const D: usize>(sim: &Simulation<D>, body: usize, at: &Vector<D>
             .collect();
     }
     let elastic = sim
-        .structure
+        .elastic_bodies()
         .iter()
         .find(|b| b.body as usize == body)
         .expect("a displacement observer's body is elastic");

@@ -345,7 +345,7 @@ mod tests {
                 lap += term;
                 size += term.abs();
             }
-            error = error.max((sim.conduction().laplacian(&t, i) - lap).abs());
+            error = error.max((sim.conduction().unwrap().laplacian(&t, i) - lap).abs());
             scale = scale.max(size);
         }
         error / scale
@@ -355,7 +355,7 @@ mod tests {
     fn lattice_rows_share_patterns_and_keep_the_product() {
         // dx = 1/64: every r_ij is exact, so all interior rows (58 x 58 of 64 x 64) are one.
         let sim = plate(1.0 / 64.0, &[]);
-        let op = sim.conduction();
+        let op = sim.conduction().unwrap();
         assert_eq!(op.rows(), 4096);
         assert!(op.patterns() < op.rows() / 4, "{} patterns", op.patterns());
         let e = error_against_all_pairs(&sim);
@@ -365,7 +365,7 @@ mod tests {
     #[test]
     fn disordered_rows_keep_their_own_patterns_and_the_product() {
         let sim = plate(1.0 / 20.0, &["particles.jitter=0.2"]);
-        let op = sim.conduction();
+        let op = sim.conduction().unwrap();
         // Jittered interior rows are all different (the boundary's may still repeat).
         assert!(op.patterns() > op.rows() / 2, "{} patterns", op.patterns());
         let e = error_against_all_pairs(&sim);
@@ -375,7 +375,7 @@ mod tests {
     #[test]
     fn rows_list_each_neighbour_once_with_its_coefficient() {
         let sim = plate(1.0 / 20.0, &["particles.jitter=0.2"]);
-        let op = sim.conduction();
+        let op = sim.conduction().unwrap();
         let t: Vec<f64> = (0..sim.particles.len()).map(|i| (i as f64).sin()).collect();
         for i in 0..op.rows() {
             let mut js: Vec<usize> = op.row(i).map(|(j, _)| j).collect();

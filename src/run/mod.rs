@@ -421,13 +421,15 @@ fn summarise<const D: usize>(
             .then_some(sim.max_density_deviation),
         observers: observe::summaries(case, &record.observers),
         figures: report.figures,
-        structure: (sim.structure_substeps > 0).then(|| crate::output::summary::StructureCost {
-            substeps: sim.structure_substeps,
-            substeps_per_step: (sim.structure_substeps as f64
-                / (sim.steps - first_step).max(1) as f64)
-                .round() as u64,
-            time_share: sim.structure_seconds / wall_seconds,
-        }),
+        structure: {
+            let (substeps, seconds) = sim.elastic_substeps();
+            (substeps > 0).then(|| crate::output::summary::StructureCost {
+                substeps,
+                substeps_per_step: (substeps as f64 / (sim.steps - first_step).max(1) as f64)
+                    .round() as u64,
+                time_share: seconds / wall_seconds,
+            })
+        },
         profiles: record.profiles,
     }
 }

@@ -1,19 +1,14 @@
 //! Building a simulation from a case: the particles of every body, their walls and ghosts,
-//! the neighbour lists, the initial fields and the packing before t = 0.
-
-use rayon::prelude::*;
+//! the neighbour lists, the initial fields, the stepper of the physics and the packing before
+//! t = 0.
 
 use crate::base::error::{Error, Result};
-use crate::base::permutation::Permutation;
 use crate::base::vector::{Vector, from_slice};
 use crate::boundary::open::OpenBoundaries;
 use crate::boundary::wall::{self, SurfaceWalls};
-use crate::case::{Case, Density, Disorder, Physics, Scheme};
+use crate::case::{Case, Density, Disorder, Physics};
 use crate::kernel::SmoothingKernel;
-use crate::physics::approx::{Correction, Moments};
 use crate::physics::eos::Eos;
-use crate::physics::heat::{ConductionOperator, HeatProperties};
-use crate::physics::thermal::ThermalFlow;
 use crate::setup::box_walls::{self, GhostRules};
 use crate::setup::fill::{self, Filled};
 use crate::setup::lattice;
@@ -22,23 +17,23 @@ use crate::store::particles::{Kind, Particles};
 use crate::structure::ElasticBody;
 use crate::structure::elastic::{ElasticModel, ReferenceParticles};
 
-use super::health::Instability;
-use super::{BoundaryModel, NEIGHBOR_SKIN, Simulation};
+use super::structure_step::{elastic_rates, unphysical};
+use super::{
+    Core, ElasticStepper, FluidStepper, FluidWalls, HeatStepper, NEIGHBOR_SKIN, Simulation, Stepper,
+};
 
 impl<const D: usize> Simulation<D> {
+    /// The simulation of `case`: its particles, lists and the stepper of its physics, at its
+    /// first state (a flow packed and with its first rates).
     pub fn new(case: &Case) -> Result<Self> {
         assert_eq!(case.dim, D, "dimension dispatch");
         let kernel = SmoothingKernel::new(case.kernel, case.h, D);
-        let m = &case.material;
-        let rho0 = m.density;
-        let mass = rho0 * case.dx.powi(D as i32);
+        let mass = case.material.density * case.dx.powi(D as i32);
         let mut particles = Particles::<D>::default();
-        let mut surfaces = Vec::new();
-        let mut open = None;
-        let boundary = if case.bodies.is_empty() {
-            box_particles(case, &mut particles, mass)
+        let built = if case.bodies.is_empty() {
+            box_particles(case, &mut particles, mass)?
         } else {
-            body_particles(case, &mut particles, &mut surfaces, &mut open, mass)?
+            body_particles(case, &mut particles, mass)?
         };
         // Heat particles never move: lists without a skin, built once, for material rows only.
         let (skin, rows) = match case.physics {
@@ -53,102 +48,77 @@ impl<const D: usize> Simulation<D> {
         if case.physics == Physics::Heat {
             neighbors.build(&particles.x, &particles.id);
         }
-        let mut boundary = boundary;
-        if let BoundaryModel::Ghosts(rules) = &mut boundary
-            && !surfaces.is_empty()
-        {
-            *rules = wall::mirror_rules(case, &particles, &surfaces, &neighbors, &kernel);
-        }
         optional_fields(case, &mut particles);
-        let n = particles.len();
-        let n_material = particles.n_material;
         let previous = particles.rollback_copy();
-        let mut sim = Simulation {
+        let mut core = Core {
             case: case.clone(),
-            eos: Eos::of(m),
-            // Both act on every fluid particle and enter the wall pressure alike; a
-            // Boussinesq fluid's buoyancy takes gravity's place (src/physics/thermal.rs).
-            body_force: std::array::from_fn(|k| {
-                case.body_force[k]
-                    + if case.boussinesq {
-                        0.0
-                    } else {
-                        case.gravity[k]
-                    }
-            }),
-            conduction: ConductionOperator::default(),
-            thermal: ThermalFlow::of(case),
-            records: Vec::new(),
-            wall_records: Vec::new(),
-            fell_back: vec![false; n],
-            density_gradients: Vec::new(),
-            remedy: Vec::new(),
-            pressure_rates: Vec::new(),
-            cell_order: Permutation::default(),
-            scheme_fallbacks: 0,
+            initial_fluid: particles.n_material,
             previous,
             particles,
             kernel,
             neighbors,
-            boundary,
             time: 0.0,
-            step_dt: 0.0,
             steps: 0,
             residual: f64::INFINITY,
             max_density_deviation: 0.0,
-            pair_speed: 0.0,
-            max_acceleration: 0.0,
+            scheme_fallbacks: 0,
             lost: Vec::new(),
-            initial_fluid: n_material,
-            open,
-            structure: Vec::new(),
-            structure_substeps: 0,
-            structure_seconds: 0.0,
-            structure_base: n_material,
             neighbor_seconds: 0.0,
             neighbor_builds: 0,
         };
-        sim.start()?;
-        Ok(sim)
-    }
-
-    /// The physics' first state: the heat ghosts and operator; the elastic bodies' rates; the
-    /// fluid's lists, packing, elastic bodies and first rates.
-    fn start(&mut self) -> Result<()> {
-        // An elastic body whose first rates are not finite is bad input.
-        let unphysical = |bad: Instability| {
-            Error::input(format!(
-                "the elastic bodies' initial state is not physical: particle {} has {} = {}",
-                bad.particle, bad.quantity, bad.value
-            ))
+        let stepper = match built {
+            Built::Heat(ghosts) => {
+                let ghosts = ghosts.unwrap_or_else(|surfaces| {
+                    wall::mirror_rules(
+                        &core.case,
+                        &core.particles,
+                        &surfaces,
+                        &core.neighbors,
+                        &core.kernel,
+                    )
+                });
+                Stepper::Heat(HeatStepper::new(&mut core, ghosts))
+            }
+            Built::Fluid(walls, open) => {
+                let mut fluid = Box::new(FluidStepper::new(&core, walls, open));
+                fluid.start(&mut core)?;
+                Stepper::Fluid(fluid)
+            }
+            Built::Elastic => Stepper::Elastic(ElasticStepper::new(&mut core)?),
         };
-        match self.case.physics {
-            Physics::Heat => {
-                self.refresh_ghosts();
-                self.build_conduction();
-            }
-            Physics::Elastic => {
-                self.structure = elastic_bodies(&self.case, &mut self.particles, &self.kernel);
-                self.compute_elastic_rates().map_err(unphysical)?;
-            }
-            Physics::Fluid => {
-                self.rebuild_lists();
-                if self.case.relax_steps > 0 {
-                    self.relax(self.case.relax_steps)?;
-                }
-                // Elastic bodies in the flow, their particles among the walls (walls at rest
-                // while the fluid is packed).
-                self.structure = elastic_bodies(&self.case, &mut self.particles, &self.kernel);
-                if !self.structure.is_empty() {
-                    self.particles.fluid_force = vec![[0.0; D]; self.particles.len()];
-                }
-                self.compute_fluid_rates();
-                self.max_acceleration = self.largest_acceleration();
-                // Their first kick takes the fluid's force of the pass just made.
-                self.compute_elastic_rates().map_err(unphysical)?;
-            }
+        Ok(Simulation { core, stepper })
+    }
+}
+
+/// What the build of the particles leaves each physics' stepper.
+#[allow(clippy::large_enum_variant)] // one per build, moved once
+enum Built<const D: usize> {
+    /// Heat: the ghosts' rules of a v1 box, or the surfaces of walls of any shape, whose
+    /// rules need the lists.
+    Heat(std::result::Result<GhostRules, Vec<fill::Surface<D>>>),
+    /// A flow: its walls and open boundaries.
+    Fluid(FluidWalls<D>, Option<OpenBoundaries<D>>),
+    /// Elastic bodies: their particles are the material (they have no walls).
+    Elastic,
+}
+
+impl<const D: usize> FluidStepper<D> {
+    /// A flow's first state: its lists, packing, elastic bodies and first rates.
+    fn start(&mut self, core: &mut Core<D>) -> Result<()> {
+        self.rebuild_lists(core);
+        if core.case.relax_steps > 0 {
+            self.relax(core, core.case.relax_steps)?;
         }
-        Ok(())
+        // Elastic bodies in the flow, their particles among the walls (walls at rest while
+        // the fluid is packed).
+        self.structure = elastic_bodies(&core.case, &mut core.particles, &core.kernel);
+        if !self.structure.is_empty() {
+            core.particles.fluid_force = vec![[0.0; D]; core.particles.len()];
+        }
+        self.compute_fluid_rates(core);
+        self.max_acceleration = largest_acceleration(&core.particles);
+        // Their first kick takes the fluid's force of the pass just made.
+        elastic_rates(&mut self.structure, &mut core.particles, &core.case).map_err(unphysical)
     }
 
     /// `particles.relax_steps`: packs the fluid before t = 0. A lattice is an ordered crystal:
@@ -161,35 +131,32 @@ impl<const D: usize> Simulation<D> {
     /// gradients, walls in place.
     /// A lattice is an equilibrium of that push: `particles.jitter` unsettles it first. The
     /// case's initial fields are then set at the packed positions.
-    pub(super) fn relax(&mut self, steps: usize) -> Result<()> {
-        let n = self.particles.n_material;
+    fn relax(&mut self, core: &mut Core<D>, steps: usize) -> Result<()> {
+        let n = core.particles.n_material;
         // The packing is the transport velocity's alone (its p_b, its summed density), on a
         // copy of the case that the case itself replaces after.
-        let case = self.case.clone();
+        let case = core.case.clone();
         let (rho0, c0) = (case.material.density, case.material.sound_speed);
-        self.case.disorder = Disorder::TransportVelocity(rho0 * c0 * c0);
-        self.case.density = Density::Summation;
-        self.case.background_pressure = 0.0;
-        self.particles.transport_acceleration = vec![[0.0; D]; self.particles.len()];
-        let dt = crate::solver::integrate::stable_dt(&self.case);
-        let p = &mut self.particles;
+        core.case.disorder = Disorder::TransportVelocity(rho0 * c0 * c0);
+        core.case.density = Density::Summation;
+        core.case.background_pressure = 0.0;
+        core.particles.transport_acceleration = vec![[0.0; D]; core.particles.len()];
+        let dt = crate::solver::integrate::stable_dt(&core.case);
+        let p = &mut core.particles;
         p.v[..n].fill([0.0; D]);
         // The walls stay in place: moving ones, rigid bodies too, are put back after.
-        let motion = match &self.boundary {
-            BoundaryModel::Surfaces(walls) => walls.motion.clone(),
-            _ => None,
-        };
-        self.compute_fluid_rates();
+        let motion = self.wall_motion().cloned();
+        self.compute_fluid_rates(core);
         for step in 0..steps {
-            self.particles.v[..n].fill([0.0; D]);
-            let first_bad = self.advance_fluid(dt).map_err(|bad| {
+            core.particles.v[..n].fill([0.0; D]);
+            let first_bad = self.step(core, dt).map_err(|bad| {
                 Error::input(format!(
                     "particles.relax_steps: the packing went unstable: particle {} has {} = {}",
                     bad.particle, bad.quantity, bad.value
                 ))
             })?;
             if let Some(i) = first_bad {
-                let bad = self.describe_instability(i);
+                let bad = self.describe_instability(core, i);
                 return Err(Error::input(format!(
                     "particles.relax_steps: the packing went unstable at its step {}: particle {} has {} = {}",
                     step + 1,
@@ -199,12 +166,12 @@ impl<const D: usize> Simulation<D> {
                 )));
             }
         }
-        self.case = case;
+        core.case = case;
         // The run's extremes and counts are of t >= 0, not of the packing's steps.
-        self.max_density_deviation = 0.0;
-        self.scheme_fallbacks = 0;
-        let p = &mut self.particles;
-        if !matches!(self.case.disorder, Disorder::TransportVelocity(_)) {
+        core.max_density_deviation = 0.0;
+        core.scheme_fallbacks = 0;
+        let p = &mut core.particles;
+        if !matches!(core.case.disorder, Disorder::TransportVelocity(_)) {
             p.transport_acceleration = Vec::new();
         }
         p.transport_acceleration
@@ -213,54 +180,21 @@ impl<const D: usize> Simulation<D> {
         p.v[..n].fill([0.0; D]);
         p.rho[..n].fill(rho0);
         p.p[..n].fill(0.0);
-        set_initial_fields(&self.case, p, &self.case.material)?;
-        if let BoundaryModel::Surfaces(walls) = &mut self.boundary {
+        set_initial_fields(&core.case, p, &core.case.material)?;
+        if let FluidWalls::Surfaces(walls) = &mut self.walls {
             walls.motion = motion;
-            walls.set_motion(&self.case, p, 0.0);
+            walls.set_motion(&core.case, p, 0.0);
         }
-        self.previous = p.rollback_copy();
-        self.rebuild_lists();
+        core.previous = p.rollback_copy();
+        self.rebuild_lists(core);
         Ok(())
     }
+}
 
-    /// The scheme's correction of every material particle, from its kernel moments, folded
-    /// into the fixed conduction operator.
-    pub(super) fn build_conduction(&mut self) {
-        let scheme = self.case.scheme;
-        let n = self.particles.n_material;
-        let p = &self.particles;
-        let corrections = if scheme == Scheme::Sph {
-            vec![Correction::plain(); n]
-        } else {
-            (0..n)
-                .into_par_iter()
-                .map(|i| {
-                    let (m, hm) = Moments::of(
-                        i,
-                        &p.x,
-                        |j| p.mass[j] / p.rho[j],
-                        &self.neighbors,
-                        &self.kernel,
-                    );
-                    Correction::with_hessian(scheme, &m, &hm)
-                })
-                .collect()
-        };
-        self.scheme_fallbacks = corrections.iter().filter(|c| c.fell_back).count() as u64;
-        let properties = if self.case.bodies.is_empty() {
-            HeatProperties::uniform(&self.case.material)
-        } else {
-            let materials: Vec<_> = self
-                .case
-                .bodies
-                .iter()
-                .map(|b| b.material.clone())
-                .collect();
-            HeatProperties::per_body(&materials, &p.body[..n])
-        };
-        self.conduction =
-            ConductionOperator::new(p, &self.neighbors, &self.kernel, &corrections, properties);
-    }
+/// max_i |dv_i/dt| over the material.
+pub(super) fn largest_acceleration<const D: usize>(p: &Particles<D>) -> f64 {
+    let n = p.n_material;
+    super::health::max_of(&p.acceleration[..n], |a| crate::base::vector::dot(a, a)).sqrt()
 }
 
 /// A v1 case's particles on the box lattice: the material, then the heat ghosts or the
@@ -269,11 +203,11 @@ fn box_particles<const D: usize>(
     case: &Case,
     particles: &mut Particles<D>,
     mass: f64,
-) -> BoundaryModel<D> {
+) -> Result<Built<D>> {
     let m = &case.material;
     let rho0 = m.density;
     let material = lattice::material_lattice::<D>(case);
-    match case.physics {
+    let built = match case.physics {
         Physics::Heat => {
             for &x in &material {
                 particles.push(Kind::Solid, x, mass, rho0, m.initial_temperature);
@@ -285,16 +219,22 @@ fn box_particles<const D: usize>(
                 particles.push(Kind::Boundary, x, mass, rho0, t);
                 rules.push(g.offset, [(g.source, g.sign)]);
             }
-            BoundaryModel::Ghosts(rules)
+            Built::Heat(Ok(rules))
         }
         Physics::Fluid => {
             for &x in &material {
                 particles.push(Kind::Fluid, x, mass, rho0, 0.0);
             }
-            BoundaryModel::Walls(box_walls::push_walls(case, particles, mass, rho0))
+            let walls = box_walls::push_walls(case, particles, mass, rho0);
+            Built::Fluid(FluidWalls::Box(walls), None)
         }
-        Physics::Elastic => unreachable!("an elastic case has bodies"),
-    }
+        Physics::Elastic => {
+            return Err(Error::input(
+                "physics = \"elastic\": an elastic body is a [[body]] of kind \"elastic\" (the v1 box's material is not one)",
+            ));
+        }
+    };
+    Ok(built)
 }
 
 /// A case of bodies' particles: each material body's with its own material, the walls' with
@@ -302,10 +242,8 @@ fn box_particles<const D: usize>(
 fn body_particles<const D: usize>(
     case: &Case,
     particles: &mut Particles<D>,
-    surfaces: &mut Vec<fill::Surface<D>>,
-    open: &mut Option<OpenBoundaries<D>>,
     mass: f64,
-) -> Result<BoundaryModel<D>> {
+) -> Result<Built<D>> {
     let m = &case.material;
     let rho0 = m.density;
     let Filled {
@@ -332,6 +270,7 @@ fn body_particles<const D: usize>(
         particles.push(kind, x, mass, rho, own.initial_temperature);
         *particles.body.last_mut().expect("just pushed") = b;
     }
+    let mut surfaces = Vec::with_capacity(walls.len());
     for (x, surface) in walls {
         // A solid in a flow: the fluid's wall, with its own temperature.
         let body = &case.bodies[surface.body as usize];
@@ -350,25 +289,24 @@ fn body_particles<const D: usize>(
         surfaces.push(surface);
     }
     for (x, b) in buffers {
-        particles.push(Kind::Boundary, x, mass, rho0, m.initial_temperature);
-        *particles.body.last_mut().expect("just pushed") = b;
+        particles.push_buffer(x, mass, rho0, m.initial_temperature, b);
     }
-    *open = OpenBoundaries::new(case, particles, surfaces.len());
-    if let Some(open) = open {
+    let open = OpenBoundaries::new(case, particles);
+    if let Some(open) = &open {
         open.start(case, particles, &Eos::of(m));
     }
     set_initial_fields(case, particles, m)?;
     Ok(match case.physics {
-        // The rules need the lists: set below. Elastic bodies have no boundary
-        // particles.
-        Physics::Heat | Physics::Elastic => BoundaryModel::Ghosts(GhostRules::default()),
+        // The rules need the lists: found once they are built.
+        Physics::Heat => Built::Heat(Err(surfaces)),
+        // Elastic bodies have no boundary particles.
+        Physics::Elastic => Built::Elastic,
         Physics::Fluid => {
-            let walls_end = particles.n_material + surfaces.len();
-            let mut walls =
-                SurfaceWalls::new(case, std::mem::take(surfaces), &particles.x[..walls_end]);
+            let walls_end = particles.walls().end;
+            let mut walls = SurfaceWalls::new(case, surfaces, &particles.x[..walls_end]);
             // Before the last-good copy is taken: both buffers hold the wall velocities.
             walls.set_motion(case, particles, 0.0);
-            BoundaryModel::Surfaces(walls)
+            Built::Fluid(FluidWalls::Surfaces(walls), open)
         }
     })
 }
@@ -570,10 +508,9 @@ mod tests {
         assert!(p.len() <= lattice::estimated_particles(&plate));
         assert!(p.kind[..100].iter().all(|&k| k == Kind::Solid));
         assert!(p.kind[100..].iter().all(|&k| k == Kind::Boundary));
-        let BoundaryModel::Ghosts(rules) = sim.boundary() else {
-            panic!("heat takes ghost rules")
-        };
+        let rules = sim.heat().expect("a heat stepper").ghosts();
         assert_eq!(rules.len(), p.len() - 100);
+        assert_eq!(p.walls(), 100..p.len());
 
         let cavity = case("cavity-100", &["particles.dx=0.05"]);
         let sim = Simulation::<2>::new(&cavity).unwrap();

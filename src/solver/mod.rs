@@ -1,10 +1,21 @@
-//! A simulation: particles, boundary, neighbour lists and the state of the time loop, for one
-//! validated case, in D dimensions.
+//! A simulation: particles, neighbour lists and the state of the time loop, for one validated
+//! case, in D dimensions, and the stepper of its physics.
 //!
-//! The solver in rooms of one job: building (build.rs), the state and its rollback
-//! (state.rs), the heat, fluid and structure steps (heat_step.rs, fluid_step.rs,
-//! structure_step.rs), the particle set (particle_set.rs), a step's health (health.rs), the
-//! time step and schedule (integrate.rs) and the steady solve (steady.rs).
+//! The solver in rooms of one job. A `Simulation` is a `Core` (what every physics has: the
+//! case, the particles, the kernel, the neighbour lists, the last good state, the time, the
+//! steps and the counters) and one `Stepper`, chosen by the physics when it is built, that
+//! owns its physics' own state and steps it:
+//!
+//! - `HeatStepper` (heat_step.rs): the fixed conduction operator and the ghosts' rules, the
+//!   explicit march and the direct steady solve (steady.rs);
+//! - `FluidStepper` (fluid_step.rs): the fluid's records and walls (`FluidWalls`: box sides or
+//!   walls of any shape), the equation of state, heat in the flow, the remedies, EDAC, open
+//!   boundaries, rigid and elastic bodies in the flow (structure_step.rs), and the particle
+//!   set it changes (particle_set.rs);
+//! - `ElasticStepper` (structure_step.rs): elastic bodies alone, velocity Verlet.
+//!
+//! Building (build.rs), the state and its rollback (state.rs), a step's health (health.rs)
+//! and the time step and schedule (integrate.rs) serve them all.
 
 mod build;
 mod fluid_step;
@@ -16,21 +27,19 @@ pub mod state;
 pub mod steady;
 mod structure_step;
 
-use crate::base::permutation::Permutation;
+pub use fluid_step::{FluidStepper, FluidWalls};
+pub use heat_step::HeatStepper;
+pub use structure_step::ElasticStepper;
+
+use crate::base::error::{Error, Result};
 use crate::base::vector::Vector;
-use crate::boundary::open::OpenBoundaries;
-use crate::boundary::wall::SurfaceWalls;
-use crate::case::{Case, Physics};
+use crate::case::Case;
 use crate::kernel::SmoothingKernel;
-use crate::physics::eos::Eos;
-use crate::physics::fluid;
 use crate::physics::heat::ConductionOperator;
-use crate::physics::thermal::ThermalFlow;
-use crate::setup::box_walls::{GhostRules, WallParticle};
-use crate::setup::fill::{self};
+use crate::setup::fill;
 use crate::store::neighbors::NeighborList;
 use crate::store::particles::Particles;
-use crate::structure::ElasticBody;
+use crate::structure::{ElasticBody, RigidBody};
 
 use health::Instability;
 
@@ -42,199 +51,64 @@ pub const NEIGHBOR_SKIN: f64 = 0.1;
 /// stably to 0.42 (docs/validation.md §10).
 pub const ELASTIC_SUBSTEP_CFL: f64 = 0.3;
 
-/// The particles outside the domain and how they get their values.
-#[derive(Debug, Clone)]
-pub enum BoundaryModel<const D: usize> {
-    /// Heat: one temperature rule per boundary particle (mirrored ghosts of the box sides, or
-    /// the mirror points of walls of any shape).
-    Ghosts(GhostRules),
-    /// Fluid, v1: wall particles behind the box's sides (Morris 1997), one per boundary particle.
-    Walls(Vec<WallParticle<D>>),
-    /// Fluid, v2: wall particles of wall bodies of any shape (Adami, Hu & Adams 2012).
-    Surfaces(SurfaceWalls<D>),
+/// A simulation: the core every physics shares, and its physics' stepper. It reads as its
+/// core (`sim.particles`, `sim.case`, `sim.time`, ...); what only one physics has is reached
+/// through its stepper (`heat`, `fluid`) or the accessors below.
+pub struct Simulation<const D: usize> {
+    core: Core<D>,
+    stepper: Stepper<D>,
 }
 
-pub struct Simulation<const D: usize> {
+/// What every physics' simulation has.
+pub struct Core<const D: usize> {
     pub case: Case,
     pub particles: Particles<D>,
     pub kernel: SmoothingKernel,
     neighbors: NeighborList<D>,
-    boundary: BoundaryModel<D>,
-    eos: Eos,
-    body_force: Vector<D>,
-    /// Heat: the scheme's Laplacian as fixed coefficients (particles do not move).
-    conduction: ConductionOperator,
-    /// Fluid that carries a temperature (src/physics/thermal.rs).
-    thermal: Option<ThermalFlow<D>>,
-    /// Fluid: the packed per-particle records the pair loop reads.
-    records: Vec<fluid::FluidRecord<D>>,
-    /// Fluid: what the viscous term reads of each wall particle besides its record.
-    wall_records: Vec<fluid::WallRecord<D>>,
-    /// Fluid: which particles' FPM matrix fell back in the last evaluation.
-    fell_back: Vec<bool>,
-    /// Fluid with delta-SPH's diffusion: the renormalised density gradients of the step.
-    density_gradients: Vec<Vector<D>>,
-    /// Fluid with a disorder remedy: the transport velocity's v~ - v over the step in
-    /// progress, or shifting's concentration gradients at the end of the step.
-    remedy: Vec<Vector<D>>,
-    /// Fluid with EDAC: the pressure pass's rates of the step (`fluid::PressureRates`).
-    pressure_rates: Vec<fluid::PressureRates<D>>,
-    /// Fluid: the cell order of the material particles and its scratch (`rebuild_lists`).
-    cell_order: Permutation,
-    /// FPM fallbacks to the decoupled gradient: particles (heat) or particle-steps (fluid).
-    pub scheme_fallbacks: u64,
     /// The last good state: the `rollback` fields only (`Particles::rollback_copy`).
     previous: Particles<D>,
     pub time: f64,
-    /// The step in progress (the rates of its second kick are those at time + step_dt).
-    step_dt: f64,
     pub steps: u64,
     /// Steady-state residual max|dQ/dt| tau / max|Q| of the last step.
     pub residual: f64,
     /// The largest |rho / rho0 - 1| over fluid particles seen so far.
     pub max_density_deviation: f64,
-    /// Fluid: max_ij |h v_ij . r_ij / (r^2 + eta^2)| and max_i |dv_i/dt| of the current
-    /// rates, for the adaptive step (`adaptive_dt`; the pair speed only with time.adaptive).
-    pair_speed: f64,
-    max_acceleration: f64,
+    /// FPM fallbacks to the decoupled gradient: particles (heat) or particle-steps (fluid).
+    pub scheme_fallbacks: u64,
     /// The ids of the fluid particles that left the domain and were removed, in increasing
     /// order, and the fluid particles the run started with.
     pub lost: Vec<usize>,
     pub initial_fluid: usize,
-    /// Inflow and outflow buffers (src/boundary/open.rs), if the case has any.
-    open: Option<OpenBoundaries<D>>,
-    /// Elastic bodies (src/structure/elastic.rs), one per body of kind elastic.
-    pub structure: Vec<ElasticBody<D>>,
-    /// The elastic bodies' sub-steps in a flow so far in this process
-    /// (`advance_structure_in_flow`), and the seconds they took.
-    pub structure_substeps: u64,
-    pub structure_seconds: f64,
-    /// The material particles' count the elastic bodies' store indices are for: in a flow
-    /// they lie among the walls, which move down or up when fluid particles are removed or
-    /// created (`follow_wall_section`).
-    structure_base: usize,
     /// Wall seconds spent testing and rebuilding the neighbour lists (fluid), and the rebuilds.
     pub neighbor_seconds: f64,
     pub neighbor_builds: u64,
 }
 
-impl<const D: usize> Simulation<D> {
-    /// Bytes held by the simulation's arrays: particles, the last good state, rates, packed
-    /// records, neighbour lists and grid, the conduction operator and the boundary rules.
-    pub fn memory_bytes(&self) -> usize {
-        let boundary = match &self.boundary {
-            BoundaryModel::Ghosts(g) => g.memory_bytes(),
-            BoundaryModel::Walls(w) => w.capacity() * std::mem::size_of::<WallParticle<D>>(),
-            BoundaryModel::Surfaces(w) => {
-                w.surface.capacity() * std::mem::size_of::<fill::Surface<D>>()
-                    + (w.acceleration.capacity()
-                        + w.surface_velocity.capacity()
-                        + w.fluid_velocity.capacity())
-                        * 8
-                        * D
-                    + w.slip.capacity()
-            }
-        };
-        self.particles.memory_bytes()
-            + self.previous.memory_bytes()
-            + self.records.capacity() * std::mem::size_of::<fluid::FluidRecord<D>>()
-            + self.wall_records.capacity() * std::mem::size_of::<fluid::WallRecord<D>>()
-            + self.fell_back.capacity()
-            + self.neighbors.memory_bytes()
-            + self.conduction.memory_bytes()
-            + self
-                .structure
-                .iter()
-                .map(|b| b.memory_bytes())
-                .sum::<usize>()
-            + boundary
-    }
+/// The physics of a simulation, each with the state only it needs.
+pub enum Stepper<const D: usize> {
+    Heat(HeatStepper),
+    Fluid(Box<FluidStepper<D>>),
+    Elastic(ElasticStepper<D>),
+}
 
-    pub fn boundary(&self) -> &BoundaryModel<D> {
-        &self.boundary
-    }
+impl<const D: usize> std::ops::Deref for Simulation<D> {
+    type Target = Core<D>;
 
+    fn deref(&self) -> &Core<D> {
+        &self.core
+    }
+}
+
+impl<const D: usize> std::ops::DerefMut for Simulation<D> {
+    fn deref_mut(&mut self) -> &mut Core<D> {
+        &mut self.core
+    }
+}
+
+impl<const D: usize> Core<D> {
     /// The neighbour lists (and, through them, the cell grid) of the current state.
     pub fn neighbors(&self) -> &NeighborList<D> {
         &self.neighbors
-    }
-
-    /// Warnings about the filled bodies: a rigid body whose particles (its mass and inertia)
-    /// are not its shape's: their volume (mass over density) more than 1 % off the shape's, or
-    /// for a box their centre of mass off its centre, a face on a row of lattice points; an
-    /// elastic body whose clamp was to be reflected and is held.
-    pub fn warnings(&self) -> Vec<String> {
-        let held = self
-            .structure
-            .iter()
-            .filter(|e| {
-                self.case.elastic_clamp == crate::case::elastic::Clamp::Reflected
-                    && self.case.bodies[e.body as usize].clamp.is_some()
-                    && !e.reflected()
-            })
-            .map(|e| {
-                format!(
-                    "warning: body `{}`: its clamp's face does not mirror the particles (a face halfway between two rows of them does), so the clamp is held, not reflected (particles.elastic_clamp)",
-                    self.case.bodies[e.body as usize].name
-                )
-            });
-        let rigid = match &self.boundary {
-            BoundaryModel::Surfaces(walls) => walls.motion.as_ref().map(|m| &m.rigid[..]),
-            _ => None,
-        };
-        let rigid = rigid.into_iter().flatten().filter_map(|r| {
-                let body = &self.case.bodies[r.body as usize];
-                let filled = r.mass / body.material.density;
-                let shape = body.shape.volume().unwrap_or(filled);
-                let off_center = match &body.shape {
-                    crate::geometry::Shape::Box { min, max } => (0..D)
-                        .map(|k| (r.rest_center[k] - 0.5 * (min[k] + max[k])).abs())
-                        .fold(0.0, f64::max),
-                    _ => 0.0,
-                };
-                ((filled / shape - 1.0).abs() > 0.01 || off_center > 1e-6 * self.case.dx).then(|| {
-                    format!(
-                        "warning: body `{}`: its particles fill {filled:.4e} of its shape's {shape:.4e}, their centre of mass {off_center:.3e} off the box's centre (its mass, inertia and surface are its particles'): put its faces between lattice points (particles.dx)",
-                        body.name
-                    )
-                })
-        });
-        held.chain(rigid).collect()
-    }
-
-    /// Rigid body `b` (src/structure/rigid.rs), if it is one.
-    pub fn rigid_body(&self, b: u16) -> Option<&crate::structure::RigidBody<D>> {
-        match &self.boundary {
-            BoundaryModel::Surfaces(w) => w.motion.as_ref()?.rigid(b),
-            _ => None,
-        }
-    }
-
-    /// Walls of any shape (fluid): each wall particle's place behind its surface, in the
-    /// order of `particles[n_material..]`.
-    pub fn wall_surfaces(&self) -> Option<&[fill::Surface<D>]> {
-        match &self.boundary {
-            BoundaryModel::Surfaces(w) => Some(&w.surface),
-            _ => None,
-        }
-    }
-
-    /// Fluid with the transport velocity: v~ - v = dt/2 a~ of fluid particle i, the offset
-    /// its transport velocity takes at the current state; None without it.
-    pub fn transport_offset(&self, i: usize) -> Option<Vector<D>> {
-        let a = self.particles.transport_acceleration.get(i)?;
-        Some(a.map(|a| 0.5 * self.step_dt * a))
-    }
-
-    /// The force per unit mass on every fluid particle: `forces.body` and gravity (but for a
-    /// Boussinesq fluid's, whose buoyancy takes gravity's place).
-    pub fn body_force(&self) -> &Vector<D> {
-        &self.body_force
-    }
-
-    /// Fluid: the packed records of the last rate evaluation (every particle).
-    pub fn records(&self) -> &[fluid::FluidRecord<D>] {
-        &self.records
     }
 
     /// The name of each body, indexed by `Particles::body`: the case's bodies (contract v2), or
@@ -247,54 +121,235 @@ impl<const D: usize> Simulation<D> {
         }
     }
 
-    /// Advances by `dt`. On an instability the particles are left at the last good state.
-    pub fn advance(&mut self, dt: f64) -> std::result::Result<(), Instability> {
-        let first_bad = match self.case.physics {
-            Physics::Heat => {
-                self.advance_heat(dt);
-                self.first_bad_temperature()
-            }
-            Physics::Fluid => match self.advance_fluid(dt) {
-                Ok(first_bad) => first_bad,
-                Err(bad) => {
-                    self.restore_previous();
-                    return Err(bad);
-                }
-            },
-            Physics::Elastic => {
-                if let Err(bad) = self.advance_elastic(dt) {
-                    self.restore_previous();
-                    return Err(bad);
-                }
-                None
-            }
-        };
-        if let Some(i) = first_bad {
-            let bad = self.describe_instability(i);
-            self.restore_previous();
-            return Err(bad);
-        }
-        self.time += dt;
-        self.steps += 1;
-        Ok(())
-    }
-
-    /// Particles removed past an outflow so far (summary.json `particles.removed`).
-    pub fn removed(&self) -> u64 {
-        self.open.as_ref().map_or(0, |o| o.removed)
-    }
-
-    /// Particles created at an inflow so far.
-    pub fn created(&self) -> u64 {
-        self.open.as_ref().map_or(0, |o| o.created)
-    }
-
     /// The steady-state test of `time.steady_tolerance`.
     pub fn is_steady(&self) -> bool {
         self.case
             .time
             .steady_tolerance
             .is_some_and(|tol| self.residual < tol)
+    }
+}
+
+impl<const D: usize> Simulation<D> {
+    /// Advances by `dt`. On an instability the particles are left at the last good state.
+    pub fn advance(&mut self, dt: f64) -> std::result::Result<(), Instability> {
+        let core = &mut self.core;
+        let step = match &mut self.stepper {
+            Stepper::Heat(heat) => heat.advance(core, dt),
+            Stepper::Fluid(fluid) => fluid.advance(core, dt),
+            Stepper::Elastic(elastic) => elastic.advance(core, dt),
+        };
+        if let Err(bad) = step {
+            self.restore_previous();
+            return Err(bad);
+        }
+        self.core.time += dt;
+        self.core.steps += 1;
+        Ok(())
+    }
+
+    /// The stepper of the simulation's physics.
+    pub fn stepper(&self) -> &Stepper<D> {
+        &self.stepper
+    }
+
+    /// The heat stepper, for a heat case.
+    pub fn heat(&self) -> Option<&HeatStepper> {
+        match &self.stepper {
+            Stepper::Heat(heat) => Some(heat),
+            _ => None,
+        }
+    }
+
+    /// The fluid stepper, for a flow.
+    pub fn fluid(&self) -> Option<&FluidStepper<D>> {
+        match &self.stepper {
+            Stepper::Fluid(fluid) => Some(fluid),
+            _ => None,
+        }
+    }
+
+    /// Bytes held by the simulation's arrays: particles, the last good state, neighbour lists
+    /// and grid, and the stepper's (rates, packed records, the conduction operator, the
+    /// boundary rules, the elastic bodies).
+    pub fn memory_bytes(&self) -> usize {
+        let core = &self.core;
+        let own = match &self.stepper {
+            Stepper::Heat(heat) => heat.memory_bytes(),
+            Stepper::Fluid(fluid) => fluid.memory_bytes(),
+            Stepper::Elastic(elastic) => elastic.memory_bytes(),
+        };
+        core.particles.memory_bytes()
+            + core.previous.memory_bytes()
+            + core.neighbors.memory_bytes()
+            + own
+    }
+
+    /// Heat: the scheme's Laplacian as fixed coefficients, over material rows.
+    pub fn conduction(&self) -> Option<&ConductionOperator> {
+        self.heat().map(|heat| heat.conduction())
+    }
+
+    /// A flow's walls: the v1 box sides' or walls of any shape.
+    pub fn fluid_walls(&self) -> Option<&FluidWalls<D>> {
+        self.fluid().map(|fluid| fluid.walls())
+    }
+
+    /// Walls of any shape (fluid): each wall particle's place behind its surface, by its rank
+    /// in the wall section (`Particles::wall`).
+    pub fn wall_surfaces(&self) -> Option<&[fill::Surface<D>]> {
+        self.fluid()?.surfaces()
+    }
+
+    /// Rigid body `b` (src/structure/rigid.rs), if it is one.
+    pub fn rigid_body(&self, b: u16) -> Option<&RigidBody<D>> {
+        self.fluid()?.rigid_body(b)
+    }
+
+    /// The elastic bodies (src/structure/elastic.rs): an elastic case's, or those in a flow.
+    pub fn elastic_bodies(&self) -> &[ElasticBody<D>] {
+        match &self.stepper {
+            Stepper::Heat(_) => &[],
+            Stepper::Fluid(fluid) => fluid.elastic_bodies(),
+            Stepper::Elastic(elastic) => elastic.bodies(),
+        }
+    }
+
+    /// The elastic bodies' sub-steps in a flow so far in this process, and the seconds they
+    /// took (0 and 0 without).
+    pub fn elastic_substeps(&self) -> (u64, f64) {
+        self.fluid()
+            .map_or((0, 0.0), |fluid| fluid.elastic_substeps())
+    }
+
+    /// Fluid with the transport velocity: v~ - v = dt/2 a~ of fluid particle i, the offset
+    /// its transport velocity takes at the current state; None without it.
+    pub fn transport_offset(&self, i: usize) -> Option<Vector<D>> {
+        let fluid = self.fluid()?;
+        let a = self.core.particles.transport_acceleration.get(i)?;
+        Some(a.map(|a| 0.5 * fluid.step_dt() * a))
+    }
+
+    /// The force per unit mass on every fluid particle: `forces.body` and gravity (but for a
+    /// Boussinesq fluid's, whose buoyancy takes gravity's place); None but in a flow.
+    pub fn body_force(&self) -> Option<&Vector<D>> {
+        self.fluid().map(|fluid| fluid.body_force())
+    }
+
+    /// The step to take next: a flow's adaptive step with `time.adaptive`
+    /// (`FluidStepper::adaptive_dt`), else the case's stable step (`integrate::stable_dt`).
+    pub fn adaptive_dt(&self) -> f64 {
+        match self.fluid() {
+            Some(fluid) => fluid.adaptive_dt(&self.core),
+            None => integrate::stable_dt(&self.core.case),
+        }
+    }
+
+    /// Warnings about the filled bodies: a rigid body whose particles (its mass and inertia)
+    /// are not its shape's: their volume (mass over density) more than 1 % off the shape's, or
+    /// for a box their centre of mass off its centre, a face on a row of lattice points; an
+    /// elastic body whose clamp was to be reflected and is held.
+    pub fn warnings(&self) -> Vec<String> {
+        let case = &self.core.case;
+        let held = self
+            .elastic_bodies()
+            .iter()
+            .filter(|e| {
+                case.elastic_clamp == crate::case::elastic::Clamp::Reflected
+                    && case.bodies[e.body as usize].clamp.is_some()
+                    && !e.reflected()
+            })
+            .map(|e| {
+                format!(
+                    "warning: body `{}`: its clamp's face does not mirror the particles (a face halfway between two rows of them does), so the clamp is held, not reflected (particles.elastic_clamp)",
+                    case.bodies[e.body as usize].name
+                )
+            });
+        let rigid = self.fluid().map(|fluid| fluid.rigid_bodies());
+        let rigid = rigid.into_iter().flatten().filter_map(|r| {
+                let body = &case.bodies[r.body as usize];
+                let filled = r.mass / body.material.density;
+                let shape = body.shape.volume().unwrap_or(filled);
+                let off_center = match &body.shape {
+                    crate::geometry::Shape::Box { min, max } => (0..D)
+                        .map(|k| (r.rest_center[k] - 0.5 * (min[k] + max[k])).abs())
+                        .fold(0.0, f64::max),
+                    _ => 0.0,
+                };
+                ((filled / shape - 1.0).abs() > 0.01 || off_center > 1e-6 * case.dx).then(|| {
+                    format!(
+                        "warning: body `{}`: its particles fill {filled:.4e} of its shape's {shape:.4e}, their centre of mass {off_center:.3e} off the box's centre (its mass, inertia and surface are its particles'): put its faces between lattice points (particles.dx)",
+                        body.name
+                    )
+                })
+        });
+        held.chain(rigid).collect()
+    }
+
+    /// Particles removed past an outflow so far (summary.json `particles.removed`).
+    pub fn removed(&self) -> u64 {
+        self.fluid().map_or(0, |fluid| fluid.removed())
+    }
+
+    /// Particles created at an inflow so far.
+    pub fn created(&self) -> u64 {
+        self.fluid().map_or(0, |fluid| fluid.created())
+    }
+
+    /// Heat: sets the material temperatures to `t` (the ghosts follow their rules) and the
+    /// rates dT/dt and the steady residual to their values at that state. Other physics carry
+    /// no conduction of their own: only the temperatures are set.
+    pub fn set_temperature(&mut self, t: &[f64]) {
+        let n = self.core.particles.n_material;
+        self.core.particles.temperature[..n].copy_from_slice(t);
+        if let Stepper::Heat(heat) = &self.stepper {
+            heat.settle(&mut self.core);
+        }
+    }
+
+    /// Heat: T_g = offset + sign * T_source for every ghost, by its rules: call after setting
+    /// material temperatures by hand. Nothing for other physics.
+    pub fn refresh_ghosts(&mut self) {
+        if let Stepper::Heat(heat) = &self.stepper {
+            heat.refresh_ghosts(&mut self.core.particles);
+        }
+    }
+
+    /// A free-surface flow's `lambda` and `free_surface` fields at the current state
+    /// (src/physics/free_surface.rs), for the outputs; nothing for other cases.
+    pub fn mark_free_surface(&mut self) {
+        let core = &mut self.core;
+        if core.particles.lambda.is_empty() {
+            return;
+        }
+        let p = &mut core.particles;
+        let n = p.n_material;
+        crate::physics::free_surface::lambdas(
+            &p.x,
+            &p.mass,
+            &p.rho,
+            &core.neighbors,
+            &core.kernel,
+            &mut p.lambda[..n],
+        );
+        for (flag, &lambda) in p.free_surface.iter_mut().zip(&p.lambda) {
+            *flag = (lambda < crate::physics::free_surface::THRESHOLD) as u8 as f64;
+        }
+    }
+
+    /// Stores the material particles in `order` (new particle k is old particle `order[k]`, a
+    /// permutation of 0..n_material) and rebuilds the lists: what a flow that has mixed its
+    /// particles looks like in memory. The results do not change
+    /// (`FluidStepper::rebuild_lists`), at whatever step it is called.
+    /// Fluid only: heat particles keep the lattice order their boundary rules and repeated
+    /// conduction rows rely on.
+    pub fn store_material_in(&mut self, order: &[u32]) -> Result<()> {
+        match &mut self.stepper {
+            Stepper::Fluid(fluid) => fluid.store_material_in(&mut self.core, order),
+            Stepper::Heat(_) | Stepper::Elastic(_) => {
+                Err(Error::input("heat particles keep their lattice order"))
+            }
+        }
     }
 }
 
@@ -313,5 +368,101 @@ mod testing {
             .map(|s| Override::parse(s).unwrap())
             .collect();
         Case::read(bundled.text, name, &overrides).unwrap()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::testing::case;
+    use super::*;
+
+    /// The physics picks the stepper: heat's with a rule per wall particle, a flow's with
+    /// the box sides' walls (v1) or walls of any shape, an elastic case's with its bodies; and
+    /// what one physics has is not found in another's.
+    #[test]
+    fn each_physics_builds_its_own_stepper() {
+        let plate = Simulation::<2>::new(&case("heat-plate", &["particles.dx=0.1"])).unwrap();
+        let Stepper::Heat(heat) = plate.stepper() else {
+            panic!("heat-plate is heat")
+        };
+        assert_eq!(heat.ghosts().len(), plate.particles.walls().len());
+        assert!(plate.fluid_walls().is_none() && plate.elastic_bodies().is_empty());
+        assert!(plate.body_force().is_none() && plate.transport_offset(0).is_none());
+
+        let channel = Simulation::<2>::new(&case("poiseuille", &[])).unwrap();
+        assert!(
+            matches!(channel.fluid_walls(), Some(FluidWalls::Box(w)) if w.len() == channel.particles.walls().len())
+        );
+        assert!(channel.wall_surfaces().is_none() && channel.conduction().is_none());
+        assert!(channel.particles.buffers().is_empty());
+
+        let cavity = Simulation::<2>::new(&case("cavity-100", &["particles.dx=0.05"])).unwrap();
+        let surfaces = cavity.wall_surfaces().expect("walls of any shape");
+        assert_eq!(surfaces.len(), cavity.particles.walls().len());
+        assert_eq!(
+            cavity.fluid().unwrap().records().len(),
+            cavity.particles.len()
+        );
+
+        let beam = Simulation::<2>::new(&case("beam-gravity", &["particles.dx=0.005"])).unwrap();
+        assert!(matches!(beam.stepper(), Stepper::Elastic(_)));
+        assert_eq!(beam.elastic_bodies().len(), 1);
+        assert!(beam.particles.walls().is_empty() && beam.heat().is_none());
+        // An elastic case steps at its stable limit: it has no adaptive step.
+        assert_eq!(beam.adaptive_dt(), integrate::stable_dt(&beam.case));
+    }
+
+    /// A good step advances the time and the count; a refused one leaves both, names the
+    /// particle and its quantity, and leaves the state where the step started.
+    #[test]
+    fn a_refused_step_leaves_the_time_the_count_and_the_state() {
+        let plate = case("heat-plate", &["particles.dx=0.1"]);
+        let (dt, _) = integrate::chosen_dt(&plate);
+        let mut sim = Simulation::<2>::new(&plate).unwrap();
+        sim.advance(dt).unwrap();
+        assert_eq!((sim.steps, sim.time), (1, dt));
+        let bad = 37;
+        sim.particles.temperature[bad] = f64::NAN;
+        let before = sim.particles.temperature.clone();
+        let refused = sim.advance(dt).unwrap_err();
+        // The NaN spread to its neighbours within the step: the first of them in store order.
+        assert_eq!(refused.quantity, "temperature");
+        assert!(refused.particle <= sim.particles.id[bad]);
+        assert_eq!((sim.steps, sim.time), (1, dt));
+        let after = &sim.particles.temperature;
+        assert!(
+            before
+                .iter()
+                .zip(after)
+                .all(|(a, b)| a.to_bits() == b.to_bits()),
+            "the state the step started from"
+        );
+    }
+
+    /// A v1 case of physics "elastic" has no elastic body to step: refused as input.
+    #[test]
+    fn an_elastic_case_without_bodies_is_refused() {
+        let text = crate::base::bundled::Bundled::find("heat-plate")
+            .unwrap()
+            .text
+            .replace("physics = \"heat\"", "physics = \"elastic\"")
+            .replace("type = \"dirichlet\"", "type = \"periodic\"")
+            .replace(
+                "specific_heat = 1.0",
+                "specific_heat = 1.0\nyoungs_modulus = 1e6\npoisson_ratio = 0.3",
+            );
+        let text = text.split("[analytic]").next().unwrap();
+        let text = text
+            .lines()
+            .filter(|l| !l.starts_with("temperature"))
+            .collect::<Vec<_>>()
+            .join("\n");
+        let elastic = Case::parse(&text, "elastic-box", &[]).unwrap();
+        let e = Simulation::<2>::new(&elastic).err().expect("refused");
+        assert!(
+            e.to_string().contains("[[body]] of kind \"elastic\""),
+            "{e}"
+        );
+        assert_eq!(e.exit_code(), 2);
     }
 }

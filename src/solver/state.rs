@@ -6,11 +6,12 @@ use rayon::prelude::*;
 use crate::base::error::{Error, Result};
 use crate::base::vector::from_slice;
 use crate::boundary::open::OpenState;
-use crate::boundary::wall::SurfaceWalls;
-use crate::case::Physics;
 use crate::store::fields::SavedField;
 
-use super::{BoundaryModel, Simulation};
+use super::build::largest_acceleration;
+use super::health::Instability;
+use super::structure_step::elastic_rates;
+use super::{Core, FluidStepper, FluidWalls, Simulation, Stepper};
 
 /// Every evolving value of a simulation, in exact f64 form: every field of the registry
 /// (src/store/fields.rs) for every particle in id order, boundary included, and the time loop's
@@ -58,36 +59,36 @@ impl EvolvingState {
 impl<const D: usize> Simulation<D> {
     /// A copy of every evolving value (see `EvolvingState`), in id order.
     pub fn state(&self) -> EvolvingState {
-        let p = &self.particles;
-        let list_positions = match self.case.physics {
-            Physics::Heat | Physics::Elastic => Vec::new(),
-            Physics::Fluid => {
-                let built_from = self.neighbors.built_from();
-                p.index_of_id()
-                    .iter()
-                    .flat_map(|&i| built_from[i])
-                    .collect()
-            }
-        };
-        let wall_motion = match &self.boundary {
-            BoundaryModel::Surfaces(SurfaceWalls {
-                motion: Some(m), ..
-            }) => m.state(),
-            _ => Vec::new(),
+        let core = &self.core;
+        let p = &core.particles;
+        let (list_positions, wall_motion, pair_speed, open) = match &self.stepper {
+            Stepper::Fluid(fluid) => (
+                {
+                    let built_from = core.neighbors.built_from();
+                    p.index_of_id()
+                        .iter()
+                        .flat_map(|&i| built_from[i])
+                        .collect()
+                },
+                fluid.wall_motion().map(|m| m.state()).unwrap_or_default(),
+                fluid.pair_speed,
+                fluid.open.as_ref().map(|o| o.state(p)),
+            ),
+            Stepper::Heat(_) | Stepper::Elastic(_) => (Vec::new(), Vec::new(), 0.0, None),
         };
         EvolvingState {
             dim: D,
             fields: p.saved(),
             list_positions,
             wall_motion,
-            time: self.time,
-            steps: self.steps,
-            residual: self.residual,
-            max_density_deviation: self.max_density_deviation,
-            scheme_fallbacks: self.scheme_fallbacks,
-            pair_speed: self.pair_speed,
-            lost: self.lost.clone(),
-            open: self.open.as_ref().map(|o| o.state(p)),
+            time: core.time,
+            steps: core.steps,
+            residual: core.residual,
+            max_density_deviation: core.max_density_deviation,
+            scheme_fallbacks: core.scheme_fallbacks,
+            pair_speed,
+            lost: core.lost.clone(),
+            open,
         }
     }
 
@@ -95,7 +96,7 @@ impl<const D: usize> Simulation<D> {
     /// run then continues exactly as the original would have. Refuses a state whose dimension,
     /// particle count or fields do not match this simulation's.
     pub fn restore(&mut self, s: EvolvingState) -> Result<()> {
-        let all = self.particles.len();
+        let all = self.core.particles.len();
         let mismatch = |what: String| {
             Error::input(format!(
                 "the state does not fit this case ({all} particles in {D}D): {what}"
@@ -104,19 +105,99 @@ impl<const D: usize> Simulation<D> {
         if s.dim != D {
             return Err(mismatch(format!("it is {}D", s.dim)));
         }
+        let core = &mut self.core;
+        match &mut self.stepper {
+            Stepper::Fluid(fluid) => fluid.restore_particle_set(core, &s, &mismatch)?,
+            // Only a flow opens its boundaries and loses particles.
+            Stepper::Heat(_) | Stepper::Elastic(_) => {
+                if s.open.is_some() {
+                    return Err(mismatch("it has open boundaries".into()));
+                }
+                if let Some(lost) = s.lost.first() {
+                    return Err(mismatch(format!(
+                        "it has lost particle {lost}, which is not a fluid particle of the case"
+                    )));
+                }
+            }
+        }
+        let n = core.particles.len();
+        if !(s.list_positions.is_empty() || s.list_positions.len() == n * D) {
+            return Err(mismatch(format!(
+                "it holds {} list positions",
+                s.list_positions.len()
+            )));
+        }
+        if let Stepper::Fluid(fluid) = &mut self.stepper
+            && s.open.is_none()
+        {
+            // The state is in id order: so are the material particles from here on.
+            fluid.store_in_id_order(core);
+        }
+        core.particles.restore_saved(s.fields).map_err(mismatch)?;
+        match &mut self.stepper {
+            Stepper::Fluid(fluid) => {
+                fluid.restore_walls(core, &s.wall_motion, s.time, &mismatch)?
+            }
+            _ if !s.wall_motion.is_empty() => {
+                return Err(mismatch("it has moving walls".into()));
+            }
+            _ => {}
+        }
+        core.time = s.time;
+        core.steps = s.steps;
+        core.residual = s.residual;
+        core.max_density_deviation = s.max_density_deviation;
+        core.scheme_fallbacks = s.scheme_fallbacks;
+        // The stresses and accelerations of the restored positions (and the fluid's restored
+        // force): what the step that follows starts from.
+        let elastic = match &mut self.stepper {
+            Stepper::Fluid(fluid) => {
+                fluid.pair_speed = s.pair_speed;
+                fluid.restore_rates(core)
+            }
+            Stepper::Elastic(elastic) => elastic.restored(core),
+            Stepper::Heat(_) => Ok(()),
+        };
+        elastic
+            .map_err(|bad| mismatch(format!("its elastic state is not physical: {}", bad.value)))?;
+        // The last-good buffers only need the boundary part (never rewritten) to match.
+        core.previous = core.particles.rollback_copy();
+        if let Stepper::Fluid(fluid) = &mut self.stepper {
+            fluid.restore_lists(core, &s.list_positions);
+        }
+        Ok(())
+    }
+
+    /// Swaps the last good state back in after a refused step.
+    pub(super) fn restore_previous(&mut self) {
+        let core = &mut self.core;
+        core.particles.swap_rollback(&mut core.previous);
+        if let Stepper::Fluid(fluid) = &mut self.stepper {
+            fluid.restore_previous(core);
+        }
+    }
+}
+
+impl<const D: usize> FluidStepper<D> {
+    /// A state's particle set: with open boundaries its own replaces the case's; without,
+    /// the particles its run lost are removed first.
+    fn restore_particle_set(
+        &mut self,
+        core: &mut Core<D>,
+        s: &EvolvingState,
+        mismatch: &dyn Fn(String) -> Error,
+    ) -> Result<()> {
         if let Some(saved) = &s.open {
-            // Open boundaries: the state's particle set replaces the case's.
             let Some(open) = self.open.as_mut() else {
                 return Err(mismatch("it has open boundaries".into()));
             };
-            open.restore(saved, &mut self.particles).map_err(mismatch)?;
-            self.lost = s.lost.clone();
-            self.fit_scratch_to_particles();
+            open.restore(saved, &mut core.particles).map_err(mismatch)?;
+            core.lost = s.lost.clone();
+            self.fit_scratch_to_particles(core);
         } else if self.open.is_some() {
             return Err(mismatch("it has no open boundaries".into()));
         } else if !s.lost.is_empty() {
-            // The particles the state's run lost are removed first.
-            let p = &self.particles;
+            let p = &core.particles;
             let mut gone = vec![false; p.n_material];
             let mut index_of = vec![usize::MAX; p.id.iter().max().map_or(0, |m| m + 1)];
             for i in 0..p.n_material {
@@ -132,92 +213,85 @@ impl<const D: usize> Simulation<D> {
                     }
                 }
             }
-            self.remove(&gone);
-            self.lost = s.lost.clone();
-        }
-        let n = self.particles.len();
-        if !(s.list_positions.is_empty() || s.list_positions.len() == n * D) {
-            return Err(mismatch(format!(
-                "it holds {} list positions",
-                s.list_positions.len()
-            )));
-        }
-        // The state is in id order: so are the material particles from here on.
-        let index = self.particles.index_of_id();
-        if s.open.is_none() {
-            self.cell_order.order.clear();
-            self.cell_order
-                .order
-                .extend(index[..self.particles.n_material].iter().map(|&i| i as u32));
-            self.reorder_material();
-        }
-        self.particles.restore_saved(s.fields).map_err(mismatch)?;
-        match &mut self.boundary {
-            BoundaryModel::Surfaces(walls) if walls.motion.is_some() => {
-                let motion = walls.motion.as_mut().expect("matched");
-                motion.restore(&s.wall_motion).map_err(mismatch)?;
-                // The walls' normals and velocities at the restored time (their positions
-                // come out as saved).
-                walls.set_motion(&self.case, &mut self.particles, s.time);
-            }
-            _ if !s.wall_motion.is_empty() => {
-                return Err(mismatch("it has moving walls".into()));
-            }
-            _ => {}
-        }
-        self.time = s.time;
-        self.steps = s.steps;
-        self.residual = s.residual;
-        self.max_density_deviation = s.max_density_deviation;
-        self.scheme_fallbacks = s.scheme_fallbacks;
-        self.pair_speed = s.pair_speed;
-        if !self.structure.is_empty() {
-            // The stresses and accelerations of the restored positions (and the fluid's
-            // restored force): what the step that follows starts from.
-            self.compute_elastic_rates().map_err(|bad| {
-                mismatch(format!("its elastic state is not physical: {}", bad.value))
-            })?;
-        }
-        self.max_acceleration = self.largest_acceleration();
-        let p = &self.particles;
-        // The last-good buffers only need the boundary part (never rewritten) to match.
-        self.previous = p.rollback_copy();
-        // Lists built from the positions the original run built them from hold the same
-        // candidates, sorted by id: the same sums to the bit. (A state without them rebuilds
-        // at the current positions: the same physics, not always the same bits, since the
-        // candidates beyond the support shift the pair loop's lanes.)
-        if self.case.physics == Physics::Fluid {
-            let built_from = if s.list_positions.is_empty() {
-                p.x.clone()
-            } else {
-                // In id order: each to where its particle is stored.
-                let mut at = p.x.clone();
-                for (&i, x) in p.index_of_id().iter().zip(s.list_positions.chunks_exact(D)) {
-                    at[i] = from_slice(x);
-                }
-                at
-            };
-            self.neighbors.build(&built_from, &p.id);
+            self.remove(core, &gone);
+            core.lost = s.lost.clone();
         }
         Ok(())
     }
 
-    /// Swaps the last good state back in after a refused step.
-    pub(super) fn restore_previous(&mut self) {
-        self.particles.swap_rollback(&mut self.previous);
-        if let BoundaryModel::Surfaces(walls) = &mut self.boundary
-            && let Some(motion) = &mut walls.motion
-        {
+    /// Stores the material particles in id order, as a state holds them.
+    fn store_in_id_order(&mut self, core: &mut Core<D>) {
+        let index = core.particles.index_of_id();
+        self.cell_order.order.clear();
+        self.cell_order
+            .order
+            .extend(index[..core.particles.n_material].iter().map(|&i| i as u32));
+        self.reorder_material(core);
+    }
+
+    /// The walls' motion of a state, and their normals and velocities at its time (their
+    /// positions come out as saved).
+    fn restore_walls(
+        &mut self,
+        core: &mut Core<D>,
+        wall_motion: &[f64],
+        time: f64,
+        mismatch: &dyn Fn(String) -> Error,
+    ) -> Result<()> {
+        match &mut self.walls {
+            FluidWalls::Surfaces(walls) if walls.motion.is_some() => {
+                let motion = walls.motion.as_mut().expect("matched");
+                motion.restore(wall_motion).map_err(mismatch)?;
+                walls.set_motion(&core.case, &mut core.particles, time);
+            }
+            _ if !wall_motion.is_empty() => {
+                return Err(mismatch("it has moving walls".into()));
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+
+    /// The elastic bodies' rates and the largest acceleration at the restored state.
+    fn restore_rates(&mut self, core: &mut Core<D>) -> std::result::Result<(), Instability> {
+        if !self.structure.is_empty() {
+            elastic_rates(&mut self.structure, &mut core.particles, &core.case)?;
+        }
+        self.max_acceleration = largest_acceleration(&core.particles);
+        Ok(())
+    }
+
+    /// Lists built from the positions the original run built them from hold the same
+    /// candidates, sorted by id: the same sums to the bit. (A state without them rebuilds at
+    /// the current positions: the same physics, not always the same bits, since the
+    /// candidates beyond the support shift the pair loop's lanes.)
+    fn restore_lists(&mut self, core: &mut Core<D>, list_positions: &[f64]) {
+        let p = &core.particles;
+        let built_from = if list_positions.is_empty() {
+            p.x.clone()
+        } else {
+            // In id order: each to where its particle is stored.
+            let mut at = p.x.clone();
+            for (&i, x) in p.index_of_id().iter().zip(list_positions.chunks_exact(D)) {
+                at[i] = from_slice(x);
+            }
+            at
+        };
+        core.neighbors.build(&built_from, &p.id);
+    }
+
+    /// After the core swapped the last good state back: the walls' motion, and the
+    /// pressures of every particle from its density (the walls' too: the refused step
+    /// extrapolated theirs from its bad state).
+    fn restore_previous(&mut self, core: &mut Core<D>) {
+        if let Some(motion) = self.wall_motion_mut() {
             motion.rollback();
         }
-        if self.case.physics == Physics::Fluid {
-            // The walls' too: the refused step extrapolated theirs from its bad state.
-            let p = &mut self.particles;
-            let eos = &self.eos;
-            p.p.par_iter_mut()
-                .zip(&p.rho)
-                .for_each(|(p, &rho)| *p = eos.pressure(rho));
-        }
+        let p = &mut core.particles;
+        let eos = &self.eos;
+        p.p.par_iter_mut()
+            .zip(&p.rho)
+            .for_each(|(p, &rho)| *p = eos.pressure(rho));
     }
 }
 

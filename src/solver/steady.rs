@@ -27,7 +27,7 @@ use crate::base::error::{Error, Result};
 use crate::linsolve::{CsrMatrix, Ilu0, NotConverged, bicgstab};
 use crate::physics::heat::ConductionOperator;
 use crate::setup::box_walls::GhostRules;
-use crate::solver::{BoundaryModel, Simulation};
+use crate::solver::{Core, HeatStepper, Simulation, Stepper};
 
 /// A T = b over the material temperatures.
 #[derive(Debug, Clone)]
@@ -74,37 +74,117 @@ fn iteration_limit(unknowns: usize) -> u64 {
     (unknowns as u64).clamp(1000, 100_000)
 }
 
-/// Solves the steady state of a heat simulation in place: the material temperatures, the
-/// ghosts, the rates and the scaled residual at the solution, and `steps` = the solver's
-/// iterations. Exits with `Error::Solver` if the tolerance is not reached.
+/// Solves the steady state of a heat simulation in place (`HeatStepper::solve_steady`).
+/// Other physics have no steady solve: `time.method = "steady"` is refused for them.
 pub fn solve<const D: usize>(sim: &mut Simulation<D>) -> Result<()> {
-    let BoundaryModel::Ghosts(ghosts) = sim.boundary() else {
-        unreachable!("time.method = \"steady\" is validated to be heat only");
-    };
-    let system = SteadySystem::assemble(sim.conduction(), ghosts);
-    let preconditioner = Ilu0::factor(&system.matrix).map_err(|z| {
-        Error::Solver(format!(
-            "time.method = \"steady\": the incomplete LU factorisation has a zero pivot at particle {}; use time.method = \"explicit\"",
-            sim.particles.id[z.row]
-        ))
-    })?;
-    let n = sim.particles.n_material;
-    let mut t = sim.particles.temperature[..n].to_vec();
-    let tolerance = sim.case.time.solver_tolerance;
-    let solved = bicgstab(
-        &system.matrix,
-        &preconditioner,
-        &system.rhs,
-        &mut t,
-        tolerance,
-        iteration_limit(n),
-    )
-    .map_err(|NotConverged { iterations, relative_residual }| {
-        Error::Solver(format!(
-            "time.method = \"steady\": the linear solver stopped after {iterations} iterations at a relative residual {relative_residual:.3e}, above time.solver_tolerance = {tolerance:e}; raise time.solver_tolerance or use time.method = \"explicit\""
-        ))
-    })?;
-    sim.set_temperature(&t);
-    sim.steps = solved.iterations;
-    Ok(())
+    let Simulation { core, stepper } = sim;
+    match stepper {
+        Stepper::Heat(heat) => heat.solve_steady(core),
+        Stepper::Fluid(_) | Stepper::Elastic(_) => Err(Error::input(
+            "time.method = \"steady\" solves heat conduction only",
+        )),
+    }
+}
+
+impl HeatStepper {
+    /// The material temperatures, the ghosts, the rates and the scaled residual at the steady
+    /// solution, and `steps` = the solver's iterations. Exits with `Error::Solver` if the
+    /// tolerance is not reached.
+    pub(super) fn solve_steady<const D: usize>(&self, core: &mut Core<D>) -> Result<()> {
+        let system = SteadySystem::assemble(self.conduction(), self.ghosts());
+        let preconditioner = Ilu0::factor(&system.matrix).map_err(|z| {
+            Error::Solver(format!(
+                "time.method = \"steady\": the incomplete LU factorisation has a zero pivot at particle {}; use time.method = \"explicit\"",
+                core.particles.id[z.row]
+            ))
+        })?;
+        let n = core.particles.n_material;
+        let mut t = core.particles.temperature[..n].to_vec();
+        let tolerance = core.case.time.solver_tolerance;
+        let solved = bicgstab(
+            &system.matrix,
+            &preconditioner,
+            &system.rhs,
+            &mut t,
+            tolerance,
+            iteration_limit(n),
+        )
+        .map_err(|NotConverged { iterations, relative_residual }| {
+            Error::Solver(format!(
+                "time.method = \"steady\": the linear solver stopped after {iterations} iterations at a relative residual {relative_residual:.3e}, above time.solver_tolerance = {tolerance:e}; raise time.solver_tolerance or use time.method = \"explicit\""
+            ))
+        })?;
+        core.particles.temperature[..n].copy_from_slice(&t);
+        self.settle(core);
+        core.steps = solved.iterations;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::testing::case;
+    use super::*;
+    use crate::linsolve::csr::norm;
+
+    /// The plate of seed problem 1 at 10 x 10 particles, solved directly: the material
+    /// temperatures satisfy A T = b to the solver's tolerance, the plate's mirror symmetry
+    /// about x = 1/2 holds, and the explicit operator's rates at the solution are the steady
+    /// residual the run tests against.
+    #[test]
+    fn the_steady_plate_solves_its_system_to_the_tolerance() {
+        let plate = case(
+            "heat-plate",
+            &["particles.dx=0.1", "time.method=\"steady\""],
+        );
+        let mut sim = Simulation::<2>::new(&plate).unwrap();
+        solve(&mut sim).unwrap();
+        let heat = sim.heat().expect("a heat stepper");
+        let system = SteadySystem::assemble(heat.conduction(), heat.ghosts());
+        let n = sim.particles.n_material;
+        let t = &sim.particles.temperature[..n];
+        let mut r = vec![0.0; n];
+        system.matrix.residual(&system.rhs, t, &mut r);
+        let relative = norm(&r) / norm(&system.rhs);
+        assert!(
+            relative <= plate.time.solver_tolerance,
+            "|b - A T| / |b| = {relative:e}"
+        );
+        assert!(sim.steps > 0, "the solver's iterations");
+        let p = &sim.particles;
+        for i in 0..n {
+            let mirror = (0..n)
+                .find(|&j| {
+                    (p.x[j][0] - (1.0 - p.x[i][0])).abs() < 1e-12
+                        && (p.x[j][1] - p.x[i][1]).abs() < 1e-12
+                })
+                .expect("the lattice is symmetric");
+            assert!((t[i] - t[mirror]).abs() < 1e-6, "{} vs {}", t[i], t[mirror]);
+        }
+        // Hot at the bottom, cold at the top, within the walls' range.
+        assert!(t.iter().all(|&t| (0.0..=1.0).contains(&t)));
+        let (bottom, top) = (0..n).fold((0.0f64, 1.0f64), |(b, tp), i| {
+            if p.x[i][1] < 0.1 {
+                (b.max(t[i]), tp)
+            } else if p.x[i][1] > 0.9 {
+                (b, tp.min(t[i]))
+            } else {
+                (b, tp)
+            }
+        });
+        assert!(bottom > 0.5 && top < 0.1, "bottom {bottom}, top {top}");
+        assert!(sim.residual < 1e-6, "residual {}", sim.residual);
+    }
+
+    /// A flow has no steady solve: refused as input, nothing changed.
+    #[test]
+    fn a_flow_is_refused_a_steady_solve() {
+        let channel = case("poiseuille", &[]);
+        let mut sim = Simulation::<2>::new(&channel).unwrap();
+        let before = sim.state();
+        let e = solve(&mut sim).unwrap_err();
+        assert!(e.to_string().contains("heat conduction only"), "{e}");
+        assert_eq!(e.exit_code(), 2);
+        assert_eq!(sim.state(), before);
+    }
 }

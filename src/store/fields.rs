@@ -128,7 +128,7 @@ macro_rules! particle_fields {
         /// The particle store: struct of arrays, material particles first
         /// (`0..n_material`), then boundary particles. `id` is the particle's stable number
         /// in the output files; the fluid solver stores its material particles in cell order
-        /// (`Simulation`), so index and id differ. The arrays after `n_material` are the
+        /// (`Simulation`), so index and id differ. The arrays after `n_walls` are the
         /// registry's fields (src/store/fields.rs).
         #[derive(Debug, Clone, Default)]
         pub struct Particles<const D: usize> {
@@ -138,8 +138,12 @@ macro_rules! particle_fields {
             /// The body each particle belongs to (`Simulation::body_names`): v1 cases have
             /// two, 0 the material and 1 the boundary; v2 cases index `Case::bodies`.
             pub body: Vec<u16>,
-            /// Particles `0..n_material` are material (fluid or solid); the rest are boundary.
+            /// Particles `0..n_material` are material (fluid, solid or elastic); the rest are
+            /// boundary: first the walls, then the open boundaries' buffers
+            /// (`Particles::section`).
             pub n_material: usize,
+            /// The wall section's particles, after the material (`Particles::walls`).
+            pub n_walls: usize,
             $( $(#[$doc])* pub $field: Vec<$ty>, )+
         }
 

@@ -5,6 +5,70 @@ use crate::base::permutation::Permutation;
 use crate::base::vector::Vector;
 use crate::store::fields::{Column, SavedField};
 
+/// Where a particle lies in the store. The store is in three sections, in this order: the
+/// material (`Particles::material`: fluid, heat-conducting solid or elastic), the walls
+/// (`Particles::walls`: a fluid's wall particles, with in a flow the solids' and the rigid
+/// and elastic bodies' particles; a heat case's ghosts or walls), and the open boundaries'
+/// buffers (`Particles::buffers`). A wall particle's rank in its section indexes what is kept
+/// per wall particle: its `Surface`, its heat rule, its box wall.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Section {
+    Material,
+    /// The wall particle of this rank in the wall section.
+    Wall(usize),
+    Buffer,
+}
+
+/// The sizes of the store's sections (`Section`), and the indices they give.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Sections {
+    material: usize,
+    walls: usize,
+    len: usize,
+}
+
+impl Sections {
+    #[inline]
+    pub fn material(&self) -> std::ops::Range<usize> {
+        0..self.material
+    }
+
+    #[inline]
+    pub fn walls(&self) -> std::ops::Range<usize> {
+        self.material..self.material + self.walls
+    }
+
+    #[inline]
+    pub fn buffers(&self) -> std::ops::Range<usize> {
+        self.material + self.walls..self.len
+    }
+
+    /// Every particle but the material's: the walls, then the buffers.
+    #[inline]
+    pub fn boundary(&self) -> std::ops::Range<usize> {
+        self.material..self.len
+    }
+
+    /// The store index of the wall particle of rank `w`.
+    #[inline]
+    pub fn wall(&self, w: usize) -> usize {
+        debug_assert!(w < self.walls, "wall {w} of {}", self.walls);
+        self.material + w
+    }
+
+    /// The section of store index i, with its rank there if it is a wall particle.
+    #[inline]
+    pub fn section(&self, i: usize) -> Section {
+        if i < self.material {
+            Section::Material
+        } else if i < self.material + self.walls {
+            Section::Wall(i - self.material)
+        } else {
+            Section::Buffer
+        }
+    }
+}
+
 /// What a particle is, as written in the `kind` column of final.csv.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kind {
@@ -195,11 +259,57 @@ impl<const D: usize> Particles<D> {
         self.len() - self.n_material
     }
 
-    /// Appends one particle at rest with pressure 0.
+    /// The store's sections as they are now (`Sections`): a copy, to be taken before the
+    /// arrays are borrowed apart.
+    #[inline]
+    pub fn sections(&self) -> Sections {
+        Sections {
+            material: self.n_material,
+            walls: self.n_walls,
+            len: self.len(),
+        }
+    }
+
+    /// The material section's indices.
+    #[inline]
+    pub fn material(&self) -> std::ops::Range<usize> {
+        self.sections().material()
+    }
+
+    /// The wall section's indices.
+    #[inline]
+    pub fn walls(&self) -> std::ops::Range<usize> {
+        self.sections().walls()
+    }
+
+    /// The open boundaries' buffer section's indices: the last particles.
+    #[inline]
+    pub fn buffers(&self) -> std::ops::Range<usize> {
+        self.sections().buffers()
+    }
+
+    /// The store index of the wall particle of rank `w` in the wall section.
+    #[inline]
+    pub fn wall(&self, w: usize) -> usize {
+        self.sections().wall(w)
+    }
+
+    /// The section particle i lies in, with its rank there if it is a wall particle.
+    #[inline]
+    pub fn section(&self, i: usize) -> Section {
+        self.sections().section(i)
+    }
+
+    /// Appends one particle at rest with pressure 0: a material particle, or with
+    /// `Kind::Boundary` a wall particle (`push_buffer` appends a buffer's).
     pub fn push(&mut self, kind: Kind, x: Vector<D>, mass: f64, rho: f64, temperature: f64) {
         debug_assert!(
             kind == Kind::Boundary || self.n_material == self.len(),
             "material particles come first"
+        );
+        debug_assert!(
+            kind != Kind::Boundary || self.buffers().is_empty(),
+            "wall particles come before the buffers'"
         );
         self.id.push(self.len());
         self.kind.push(kind);
@@ -211,7 +321,17 @@ impl<const D: usize> Particles<D> {
         *self.temperature.last_mut().expect("pushed") = temperature;
         if kind != Kind::Boundary {
             self.n_material += 1;
+        } else {
+            self.n_walls += 1;
         }
+    }
+
+    /// Appends a particle of the open boundary of body `body`, at rest with pressure 0, to
+    /// the buffer section.
+    pub fn push_buffer(&mut self, x: Vector<D>, mass: f64, rho: f64, temperature: f64, body: u16) {
+        self.push(Kind::Boundary, x, mass, rho, temperature);
+        self.n_walls -= 1;
+        *self.body.last_mut().expect("just pushed") = body;
     }
 }
 
@@ -276,6 +396,33 @@ mod tests {
         p.fluid_force = vec![[0.0; 2]; 5];
         p.visit_fields_mut(&mut Tag(p.id.clone()));
         p
+    }
+
+    /// The sections follow one another and name each particle's: material, wall (by rank),
+    /// buffer; they keep their walls when the material's count changes.
+    #[test]
+    fn the_sections_name_material_walls_and_buffers() {
+        let mut p = tagged();
+        assert_eq!((p.material(), p.walls(), p.buffers()), (0..3, 3..5, 5..5));
+        p.n_walls = 1;
+        assert_eq!((p.walls(), p.buffers()), (3..4, 4..5));
+        assert_eq!(p.wall(0), 3);
+        let sections: Vec<Section> = (0..5).map(|i| p.section(i)).collect();
+        assert_eq!(
+            sections,
+            [
+                Section::Material,
+                Section::Material,
+                Section::Material,
+                Section::Wall(0),
+                Section::Buffer
+            ]
+        );
+        p.remove_material(&[false, true, false]);
+        assert_eq!((p.material(), p.walls(), p.buffers()), (0..2, 2..3, 3..4));
+        assert_eq!(p.section(2), Section::Wall(0));
+        p.gather(&[0, 1, 3, 2, 3], 3);
+        assert_eq!((p.walls(), p.buffers()), (3..4, 4..5));
     }
 
     #[test]
