@@ -202,7 +202,7 @@ impl<const D: usize> SurfaceWalls<D> {
         for (w, s) in self.surface.iter_mut().enumerate() {
             let body = &case.bodies[s.body as usize];
             if body.kind == crate::case::BodyKind::Elastic {
-                // Its own stepper moves it (`Simulation::advance_structure_in_flow`).
+                // Its own stepper moves it (`FluidStepper::advance_structure_in_flow`).
                 continue;
             }
             let wall = body.wall.as_ref().expect("surfaces belong to walls");

@@ -177,7 +177,7 @@ pub struct Case {
     pub kernel: KernelKind,
     pub scheme: Scheme,
     pub jitter: f64,
-    /// Fluid of bodies: steps of packing before t = 0 (`Simulation::relax`).
+    /// Fluid of bodies: steps of packing before t = 0 (`FluidStepper::relax`).
     pub relax_steps: usize,
     pub seed: u64,
     /// Fluid: material particles stored in cell order at every neighbour-list rebuild.

@@ -269,7 +269,7 @@ pub struct RawParticles {
     pub scheme: Scheme,
     #[serde(default)]
     pub jitter: f64,
-    /// Fluid of bodies: steps of packing before t = 0 (`Simulation::relax`).
+    /// Fluid of bodies: steps of packing before t = 0 (`FluidStepper::relax`).
     #[serde(default)]
     pub relax_steps: usize,
     #[serde(default = "default_seed")]

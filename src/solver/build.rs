@@ -14,10 +14,9 @@ use crate::setup::fill::{self, Filled};
 use crate::setup::lattice;
 use crate::store::neighbors::NeighborList;
 use crate::store::particles::{Kind, Particles};
-use crate::structure::ElasticBody;
-use crate::structure::elastic::{ElasticModel, ReferenceParticles};
 
-use super::structure_step::{elastic_rates, unphysical};
+use super::health::largest_acceleration;
+use super::structure_step::{elastic_bodies, elastic_rates, unphysical};
 use super::{
     Core, ElasticStepper, FluidStepper, FluidWalls, HeatStepper, NEIGHBOR_SKIN, Simulation, Stepper,
 };
@@ -189,12 +188,6 @@ impl<const D: usize> FluidStepper<D> {
         self.rebuild_lists(core);
         Ok(())
     }
-}
-
-/// max_i |dv_i/dt| over the material.
-pub(super) fn largest_acceleration<const D: usize>(p: &Particles<D>) -> f64 {
-    let n = p.n_material;
-    super::health::max_of(&p.acceleration[..n], |a| crate::base::vector::dot(a, a)).sqrt()
 }
 
 /// A v1 case's particles on the box lattice: the material, then the heat ghosts or the
@@ -372,73 +365,6 @@ pub(super) fn set_initial_fields<const D: usize>(
         }
     }
     Ok(())
-}
-
-/// The elastic bodies of an elastic case, each with its particles (in store order), their
-/// lattice positions as the reference configuration, V0 = dx^D, and the clamp's particles
-/// held (at rest from the start).
-pub(super) fn elastic_bodies<const D: usize>(
-    case: &Case,
-    particles: &mut Particles<D>,
-    kernel: &SmoothingKernel,
-) -> Vec<ElasticBody<D>> {
-    let volume = case.dx.powi(D as i32);
-    case.bodies
-        .iter()
-        .enumerate()
-        .filter(|(_, b)| b.kind == crate::case::BodyKind::Elastic)
-        .map(|(b, body)| {
-            // In a flow its particles lie among the walls.
-            let index: Vec<usize> = (0..particles.len())
-                .filter(|&i| particles.body[i] as usize == b && particles.kind[i] == Kind::Elastic)
-                .collect();
-            let reference: Vec<Vector<D>> = index.iter().map(|&i| particles.x[i]).collect();
-            let clamped: Vec<bool> = reference
-                .iter()
-                .map(|x| {
-                    body.clamp
-                        .as_ref()
-                        .is_some_and(|c| c.signed_distance(x) < 0.0)
-                })
-                .collect();
-            for (&i, &held) in index.iter().zip(&clamped) {
-                if held {
-                    particles.v[i] = [0.0; D];
-                }
-            }
-            let model = ElasticModel {
-                material: body
-                    .material
-                    .elastic
-                    .expect("an elastic body's material is elastic"),
-                hourglass: case.hourglass,
-                gradient: case.elastic_gradient,
-                quadrature: case.elastic_quadrature,
-            };
-            let volume = vec![volume; index.len()];
-            let mirror = body
-                .clamp
-                .as_ref()
-                .filter(|_| case.elastic_clamp == crate::case::elastic::Clamp::Reflected)
-                .and_then(|c| {
-                    crate::structure::elastic::clamp_mirrors(
-                        &reference,
-                        &clamped,
-                        kernel.support_radius(),
-                        |x| c.signed_distance(x),
-                    )
-                })
-                .unwrap_or_default();
-            let particles = ReferenceParticles {
-                index,
-                position: reference,
-                volume,
-                clamped,
-                mirror,
-            };
-            ElasticBody::new(b as u16, model, particles, kernel)
-        })
-        .collect()
 }
 
 /// Contract v2 `initial.hydrostatic`: each fluid body at p = rho0 |g| (s - z), z = -g . x / |g|

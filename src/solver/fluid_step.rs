@@ -664,17 +664,16 @@ impl<const D: usize> FluidStepper<D> {
         }
     }
 
-    /// The wall particles' records from their current positions and velocities, with the
-    /// pressures (raised by the pressure gradient's background pressure) and densities of the
-    /// last extrapolation: what the continuity pass reads of them.
+    /// The wall and buffer particles' records from their current positions and velocities,
+    /// with the pressures (raised by the pressure gradient's background pressure) and
+    /// densities of the last extrapolation: what the continuity pass reads of them.
     pub(super) fn refresh_wall_records(&mut self, core: &mut Core<D>) {
         let (p, p_b) = (&core.particles, core.case.background_pressure);
-        let n = p.n_material;
-        self.records[n..]
+        let boundary = p.sections().boundary();
+        self.records[boundary.clone()]
             .par_iter_mut()
-            .enumerate()
-            .for_each(|(w, r)| {
-                let j = n + w;
+            .zip(boundary)
+            .for_each(|(r, j)| {
                 *r = fluid::FluidRecord::fluid(p.x[j], p.v[j], p.mass[j], p.rho[j], p.p[j] + p_b);
             });
     }

@@ -66,6 +66,14 @@ pub(super) fn max_of<T: Sync>(values: &[T], f: impl Fn(&T) -> f64 + Sync + Send)
     values.par_iter().map(f).reduce(|| 0.0, f64::max)
 }
 
+/// max_i |dv_i/dt| over the material.
+pub(super) fn largest_acceleration<const D: usize>(
+    p: &crate::store::particles::Particles<D>,
+) -> f64 {
+    let n = p.n_material;
+    max_of(&p.acceleration[..n], |a| crate::base::vector::dot(a, a)).sqrt()
+}
+
 /// rate * tau / max|Q|, with 0/0 = 0 (nothing changes) and r/0 = inf.
 pub(super) fn scaled_residual(rate_times_tau: f64, max_q: f64) -> f64 {
     if rate_times_tau == 0.0 {

@@ -5,8 +5,7 @@
 use crate::base::error::{Error, Result};
 use crate::physics::fluid;
 
-use super::build::largest_acceleration;
-use super::health::{Instability, inside};
+use super::health::{Instability, inside, largest_acceleration};
 use super::{Core, FluidStepper};
 
 impl<const D: usize> FluidStepper<D> {

@@ -8,8 +8,7 @@ use crate::base::vector::from_slice;
 use crate::boundary::open::OpenState;
 use crate::store::fields::SavedField;
 
-use super::build::largest_acceleration;
-use super::health::Instability;
+use super::health::{Instability, largest_acceleration};
 use super::structure_step::elastic_rates;
 use super::{Core, FluidStepper, FluidWalls, Simulation, Stepper};
 

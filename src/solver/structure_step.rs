@@ -7,8 +7,10 @@ use rayon::prelude::*;
 use crate::base::error::{Error, Result};
 use crate::base::vector::{Vector, from_slice};
 use crate::case::Case;
-use crate::store::particles::{Particles, Section};
+use crate::kernel::SmoothingKernel;
+use crate::store::particles::{Kind, Particles, Section};
 use crate::structure::ElasticBody;
+use crate::structure::elastic::{ElasticModel, ReferenceParticles};
 
 use super::health::Instability;
 use super::{Core, ELASTIC_SUBSTEP_CFL, FluidStepper, FluidWalls};
@@ -24,8 +26,7 @@ impl<const D: usize> ElasticStepper<D> {
     /// The elastic bodies of the particles in `core`, and their first rates. A body whose
     /// first rates are not finite is bad input.
     pub(super) fn new(core: &mut Core<D>) -> Result<Self> {
-        let mut bodies =
-            super::build::elastic_bodies(&core.case, &mut core.particles, &core.kernel);
+        let mut bodies = elastic_bodies(&core.case, &mut core.particles, &core.kernel);
         elastic_rates(&mut bodies, &mut core.particles, &core.case).map_err(unphysical)?;
         Ok(ElasticStepper { bodies })
     }
@@ -127,6 +128,73 @@ pub(super) fn elastic_rates<const D: usize>(
         }
     }
     Ok(())
+}
+
+/// The elastic bodies of an elastic case, each with its particles (in store order), their
+/// lattice positions as the reference configuration, V0 = dx^D, and the clamp's particles
+/// held (at rest from the start).
+pub(super) fn elastic_bodies<const D: usize>(
+    case: &Case,
+    particles: &mut Particles<D>,
+    kernel: &SmoothingKernel,
+) -> Vec<ElasticBody<D>> {
+    let volume = case.dx.powi(D as i32);
+    case.bodies
+        .iter()
+        .enumerate()
+        .filter(|(_, b)| b.kind == crate::case::BodyKind::Elastic)
+        .map(|(b, body)| {
+            // In a flow its particles lie among the walls.
+            let index: Vec<usize> = (0..particles.len())
+                .filter(|&i| particles.body[i] as usize == b && particles.kind[i] == Kind::Elastic)
+                .collect();
+            let reference: Vec<Vector<D>> = index.iter().map(|&i| particles.x[i]).collect();
+            let clamped: Vec<bool> = reference
+                .iter()
+                .map(|x| {
+                    body.clamp
+                        .as_ref()
+                        .is_some_and(|c| c.signed_distance(x) < 0.0)
+                })
+                .collect();
+            for (&i, &held) in index.iter().zip(&clamped) {
+                if held {
+                    particles.v[i] = [0.0; D];
+                }
+            }
+            let model = ElasticModel {
+                material: body
+                    .material
+                    .elastic
+                    .expect("an elastic body's material is elastic"),
+                hourglass: case.hourglass,
+                gradient: case.elastic_gradient,
+                quadrature: case.elastic_quadrature,
+            };
+            let volume = vec![volume; index.len()];
+            let mirror = body
+                .clamp
+                .as_ref()
+                .filter(|_| case.elastic_clamp == crate::case::elastic::Clamp::Reflected)
+                .and_then(|c| {
+                    crate::structure::elastic::clamp_mirrors(
+                        &reference,
+                        &clamped,
+                        kernel.support_radius(),
+                        |x| c.signed_distance(x),
+                    )
+                })
+                .unwrap_or_default();
+            let particles = ReferenceParticles {
+                index,
+                position: reference,
+                volume,
+                clamped,
+                mirror,
+            };
+            ElasticBody::new(b as u16, model, particles, kernel)
+        })
+        .collect()
 }
 
 impl<const D: usize> FluidStepper<D> {

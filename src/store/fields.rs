@@ -135,7 +135,7 @@ macro_rules! particle_fields {
             pub id: Vec<usize>,
             pub kind: Vec<Kind>,
             pub mass: Vec<f64>,
-            /// The body each particle belongs to (`Simulation::body_names`): v1 cases have
+            /// The body each particle belongs to (`Core::body_names`): v1 cases have
             /// two, 0 the material and 1 the boundary; v2 cases index `Case::bodies`.
             pub body: Vec<u16>,
             /// Particles `0..n_material` are material (fluid, solid or elastic); the rest are
