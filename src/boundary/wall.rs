@@ -35,7 +35,7 @@ use crate::setup::fill::Surface;
 use crate::store::neighbors::NeighborList;
 use crate::store::particles::{Kind, Particles, Section};
 
-/// Heat: the rule of every wall particle (`particles[n_material..]`), from the particles that
+/// Heat: the rule of every wall particle (`Particles::walls`), from the particles that
 /// carry a temperature (material particles, and in a flow the solids' particles) found through
 /// `lists` (built over every particle). A mirror point with too few of them for the linear fit
 /// takes their Shepard average (`mls::linear_weights`). A solid's own particles in a flow
