@@ -416,19 +416,21 @@ fn summarise<const D: usize>(
         dt_range: steps_taken
             .filter(|&(_, largest)| case.time.adaptive && largest > 0.0)
             .map(|(smallest, largest)| [smallest, largest]),
-        integrator: (case.physics == Physics::Fluid).then(|| sim.fluid_step.name().to_string()),
+        integrator: sim.fluid().map(|f| f.fluid_step.name().to_string()),
         scheme_fallbacks: (case.scheme == Scheme::Fpm).then_some(sim.scheme_fallbacks),
         max_density_deviation: (case.physics == Physics::Fluid)
             .then_some(sim.max_density_deviation),
         observers: observe::summaries(case, &record.observers),
         figures: report.figures,
-        structure: (sim.structure_substeps > 0).then(|| crate::output::summary::StructureCost {
-            substeps: sim.structure_substeps,
-            substeps_per_step: (sim.structure_substeps as f64
-                / (sim.steps - first_step).max(1) as f64)
-                .round() as u64,
-            time_share: sim.structure_seconds / wall_seconds,
-        }),
+        structure: {
+            let (substeps, seconds) = sim.elastic_substeps();
+            (substeps > 0).then(|| crate::output::summary::StructureCost {
+                substeps,
+                substeps_per_step: (substeps as f64 / (sim.steps - first_step).max(1) as f64)
+                    .round() as u64,
+                time_share: seconds / wall_seconds,
+            })
+        },
         profiles: record.profiles,
     }
 }
