@@ -102,3 +102,74 @@ fn the_check_sees_an_upward_path() {
     let with_tests = "use crate::base::x;\n#[cfg(test)]\nmod tests {\n    use crate::app::y;\n}";
     assert_eq!(named_modules(&code_of(with_tests)), ["base"]);
 }
+
+/// The longest function of `code` (a file's text without its tests and comments): its name
+/// and its lines, from its `fn` line to the line that closes its body, by counting braces
+/// (string literals with unbalanced braces would mislead it; the crate has none in a body).
+fn longest_function(code: &str) -> Option<(String, usize)> {
+    let lines: Vec<&str> = code.lines().collect();
+    let mut longest: Option<(String, usize)> = None;
+    for (start, line) in lines.iter().enumerate() {
+        let Some(rest) = line.trim_start().split("fn ").nth(1) else {
+            continue;
+        };
+        let head = line.trim_start();
+        let is_item = head.starts_with("fn ")
+            || head.starts_with("pub ")
+            || head.starts_with("const fn")
+            || head.starts_with("async fn");
+        if !is_item {
+            continue;
+        }
+        let name: String = rest
+            .chars()
+            .take_while(|c| c.is_alphanumeric() || *c == '_')
+            .collect();
+        let (mut depth, mut opened) = (0i64, false);
+        for (end, body) in lines.iter().enumerate().skip(start) {
+            if end == start && !body.contains('{') && body.trim_end().ends_with(';') {
+                break; // a declaration without a body (a trait's)
+            }
+            depth += body.matches('{').count() as i64 - body.matches('}').count() as i64;
+            opened |= body.contains('{');
+            if opened && depth <= 0 {
+                let length = end - start + 1;
+                if longest.as_ref().is_none_or(|(_, l)| length > *l) {
+                    longest = Some((name.clone(), length));
+                }
+                break;
+            }
+        }
+    }
+    longest
+}
+
+/// Small rooms: no file of src/ over 1000 lines outside its tests, no function over 200.
+#[test]
+fn files_and_functions_stay_small() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut all = Vec::new();
+    files(&src, &mut all);
+    let mut large = Vec::new();
+    for path in &all {
+        let text = std::fs::read_to_string(path).unwrap();
+        let outside_tests = text.split("#[cfg(test)]").next().unwrap_or(&text);
+        let relative = path.strip_prefix(&src).unwrap().display();
+        let lines = outside_tests.lines().count();
+        if lines > 1000 {
+            large.push(format!("src/{relative}: {lines} lines outside its tests"));
+        }
+        if let Some((name, length)) = longest_function(&code_of(&text))
+            && length > 200
+        {
+            large.push(format!("src/{relative}: fn {name} has {length} lines"));
+        }
+    }
+    assert!(large.is_empty(), "split these:\n{}", large.join("\n"));
+}
+
+#[test]
+fn the_size_check_measures_a_function() {
+    let code = "fn a() {\n    let x = 1;\n}\npub fn b(x: u8) -> u8 {\n    if x > 0 {\n        x\n    } else {\n        0\n    }\n}\n";
+    assert_eq!(longest_function(code), Some(("b".to_string(), 7)));
+}
