@@ -10,7 +10,7 @@
 # usage: bench/dualsphysics_compare.sh [ROUNDS] [THREADS] [END_TIME]     (defaults 1 1 0.6)
 #
 # DualSPHysics is run by the peer script bench.sh ($DSPH_BENCH, default
-# /work/shared/peer/dualsphysics/bench.sh, beside install.sh, which builds DualSPHysics from a
+# ../shared/peer/dualsphysics/bench.sh beside the repository, next to install.sh, which builds DualSPHysics from a
 # git directory of github.com/DualSPHysics/DualSPHysics in about 15 minutes). Its front is the
 # gauge GaugesSWL_Swl_z003 (the surface along z = 0.03, 3 dp above the floor; at END_TIME its
 # formula evaluated on the last saved state) and, as sph's, the largest x of the fluid in its
@@ -20,7 +20,7 @@
 set -euo pipefail
 rounds=${1:-1}; threads=${2:-1}; tf=${3:-0.6}
 here=$(cd "$(dirname "$0")/.." && pwd)
-bench=${DSPH_BENCH:-/work/shared/peer/dualsphysics/bench.sh}
+bench=${DSPH_BENCH:-$here/../shared/peer/dualsphysics/bench.sh}
 sph=${SPH_BIN:-$here/target/release/sph}
 case_file=${SPH_CASE:-$here/cases/dam-break-dsph.toml}
 die() { echo "dualsphysics_compare.sh: $*" >&2; exit 1; }

@@ -15,16 +15,16 @@ steps=${3:-1e8}
 cargo build --release --quiet
 sph=target/release/sph
 pps() { python3 -c "import json,sys; print(json.load(sys.stdin)[0]['particle_steps_per_second'])"; }
+other_out=$(mktemp); trap 'rm -f "$other_out"' EXIT
 ratios=()
 for r in $(seq "$rounds"); do
   two=$($sph bench "$name" --threads 2 --particle-steps "$steps" --json 2>/dev/null | pps)
-  $sph bench "$name" --threads 1 --particle-steps "$steps" --json 2>/dev/null | pps > /tmp/sph-threads-$$ &
+  $sph bench "$name" --threads 1 --particle-steps "$steps" --json 2>/dev/null | pps > "$other_out" &
   one=$($sph bench "$name" --threads 1 --particle-steps "$steps" --json 2>/dev/null | pps)
   wait
-  other=$(cat /tmp/sph-threads-$$)
+  other=$(cat "$other_out")
   ratio=$(python3 -c "print(f'{$two / ($one + $other):.3f}')")
   ratios+=("$ratio")
   echo "round $r: two threads $two, two processes $one + $other, ratio $ratio"
 done
-rm -f /tmp/sph-threads-$$
 python3 -c "import statistics,sys; print('median ratio', statistics.median(map(float, sys.argv[1:])))" "${ratios[@]}"
