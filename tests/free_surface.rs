@@ -470,3 +470,79 @@ fn delta_sph_diffusion_keeps_still_water_still() {
     assert!(p_error <= 0.02, "p RMS {p_error}");
     assert!(speed <= 0.01 * G.sqrt(), "largest speed {speed}");
 }
+
+/// A small 3D tank under gravity along -z: open upwards, written `z+` or `back`, it holds its
+/// water without a warning; written `open = ["top"]` (the y+ face in 3D) it warns before any
+/// step, naming the face that is up, `back (z+)`.
+#[test]
+fn a_3d_tank_open_upwards_by_either_name_holds_its_water() {
+    let tank = |open: &str| {
+        format!(
+            r#"name = "tank-3d"
+[particles]
+dx = 0.02
+[material]
+density = 1000.0
+kinematic_viscosity = 1e-6
+sound_speed = 20.0
+[forces]
+gravity = [0.0, 0.0, -9.81]
+[[body]]
+name = "water"
+kind = "fluid"
+shape = {{ type = "box", min = [0.0, 0.0, 0.0], max = [0.2, 0.2, 0.1] }}
+[[body]]
+name = "tank"
+kind = "wall"
+container = true
+open = ["{open}"]
+shape = {{ type = "box", min = [0.0, 0.0, 0.0], max = [0.2, 0.2, 0.2] }}
+[time]
+end = 0.05
+[output]
+interval = 0.0
+vtk = false
+plots = false
+"#
+        )
+    };
+    let sideways = Case::parse(&tank("top"), "tank-3d", &[]).unwrap();
+    let warned: Vec<String> = sideways
+        .warnings()
+        .into_iter()
+        .filter(|w| w.contains("body `tank`"))
+        .collect();
+    assert_eq!(warned.len(), 1, "{warned:?}");
+    assert!(
+        warned[0].contains("open = [top (y+)]") && warned[0].contains("is back (z+)"),
+        "{}",
+        warned[0]
+    );
+    for open in ["z+", "back"] {
+        let case = Case::parse(&tank(open), "tank-3d", &[]).unwrap();
+        assert!(
+            case.warnings().iter().all(|w| !w.contains("body `tank`")),
+            "{open}: {:?}",
+            case.warnings()
+        );
+        let (summary, dir) = common::run_text(&tank(open), "tank-3d", &[]);
+        assert_eq!(summary.particles.lost, 0, "{open}");
+        let rows = read_csv(&dir.path().join("final.csv"));
+        let fluid: Vec<&Row> = rows.iter().filter(|r| r["kind"] == "fluid").collect();
+        assert_eq!(fluid.len(), 500, "{open}");
+        for r in fluid {
+            for axis in ["x", "y"] {
+                let at = num(r, axis);
+                assert!(
+                    (0.0..=0.2).contains(&at),
+                    "{open}: a fluid particle at {axis} = {at}"
+                );
+            }
+            assert!(
+                num(r, "z") < 0.15,
+                "{open}: a fluid particle at z = {}",
+                num(r, "z")
+            );
+        }
+    }
+}

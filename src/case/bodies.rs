@@ -11,7 +11,7 @@ use crate::base::vector::cross;
 use crate::expr::{Expr, NumberOrExpr};
 use crate::geometry::{RawShape, Shape};
 
-use super::{Material, SIDE_NAMES};
+use super::{Material, SIDE_AXES, SIDE_NAMES, side_index};
 
 /// `body.kind`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -572,10 +572,11 @@ pub fn check_bodies(
 fn check_wall(b: &RawBody, dim: usize, shape: &Shape, label: &str) -> Result<Wall> {
     let mut open = [false; 6];
     for face in &b.open {
-        let Some(s) = SIDE_NAMES[..2 * dim].iter().position(|n| n == face) else {
+        let Some(s) = side_index(face, dim) else {
             return Err(Error::input(format!(
-                "{label}: open = [.. \"{face}\" ..]: expected faces among {}",
-                SIDE_NAMES[..2 * dim].join(", ")
+                "{label}: open = [.. \"{face}\" ..]: expected faces among {} (or {})",
+                SIDE_NAMES[..2 * dim].join(", "),
+                SIDE_AXES[..2 * dim].join(", ")
             )));
         };
         open[s] = true;

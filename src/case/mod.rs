@@ -30,6 +30,19 @@ pub(crate) use values::positive;
 /// Side names in axis order: side `2 * axis` is the low side, `2 * axis + 1` the high side.
 pub const SIDE_NAMES: [&str; 6] = ["left", "right", "bottom", "top", "front", "back"];
 
+/// The same sides by axis and sense, which read the same in 2D and 3D (`top` is y+, `back` z+).
+pub const SIDE_AXES: [&str; 6] = ["x-", "x+", "y-", "y+", "z-", "z+"];
+
+/// The index of side `name` (`SIDE_NAMES` or `SIDE_AXES`) among the 2 `dim` sides.
+pub fn side_index(name: &str, dim: usize) -> Option<usize> {
+    (0..2 * dim).find(|&s| SIDE_NAMES[s] == name || SIDE_AXES[s] == name)
+}
+
+/// Side s as a reader sees it both ways: `back (z+)`.
+pub fn side_label(s: usize) -> String {
+    format!("{} ({})", SIDE_NAMES[s], SIDE_AXES[s])
+}
+
 /// An axis-aligned box.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Aabb {
@@ -399,7 +412,43 @@ impl Case {
                 "warning: initial.pressure has no effect: the density is summed from the particles' arrangement (particles.density = \"summation\", the transport velocity's default) and the equation of state's pressure follows it from the first step".to_string(),
             );
         }
+        warnings.extend(self.open_face_warnings());
         warnings
+    }
+
+    /// Under gravity, a container box left open on faces of which none faces up (against
+    /// gravity along its strongest axis): its water pours out of a side. In 3D `top` is the
+    /// y+ face, so a tank under gravity along -z is open upwards with `back` (`z+`).
+    fn open_face_warnings(&self) -> Vec<String> {
+        let Some((axis, g)) = self
+            .gravity
+            .iter()
+            .copied()
+            .enumerate()
+            .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+            .filter(|(_, g)| *g != 0.0)
+        else {
+            return Vec::new();
+        };
+        let up = 2 * axis + usize::from(g < 0.0);
+        self.bodies
+            .iter()
+            .filter_map(|b| {
+                let wall = b.wall.as_ref().filter(|w| w.container)?;
+                let open: Vec<String> = (0..2 * self.dim)
+                    .filter(|&s| wall.open[s])
+                    .map(side_label)
+                    .collect();
+                (!open.is_empty() && !wall.open[up]).then(|| {
+                    format!(
+                        "warning: body `{}`: open = [{}] under forces.gravity, but the face up against gravity is {}: the fluid can pour out of the open face (in 3D `top` is y+ and `back` z+)",
+                        b.name,
+                        open.join(", "),
+                        side_label(up)
+                    )
+                })
+            })
+            .collect()
     }
 
     /// The smallest and the largest thermal diffusivity k / (rho c) of the material bodies
