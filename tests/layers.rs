@@ -47,6 +47,14 @@ fn code_of(text: &str) -> String {
         .join("\n")
 }
 
+/// src/ and every .rs file under it.
+fn src_files() -> (std::path::PathBuf, Vec<std::path::PathBuf>) {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut all = Vec::new();
+    files(&src, &mut all);
+    (src, all)
+}
+
 fn files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
     for entry in std::fs::read_dir(dir).unwrap() {
         let path = entry.unwrap().path();
@@ -60,9 +68,7 @@ fn files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
 
 #[test]
 fn no_file_names_a_layer_above_its_own() {
-    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
-    let mut all = Vec::new();
-    files(&src, &mut all);
+    let (src, all) = src_files();
     let mut upward = Vec::new();
     for path in &all {
         let relative = path.strip_prefix(&src).unwrap();
@@ -147,9 +153,7 @@ fn longest_function(code: &str) -> Option<(String, usize)> {
 /// Small rooms: no file of src/ over 1000 lines outside its tests, no function over 200.
 #[test]
 fn files_and_functions_stay_small() {
-    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
-    let mut all = Vec::new();
-    files(&src, &mut all);
+    let (src, all) = src_files();
     let mut large = Vec::new();
     for path in &all {
         let text = std::fs::read_to_string(path).unwrap();

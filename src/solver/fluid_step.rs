@@ -899,11 +899,10 @@ impl<const D: usize> FluidStepper<D> {
             f64::INFINITY
         };
         let acoustic = h / (case.material.sound_speed + self.pair_speed);
-        let viscous = 0.5 * h * h / case.material.kinematic_viscosity;
         case.time.cfl
             * force
                 .min(acoustic)
-                .min(viscous)
+                .min(crate::solver::integrate::viscous_limit(case))
                 .min(crate::solver::integrate::thermal_limit(case))
     }
 }

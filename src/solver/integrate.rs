@@ -31,7 +31,7 @@ pub fn stable_dt(case: &Case) -> f64 {
                 .fold(0.0, f64::max);
             // The acoustic limit counts the wall speed too: the flow never outruns c0 + |v|.
             let acoustic = h / (m.sound_speed + top_wall_speed);
-            let viscous = 0.5 * h * h / m.kinematic_viscosity;
+            let viscous = viscous_limit(case);
             let total: Vec<f64> = (0..case.dim)
                 .map(|k| case.body_force[k] + case.gravity[k])
                 .collect();
@@ -93,13 +93,15 @@ pub fn fluid_step(case: &Case) -> Result<FluidStep> {
     let damped = || {
         let (c0, nu) = (case.material.sound_speed, case.material.kinematic_viscosity);
         let dt = largest_fluid_step(case);
-        (c0 * c0 * dt <= 2.0 * nu).then_some(()).ok_or_else(|| {
-            format!(
+        if c0 * c0 * dt <= 2.0 * nu {
+            Ok(())
+        } else {
+            Err(format!(
                 "sound waves would grow: c0^2 dt = {:.4e} exceeds 2 nu = {:.4e} (the largest step dt = {dt:.4e})",
                 c0 * c0 * dt,
                 2.0 * nu
-            )
-        })
+            ))
+        }
     };
     let allowed = || kick_drift_kick_excluded(case).map_or_else(damped, Err);
     match case.time.integrator {
@@ -151,10 +153,15 @@ fn kick_drift_kick_excluded(case: &Case) -> Option<String> {
 /// viscous and thermal limits, which bound both `stable_dt` and `Simulation::adaptive_dt`.
 fn largest_fluid_step(case: &Case) -> f64 {
     case.time.fixed_dt.unwrap_or_else(|| {
-        let (h, m) = (case.h, &case.material);
-        let viscous = 0.5 * h * h / m.kinematic_viscosity;
-        case.time.cfl * (h / m.sound_speed).min(viscous).min(thermal_limit(case))
+        let acoustic = case.h / case.material.sound_speed;
+        case.time.cfl * acoustic.min(viscous_limit(case)).min(thermal_limit(case))
     })
+}
+
+/// A viscous fluid's limit before the cfl, 0.5 h^2 / nu (0.125 h^2 / nu at the default cfl,
+/// Morris et al. 1997).
+pub fn viscous_limit(case: &Case) -> f64 {
+    0.5 * case.h * case.h / case.material.kinematic_viscosity
 }
 
 /// A fluid that carries a temperature: 0.4 h^2 / kappa, kappa = k / (rho c) the largest of
